@@ -13,9 +13,7 @@ import sys
 from flexair import __version__
 from flexair.errors import FlexairError
 
-COMMAND_MODULES = (
-    "flexair.commands.model",
-)
+COMMAND_MODULES = ("flexair.commands.model",)
 
 
 def build_parser() -> argparse.ArgumentParser:

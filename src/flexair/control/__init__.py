@@ -1,0 +1,19 @@
+"""Control: PID pose control, the two-rate scheduling of Q, and the Controller facade."""
+
+from flexair.control.controller import Controller, ControllerSettings
+from flexair.control.pid import Pid
+from flexair.control.pose import MassProperties, PoseController, attitude_error, desired_rotation
+from flexair.control.types import Command, Setpoint, StateEstimate
+
+__all__ = [
+    "Command",
+    "Controller",
+    "ControllerSettings",
+    "MassProperties",
+    "Pid",
+    "PoseController",
+    "Setpoint",
+    "StateEstimate",
+    "attitude_error",
+    "desired_rotation",
+]

@@ -1,0 +1,200 @@
+"""The controller a user drops into their own loop: ``step(t, estimate, joints) -> Command``.
+
+Two rates (paper Sec. V-B, Fig. 4): the pose controller and the thrust allocation run every call
+(the control rate, >= 200 Hz); the robot model (kinematics, CoG, loop closure, thrusters' p_i and
+u_i) and Q are rebuilt only every 1/q_rate_hz. Between rebuilds the configuration that feeds Q is
+*held* (sample-and-hold), as the paper's low-rate update does. ``q_rate_hz=None`` rebuilds Q every
+cycle (the paper's baseline in its second comparison).
+
+The controller never imports the simulator: it takes plain numpy arrays, so the same object runs
+against MuJoCo or a real robot.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from flexair.allocation import AllocationStructure, Allocator, Objective
+from flexair.control.pose import MassProperties, PoseController
+from flexair.control.types import Command, Setpoint, StateEstimate
+from flexair.description import Description
+from flexair.errors import FlexairError, LoopClosureError
+from flexair.model import MeasuredThrusterPose, ModelState, RobotModel, thrust_commands
+
+
+@dataclass(frozen=True)
+class ControllerSettings:
+    """What the paper's comparisons vary; everything else comes from the robot description."""
+
+    objective: str = "thrust-difference"  # "thrust" (baseline, eq. 7-9) | "thrust-difference"
+    q_rate_hz: float | None = 20.0  # None: Q every control cycle
+    rate_hz: float = 200.0
+    solver: str = "daqp"
+    weight_z: float = 1.0
+    weight_y: float = 10.0
+    restoring_eps: float = 0.0  # 0: the paper's exact thrust-difference objective
+
+    @classmethod
+    def from_description(cls, description: Description, **overrides) -> ControllerSettings:
+        c = description.control
+        base = cls(
+            objective=c.objective,
+            q_rate_hz=c.q_rate_hz,
+            rate_hz=c.rate_hz,
+            weight_z=c.weight_z,
+            weight_y=c.weight_y,
+        )
+        return replace(base, **overrides)
+
+
+class Controller:
+    """Pose control + allocation at the control rate, model and Q at the Q rate."""
+
+    def __init__(
+        self,
+        description: Description,
+        settings: ControllerSettings | None = None,
+        model: RobotModel | None = None,
+    ) -> None:
+        self.description = description
+        self.settings = settings or ControllerSettings.from_description(description)
+        if self.settings.objective not in ("thrust", "thrust-difference"):
+            raise FlexairError(
+                f"unknown objective {self.settings.objective!r} "
+                "(choose thrust or thrust-difference)"
+            )
+        if self.settings.q_rate_hz is not None and not 0 < self.settings.q_rate_hz:
+            raise FlexairError("q_rate_hz must be positive (or None for every cycle)")
+        self.model = model or RobotModel(description)
+        self.state = ModelState(self.model)
+        layout = self.model.layout
+        weights = np.where(layout.column_is_y, self.settings.weight_y, self.settings.weight_z)
+        self.structure = AllocationStructure(
+            weights=weights,
+            lower=layout.lower_n,
+            upper=layout.upper_n,
+            rows=self.model.controllable_rows,
+        )
+        self.allocator = Allocator(
+            self.structure,
+            objective=Objective(self.settings.objective),
+            solver=self.settings.solver,
+            restoring_eps=self.settings.restoring_eps,
+        )
+        self.pose = PoseController(
+            description.control, fully_actuated=len(self.model.controllable_rows) == 6
+        )
+        self.mass = MassProperties(self.model.total_mass_kg, np.zeros(3), np.eye(3))
+        self.dt_s = 1.0 / self.settings.rate_hz
+        self._last_q_time: float | None = None
+        self._lambda_prev: np.ndarray | None = None
+        self._last_command: Command | None = None
+        self._model_ok = True
+        self._saturated = False
+
+    def reset(self) -> None:
+        self.pose.reset()
+        self._last_q_time = None
+        self._lambda_prev = None
+        self._last_command = None
+
+    # -- low rate ------------------------------------------------------------------------------
+    def update_model(
+        self,
+        joint_angles: Mapping[str, float],
+        measured: Mapping[str, MeasuredThrusterPose] | None = None,
+    ) -> bool:
+        """Rebuild the model and Q now. Returns False (keeping the old ones) if it fails."""
+        try:
+            self.state.update(joint_angles, measured)
+        except LoopClosureError:
+            self._model_ok = False
+            return False
+        if not np.all(np.isfinite(self.state.Q)):
+            self._model_ok = False
+            return False
+        self.allocator.update(self.state.Q)
+        self.mass = MassProperties(
+            self.model.total_mass_kg, self.state.cog_base_m.copy(), self.state.inertia_kg_m2.copy()
+        )
+        self._model_ok = True
+        return True
+
+    def _q_due(self, t: float) -> bool:
+        if self._last_q_time is None or self.settings.q_rate_hz is None:
+            return True
+        # half a control period of slack so a 20 Hz hold at 200 Hz is exactly every 10th cycle
+        return t - self._last_q_time >= 1.0 / self.settings.q_rate_hz - 0.5 * self.dt_s
+
+    # -- every cycle ---------------------------------------------------------------------------
+    def step(
+        self,
+        t: float,
+        estimate: StateEstimate,
+        joint_angles: Mapping[str, float],
+        setpoint: Setpoint,
+        measured_thrusters: Mapping[str, MeasuredThrusterPose] | None = None,
+    ) -> Command:
+        """One control cycle. ``joint_angles``: measured rigid joints (+ commanded virtual ones,
+        e.g. the serial-link's q4, q5); ``measured_thrusters``: poses in the base frame that
+        replace the model's p_i, u_i (the paper used motion capture for thrust5)."""
+        q_updated = False
+        if self._q_due(t):
+            q_updated = self.update_model(joint_angles, measured_thrusters)
+            if q_updated or self._last_q_time is None:
+                self._last_q_time = t
+        if self.allocator.operator is None:
+            raise FlexairError(
+                "the model could not be built at the first cycle "
+                "(the loop cannot close for these joint angles)"
+            )
+        if not estimate.is_finite():
+            return self._hold(q_updated)
+        wrench = self.pose.wrench(
+            estimate, setpoint, self.mass, self.dt_s, hold_integral=self._saturated
+        )
+        allocation = self.allocator.solve(wrench, prev=self._lambda_prev)
+        self._saturated = allocation.status.value == "saturated"
+        self._lambda_prev = allocation.lambda_full
+        thrust, gimbal = thrust_commands(self.model.layout, allocation.lambda_full)
+        command = Command(
+            thrust_n=thrust,
+            gimbal_rad=gimbal,
+            lambda_full=allocation.lambda_full,
+            wrench=wrench,
+            status=allocation.status.value,
+            dropped_rows=allocation.dropped_rows,
+            nullspace_norm=allocation.nullspace_norm,
+            q_updated=q_updated,
+            model_ok=self._model_ok,
+            estimate_ok=True,
+        )
+        self._last_command = command
+        return command
+
+    def _hold(self, q_updated: bool) -> Command:
+        """A NaN estimate: repeat the last command (or the lower thrust bounds), flagged."""
+        layout = self.model.layout
+        if self._last_command is None:
+            lam = np.clip(np.zeros(layout.n_columns), layout.lower_n, layout.upper_n)
+            thrust, gimbal = thrust_commands(layout, lam)
+            base = Command(
+                thrust,
+                gimbal,
+                lam,
+                np.zeros(6),
+                "invalid-input",
+                (),
+                0.0,
+                q_updated,
+                self._model_ok,
+                False,
+            )
+        else:
+            base = replace(
+                self._last_command, q_updated=q_updated, estimate_ok=False, status="invalid-input"
+            )
+        return base

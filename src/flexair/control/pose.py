@@ -1,0 +1,101 @@
+"""Pose control (paper Sec. IV, end): PID on CoG position and base attitude -> desired wrench.
+
+m r'' = f - m g and I w' = -w x I w + tau (eqs. 7-8), with r'' and w' from PID controllers.
+A fully actuated robot (all six wrench rows controllable) keeps its attitude level and makes
+horizontal force directly; an under-actuated one (rows fz, tx, ty, tz: all thrust axes parallel)
+tilts toward the desired acceleration, bounded by ``max_tilt_command_rad``, and only its
+collective thrust along the body z axis is commanded.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from flexair.control.pid import Pid
+from flexair.control.types import Setpoint, StateEstimate
+from flexair.description import ControlSettings
+
+GRAVITY = np.array([0.0, 0.0, 9.80665])
+
+
+def attitude_error(rotation: np.ndarray, desired: np.ndarray) -> np.ndarray:
+    """e_R = 1/2 vee(R_d^T R - R^T R_d), body frame (Lee et al.'s geometric error)."""
+    E = desired.T @ rotation - rotation.T @ desired
+    return 0.5 * np.array([E[2, 1], E[0, 2], E[1, 0]])
+
+
+def desired_rotation(thrust_direction: np.ndarray, yaw_rad: float) -> np.ndarray:
+    """The rotation whose z axis is ``thrust_direction`` and whose heading is ``yaw_rad``."""
+    z = thrust_direction / np.linalg.norm(thrust_direction)
+    heading = np.array([np.cos(yaw_rad), np.sin(yaw_rad), 0.0])
+    y = np.cross(z, heading)
+    y /= np.linalg.norm(y)
+    return np.column_stack([np.cross(y, z), y, z])
+
+
+@dataclass
+class MassProperties:
+    """What the pose controller needs of the model (refreshed with Q)."""
+
+    mass_kg: float
+    cog_base_m: np.ndarray
+    inertia_kg_m2: np.ndarray
+
+
+class PoseController:
+    def __init__(self, settings: ControlSettings, fully_actuated: bool) -> None:
+        self.settings = settings
+        self.fully_actuated = fully_actuated
+        self.position_xy = Pid(settings.xy, 2)
+        self.position_z = Pid(settings.z, 1)
+        self.attitude_rp = Pid(settings.roll_pitch, 2)
+        self.attitude_yaw = Pid(settings.yaw, 1)
+
+    def reset(self) -> None:
+        for pid in (self.position_xy, self.position_z, self.attitude_rp, self.attitude_yaw):
+            pid.reset()
+
+    def wrench(
+        self,
+        estimate: StateEstimate,
+        setpoint: Setpoint,
+        mass: MassProperties,
+        dt_s: float,
+        hold_integral: bool = False,
+    ) -> np.ndarray:
+        """The desired wrench [f; tau] in the CoG frame."""
+        R = estimate.rotation
+        omega = estimate.angular_velocity_rad_s
+        cog_world = estimate.position_m + R @ mass.cog_base_m
+        cog_velocity = estimate.velocity_m_s + R @ np.cross(omega, mass.cog_base_m)
+        error = setpoint.position_m - cog_world
+        error_rate = setpoint.velocity_m_s - cog_velocity
+        acceleration = setpoint.acceleration_m_s2.copy()
+        acceleration[:2] += self.position_xy.update(error[:2], error_rate[:2], dt_s, hold_integral)
+        acceleration[2:] += self.position_z.update(error[2:], error_rate[2:], dt_s, hold_integral)
+        force_world = mass.mass_kg * (acceleration + GRAVITY)
+
+        if self.fully_actuated:
+            desired = desired_rotation(np.array([0.0, 0.0, 1.0]), setpoint.yaw_rad)
+            force = R.T @ force_world
+        else:
+            direction = force_world / max(np.linalg.norm(force_world), 1e-9)
+            tilt = np.arccos(np.clip(direction[2], -1.0, 1.0))
+            limit = self.settings.max_tilt_command_rad
+            if tilt > limit:  # keep the horizontal direction, bound the tilt
+                horizontal = direction[:2] / max(np.linalg.norm(direction[:2]), 1e-12)
+                direction = np.array([*(np.sin(limit) * horizontal), np.cos(limit)])
+            desired = desired_rotation(direction, setpoint.yaw_rad)
+            force = np.array([0.0, 0.0, max(force_world @ R[:, 2], 0.0)])
+
+        e_R = attitude_error(R, desired)
+        angular_acceleration = np.zeros(3)
+        angular_acceleration[:2] = -self.attitude_rp.update(e_R[:2], omega[:2], dt_s, hold_integral)
+        angular_acceleration[2:] = -self.attitude_yaw.update(
+            e_R[2:], omega[2:], dt_s, hold_integral
+        )
+        inertia = mass.inertia_kg_m2
+        torque = inertia @ angular_acceleration + np.cross(omega, inertia @ omega)
+        return np.concatenate([force, torque])

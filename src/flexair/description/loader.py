@@ -1,0 +1,662 @@
+"""Load and validate a robot description file (TOML).
+
+Every problem is reported as one ``DescriptionError`` line naming the file, the field and what
+is wrong, e.g. ``robot.toml: thrusters[2].link: no link named 'link9'``.
+"""
+
+from __future__ import annotations
+
+import math
+import tomllib
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+from flexair.description.schema import (
+    ControlSettings,
+    Description,
+    FlexibleLink,
+    Joint,
+    LeafSpring,
+    Loop,
+    PidGains,
+    PointMass,
+    RigidLink,
+    SensorSettings,
+    Thruster,
+)
+from flexair.errors import DescriptionError
+
+ROBOTS_DIR = Path(__file__).parent / "robots"
+MAX_SEGMENTS = 64  # more virtual joints than this is almost certainly a typo, and slow
+
+
+def builtin_robot_names() -> list[str]:
+    return sorted(p.stem for p in ROBOTS_DIR.glob("*.toml"))
+
+
+def resolve_robot_path(robot: str | Path) -> Path:
+    """A built-in name (``loop-link``) or a path to a TOML file."""
+    if isinstance(robot, str) and robot in builtin_robot_names():
+        return ROBOTS_DIR / f"{robot}.toml"
+    path = Path(robot)
+    if not path.is_file():
+        names = ", ".join(builtin_robot_names())
+        raise DescriptionError(f"{robot}: no such robot file (built-in robots: {names})")
+    return path
+
+
+def load_robot(robot: str | Path) -> Description:
+    """Load a built-in robot by name or a robot file by path, validated."""
+    path = resolve_robot_path(robot)
+    text = path.read_text(encoding="utf-8")
+    return parse_robot(text, source=str(path))
+
+
+def parse_robot(text: str, source: str = "<string>") -> Description:
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as error:
+        raise DescriptionError(f"{source}: not valid TOML: {error}") from None
+    return _Reader(source).description(data, text)
+
+
+class _Reader:
+    """Reads tables strictly: unknown keys, missing keys and wrong types are errors."""
+
+    def __init__(self, source: str) -> None:
+        self.source = source
+
+    def fail(self, path: str, problem: str) -> DescriptionError:
+        return DescriptionError(f"{Path(self.source).name}: {path}: {problem}")
+
+    # -- primitive readers -------------------------------------------------------------------
+    def table(self, data: Any, path: str, allowed: set[str]) -> dict:
+        if not isinstance(data, dict):
+            raise self.fail(path, f"expected a table, got {type(data).__name__}")
+        unknown = sorted(set(data) - allowed)
+        if unknown:
+            raise self.fail(f"{path}.{unknown[0]}" if path else unknown[0], "unknown key")
+        return data
+
+    def number(
+        self,
+        data: dict,
+        key: str,
+        path: str,
+        default: float | None = None,
+        *,
+        positive: bool = False,
+        non_negative: bool = False,
+    ) -> float:
+        where = f"{path}.{key}" if path else key
+        if key not in data:
+            if default is None:
+                raise self.fail(where, "missing")
+            return float(default)
+        value = data[key]
+        if isinstance(value, bool) or not isinstance(value, int | float):
+            raise self.fail(where, f"expected a number, got {value!r}")
+        value = float(value)
+        if not math.isfinite(value):
+            raise self.fail(where, f"must be finite, got {value}")
+        if positive and value <= 0:
+            raise self.fail(where, f"must be positive, got {value}")
+        if non_negative and value < 0:
+            raise self.fail(where, f"must not be negative, got {value}")
+        return value
+
+    def integer(
+        self,
+        data: dict,
+        key: str,
+        path: str,
+        default: int | None = None,
+        low: int = 1,
+        high: int = MAX_SEGMENTS,
+    ) -> int:
+        where = f"{path}.{key}" if path else key
+        if key not in data:
+            if default is None:
+                raise self.fail(where, "missing")
+            return default
+        value = data[key]
+        if isinstance(value, bool) or not isinstance(value, int):
+            raise self.fail(where, f"expected an integer, got {value!r}")
+        if not low <= value <= high:
+            raise self.fail(where, f"must be between {low} and {high}, got {value}")
+        return value
+
+    def string(
+        self,
+        data: dict,
+        key: str,
+        path: str,
+        default: str | None = None,
+        choices: tuple[str, ...] | None = None,
+    ) -> str:
+        where = f"{path}.{key}" if path else key
+        if key not in data:
+            if default is None:
+                raise self.fail(where, "missing")
+            return default
+        value = data[key]
+        if not isinstance(value, str) or not value:
+            raise self.fail(where, f"expected a non-empty string, got {value!r}")
+        if choices and value not in choices:
+            raise self.fail(where, f"must be one of {', '.join(choices)}, got {value!r}")
+        return value
+
+    def vector(
+        self,
+        data: dict,
+        key: str,
+        path: str,
+        default=None,
+        *,
+        unit: bool = False,
+        non_negative: bool = False,
+    ) -> tuple[float, float, float]:
+        where = f"{path}.{key}" if path else key
+        if key not in data:
+            if default is None:
+                raise self.fail(where, "missing")
+            return tuple(float(v) for v in default)
+        value = data[key]
+        if (
+            not isinstance(value, list)
+            or len(value) != 3
+            or any(isinstance(v, bool) or not isinstance(v, int | float) for v in value)
+        ):
+            raise self.fail(where, f"expected a list of 3 numbers, got {value!r}")
+        vec = tuple(float(v) for v in value)
+        if not all(math.isfinite(v) for v in vec):
+            raise self.fail(where, f"must be finite, got {value!r}")
+        if non_negative and any(v < 0 for v in vec):
+            raise self.fail(where, f"must not be negative, got {value!r}")
+        if unit:
+            norm = math.sqrt(sum(v * v for v in vec))
+            if norm < 1e-9:
+                raise self.fail(where, "must not be the zero vector")
+            vec = tuple(v / norm for v in vec)
+        return vec
+
+    def items(
+        self, data: dict, key: str, read: Callable[[dict, str], Any], required: bool = True
+    ) -> tuple:
+        if key not in data:
+            if required:
+                raise self.fail(key, "missing")
+            return ()
+        value = data[key]
+        if not isinstance(value, list) or not all(isinstance(v, dict) for v in value):
+            raise self.fail(key, "expected an array of tables ([[...]])")
+        return tuple(read(item, f"{key}[{index}]") for index, item in enumerate(value))
+
+    # -- sections ----------------------------------------------------------------------------
+    def link(self, data: dict, path: str):
+        kind = self.string(data, "kind", path, choices=("rigid", "flexible"))
+        if kind == "rigid":
+            return self.rigid_link(data, path)
+        return self.flexible_link(data, path)
+
+    def rigid_link(self, data: dict, path: str) -> RigidLink:
+        self.table(
+            data,
+            path,
+            {
+                "name",
+                "kind",
+                "length_m",
+                "mass_kg",
+                "com_m",
+                "inertia_kg_m2",
+                "width_m",
+                "height_m",
+                "note",
+            },
+        )
+        length = self.number(data, "length_m", path, positive=True)
+        mass = self.number(data, "mass_kg", path, positive=True)
+        width = self.number(data, "width_m", path, 0.04, positive=True)
+        height = self.number(data, "height_m", path, 0.03, positive=True)
+        box = (
+            mass * (width**2 + height**2) / 12,
+            mass * (length**2 + height**2) / 12,
+            mass * (length**2 + width**2) / 12,
+        )
+        return RigidLink(
+            name=self.string(data, "name", path),
+            length_m=length,
+            mass_kg=mass,
+            com_m=self.vector(data, "com_m", path, (length / 2, 0.0, 0.0)),
+            inertia_kg_m2=self.vector(data, "inertia_kg_m2", path, box, non_negative=True),
+            width_m=width,
+            height_m=height,
+        )
+
+    def flexible_link(self, data: dict, path: str) -> FlexibleLink:
+        self.table(
+            data,
+            path,
+            {
+                "name",
+                "kind",
+                "length_m",
+                "mass_kg",
+                "spring",
+                "model_segments",
+                "sim_segments",
+                "joint_names",
+                "width_m",
+                "height_m",
+                "note",
+            },
+        )
+        name = self.string(data, "name", path)
+        segments = self.integer(data, "model_segments", path, 2)
+        names = data.get("joint_names", [f"{name}_v{i + 1}" for i in range(segments)])
+        if (
+            not isinstance(names, list)
+            or len(names) != segments
+            or not all(isinstance(n, str) and n for n in names)
+        ):
+            raise self.fail(
+                f"{path}.joint_names",
+                f"expected {segments} names (one per model segment), got {names!r}",
+            )
+        return FlexibleLink(
+            name=name,
+            length_m=self.number(data, "length_m", path, positive=True),
+            mass_kg=self.number(data, "mass_kg", path, positive=True),
+            spring=self.spring(data.get("spring"), f"{path}.spring"),
+            model_segments=segments,
+            sim_segments=self.integer(data, "sim_segments", path, 8),
+            joint_names=tuple(names),
+            width_m=self.number(data, "width_m", path, 0.03, positive=True),
+            height_m=self.number(data, "height_m", path, 0.02, positive=True),
+        )
+
+    def spring(self, data: Any, path: str) -> LeafSpring:
+        if data is None:
+            raise self.fail(path, "missing (a design name or the three stiffness values)")
+        self.table(
+            data,
+            path,
+            {
+                "design",
+                "ei_horizontal_n_m2",
+                "ei_vertical_n_m2",
+                "gj_n_m2",
+                "damping_ratio",
+                "note",
+            },
+        )
+        damping = self.number(data, "damping_ratio", path, 0.02, non_negative=True)
+        if "design" in data:
+            design = self.string(data, "design", path)
+            stiffness = _design_stiffness(design, self, f"{path}.design")
+            return LeafSpring(
+                design,
+                stiffness.ei_horizontal_n_m2,
+                stiffness.ei_vertical_n_m2,
+                stiffness.gj_n_m2,
+                damping,
+            )
+        return LeafSpring(
+            design=None,
+            ei_horizontal_n_m2=self.number(data, "ei_horizontal_n_m2", path, positive=True),
+            ei_vertical_n_m2=self.number(data, "ei_vertical_n_m2", path, positive=True),
+            gj_n_m2=self.number(data, "gj_n_m2", path, positive=True),
+            damping_ratio=damping,
+        )
+
+    def joint(self, data: dict, path: str) -> Joint:
+        self.table(
+            data,
+            path,
+            {
+                "name",
+                "kind",
+                "parent",
+                "child",
+                "origin_m",
+                "rpy_rad",
+                "axis",
+                "lower_rad",
+                "upper_rad",
+                "max_speed_rad_s",
+                "max_torque_n_m",
+                "initial_rad",
+                "note",
+            },
+        )
+        kind = self.string(data, "kind", path, "revolute", choices=("revolute", "fixed"))
+        revolute = kind == "revolute"
+        lower = self.number(data, "lower_rad", path, -math.pi if not revolute else None)
+        upper = self.number(data, "upper_rad", path, math.pi if not revolute else None)
+        if lower > upper:
+            raise self.fail(f"{path}.lower_rad", f"lower bound {lower} is above upper {upper}")
+        initial = self.number(data, "initial_rad", path, 0.0)
+        if revolute and not lower <= initial <= upper:
+            raise self.fail(f"{path}.initial_rad", f"{initial} is outside [{lower}, {upper}]")
+        return Joint(
+            name=self.string(data, "name", path),
+            kind=kind,
+            parent=self.string(data, "parent", path),
+            child=self.string(data, "child", path),
+            origin_m=self.vector(data, "origin_m", path, (math.nan, 0.0, 0.0)),
+            rpy_rad=self.vector(data, "rpy_rad", path, (0.0, 0.0, 0.0)),
+            axis=self.vector(data, "axis", path, (0.0, 0.0, 1.0), unit=True),
+            lower_rad=lower,
+            upper_rad=upper,
+            max_speed_rad_s=self.number(data, "max_speed_rad_s", path, 1.0, positive=True),
+            max_torque_n_m=self.number(data, "max_torque_n_m", path, 10.0, positive=True),
+            initial_rad=initial,
+        )
+
+    def thruster(self, data: dict, path: str) -> Thruster:
+        self.table(
+            data,
+            path,
+            {
+                "name",
+                "link",
+                "position_m",
+                "kind",
+                "axis",
+                "gimbal_axis",
+                "gimbal_limit_rad",
+                "gimbal_speed_rad_s",
+                "sigma_m",
+                "thrust_min_n",
+                "thrust_max_n",
+                "time_constant_s",
+                "note",
+            },
+        )
+        kind = self.string(data, "kind", path, choices=("vectoring", "fixed"))
+        axis = self.vector(data, "axis", path, (0.0, 0.0, 1.0), unit=True)
+        gimbal = None
+        if kind == "vectoring":
+            gimbal = self.vector(data, "gimbal_axis", path, unit=True)
+            if abs(sum(a * g for a, g in zip(axis, gimbal, strict=True))) > 1e-6:
+                raise self.fail(f"{path}.gimbal_axis", "must be perpendicular to the thrust axis")
+        elif "gimbal_axis" in data:
+            raise self.fail(f"{path}.gimbal_axis", "only a vectoring thruster has a gimbal")
+        low = self.number(data, "thrust_min_n", path, non_negative=True)
+        high = self.number(data, "thrust_max_n", path, positive=True)
+        if low > high:
+            raise self.fail(f"{path}.thrust_min_n", f"lower bound {low} is above upper {high}")
+        return Thruster(
+            name=self.string(data, "name", path),
+            link=self.string(data, "link", path),
+            position_m=self.vector(data, "position_m", path),
+            kind=kind,
+            axis=axis,
+            gimbal_axis=gimbal,
+            gimbal_limit_rad=self.number(
+                data, "gimbal_limit_rad", path, math.pi / 2, positive=True
+            ),
+            gimbal_speed_rad_s=self.number(data, "gimbal_speed_rad_s", path, 12.5, positive=True),
+            sigma_m=self.number(data, "sigma_m", path),
+            thrust_min_n=low,
+            thrust_max_n=high,
+            time_constant_s=self.number(data, "time_constant_s", path, 0.025, positive=True),
+        )
+
+    def point_mass(self, data: dict, path: str) -> PointMass:
+        self.table(data, path, {"name", "link", "position_m", "mass_kg", "note"})
+        return PointMass(
+            name=self.string(data, "name", path),
+            link=self.string(data, "link", path),
+            position_m=self.vector(data, "position_m", path),
+            mass_kg=self.number(data, "mass_kg", path, positive=True),
+        )
+
+    def loop(self, data: Any) -> Loop:
+        self.table(data, "loop", {"link", "target", "origin_m", "rpy_rad", "winding", "note"})
+        return Loop(
+            link=self.string(data, "link", "loop"),
+            target=self.string(data, "target", "loop"),
+            origin_m=self.vector(data, "origin_m", "loop", (0.0, 0.0, 0.0)),
+            rpy_rad=self.vector(data, "rpy_rad", "loop", (0.0, 0.0, 0.0)),
+            winding=self.integer(data, "winding", "loop", 1, low=-3, high=3),
+        )
+
+    def gains(self, data: dict, key: str, default: tuple[float, float, float, float]) -> PidGains:
+        path = f"control.{key}"
+        if key not in data:
+            return PidGains(*default)
+        table = self.table(data[key], path, {"p", "i", "d", "integral_limit"})
+        return PidGains(
+            p=self.number(table, "p", path, default[0], non_negative=True),
+            i=self.number(table, "i", path, default[1], non_negative=True),
+            d=self.number(table, "d", path, default[2], non_negative=True),
+            integral_limit=self.number(
+                table, "integral_limit", path, default[3], non_negative=True
+            ),
+        )
+
+    def control(self, data: Any) -> ControlSettings:
+        data = self.table(
+            data or {},
+            "control",
+            {
+                "rate_hz",
+                "q_rate_hz",
+                "objective",
+                "weight_z",
+                "weight_y",
+                "xy",
+                "z",
+                "roll_pitch",
+                "yaw",
+                "max_tilt_command_rad",
+                "note",
+            },
+        )
+        rate = self.number(data, "rate_hz", "control", 200.0, positive=True)
+        q_rate = self.number(data, "q_rate_hz", "control", 20.0, positive=True)
+        if q_rate > rate:
+            raise self.fail("control.q_rate_hz", f"{q_rate} Hz is above the control rate {rate}")
+        return ControlSettings(
+            rate_hz=rate,
+            q_rate_hz=q_rate,
+            objective=self.string(
+                data,
+                "objective",
+                "control",
+                "thrust-difference",
+                choices=("thrust", "thrust-difference"),
+            ),
+            weight_z=self.number(data, "weight_z", "control", 1.0, positive=True),
+            weight_y=self.number(data, "weight_y", "control", 10.0, positive=True),
+            xy=self.gains(data, "xy", (3.0, 1.0, 2.0, 2.0)),
+            z=self.gains(data, "z", (5.0, 1.5, 2.5, 3.0)),
+            roll_pitch=self.gains(data, "roll_pitch", (20.0, 1.0, 8.0, 2.0)),
+            yaw=self.gains(data, "yaw", (4.0, 2.0, 1.0, 1.0)),
+            max_tilt_command_rad=self.number(
+                data, "max_tilt_command_rad", "control", 0.3, positive=True
+            ),
+        )
+
+    def sensors(self, data: Any) -> SensorSettings:
+        data = self.table(
+            data or {},
+            "sensors",
+            {
+                "mocap_rate_hz",
+                "mocap_latency_s",
+                "mocap_position_noise_m",
+                "mocap_angle_noise_rad",
+                "imu_rate_hz",
+                "gyro_noise_rad_s",
+                "accel_noise_m_s2",
+                "encoder_counts_per_rev",
+                "note",
+            },
+        )
+        return SensorSettings(
+            mocap_rate_hz=self.number(data, "mocap_rate_hz", "sensors", 100.0, positive=True),
+            mocap_latency_s=self.number(
+                data, "mocap_latency_s", "sensors", 0.01, non_negative=True
+            ),
+            mocap_position_noise_m=self.number(
+                data, "mocap_position_noise_m", "sensors", 5e-4, non_negative=True
+            ),
+            mocap_angle_noise_rad=self.number(
+                data, "mocap_angle_noise_rad", "sensors", 2e-3, non_negative=True
+            ),
+            imu_rate_hz=self.number(data, "imu_rate_hz", "sensors", 1000.0, positive=True),
+            gyro_noise_rad_s=self.number(
+                data, "gyro_noise_rad_s", "sensors", 0.005, non_negative=True
+            ),
+            accel_noise_m_s2=self.number(
+                data, "accel_noise_m_s2", "sensors", 0.05, non_negative=True
+            ),
+            encoder_counts_per_rev=self.integer(
+                data, "encoder_counts_per_rev", "sensors", 4096, low=1, high=1 << 24
+            ),
+        )
+
+    # -- the whole file ----------------------------------------------------------------------
+    def description(self, data: dict, text: str) -> Description:
+        self.table(
+            data,
+            "",
+            {
+                "name",
+                "summary",
+                "base_link",
+                "flexible_thruster",
+                "links",
+                "joints",
+                "thrusters",
+                "masses",
+                "loop",
+                "control",
+                "sensors",
+                "sim",
+            },
+        )
+        links = self.items(data, "links", self.link)
+        joints = self.items(data, "joints", self.joint, required=False)
+        thrusters = self.items(data, "thrusters", self.thruster)
+        masses = self.items(data, "masses", self.point_mass, required=False)
+        loop = self.loop(data["loop"]) if "loop" in data else None
+        sim = data.get("sim", {})
+        if not isinstance(sim, dict):
+            raise self.fail("sim", "expected a table")
+
+        link_names = [link.name for link in links]
+        self.unique(link_names, "links")
+        by_name = {link.name: link for link in links}
+        base = self.string(data, "base_link", "", links[0].name if links else None)
+        if base not in by_name:
+            raise self.fail("base_link", f"no link named {base!r}")
+        if not isinstance(by_name[base], RigidLink):
+            raise self.fail("base_link", "the base link must be rigid")
+
+        joints = tuple(self.placed_joint(j, i, by_name) for i, j in enumerate(joints))
+        self.unique(
+            [j.name for j in joints]
+            + [n for link in links if isinstance(link, FlexibleLink) for n in link.joint_names],
+            "joints",
+        )
+        self.check_tree(base, link_names, joints)
+
+        self.unique([t.name for t in thrusters], "thrusters")
+        for index, thruster in enumerate(thrusters):
+            self.rigid_owner(thruster.link, by_name, f"thrusters[{index}].link")
+        if not thrusters:
+            raise self.fail("thrusters", "a robot needs at least one thruster")
+        for index, mass in enumerate(masses):
+            self.rigid_owner(mass.link, by_name, f"masses[{index}].link")
+        if loop is not None:
+            for key in ("link", "target"):
+                name = getattr(loop, key)
+                if name not in by_name:
+                    raise self.fail(f"loop.{key}", f"no link named {name!r}")
+            if loop.link == loop.target:
+                raise self.fail("loop.target", "a loop must join two different links")
+        flexible_thruster = data.get("flexible_thruster")
+        if flexible_thruster is not None:
+            flexible_thruster = self.string(data, "flexible_thruster", "")
+            if flexible_thruster not in {t.name for t in thrusters}:
+                raise self.fail("flexible_thruster", f"no thruster named {flexible_thruster!r}")
+
+        return Description(
+            name=self.string(data, "name", ""),
+            summary=self.string(data, "summary", "", ""),
+            source=self.source,
+            text=text,
+            base_link=base,
+            links=links,
+            joints=joints,
+            thrusters=thrusters,
+            masses=masses,
+            loop=loop,
+            flexible_thruster=flexible_thruster,
+            control=self.control(data.get("control")),
+            sensors=self.sensors(data.get("sensors")),
+            sim=sim,
+        )
+
+    def unique(self, names: list[str], what: str) -> None:
+        seen: set[str] = set()
+        for name in names:
+            if name in seen:
+                raise self.fail(what, f"the name {name!r} is used twice")
+            seen.add(name)
+
+    def rigid_owner(self, name: str, by_name: dict, path: str) -> None:
+        if name not in by_name:
+            raise self.fail(path, f"no link named {name!r}")
+        if not isinstance(by_name[name], RigidLink):
+            raise self.fail(path, f"{name!r} is flexible: mount it on a rigid link or unit")
+
+    def placed_joint(self, joint: Joint, index: int, by_name: dict) -> Joint:
+        path = f"joints[{index}]"
+        for key in ("parent", "child"):
+            if getattr(joint, key) not in by_name:
+                raise self.fail(f"{path}.{key}", f"no link named {getattr(joint, key)!r}")
+        if not math.isnan(joint.origin_m[0]):
+            return joint
+        parent = by_name[joint.parent]
+        origin = (0.0 if isinstance(parent, FlexibleLink) else parent.length_m, 0.0, 0.0)
+        return Joint(**{**joint.__dict__, "origin_m": origin})
+
+    def check_tree(self, base: str, link_names: list[str], joints: tuple[Joint, ...]) -> None:
+        """The joints must make a tree rooted at the base: one parent per link, all reached."""
+        parent_of: dict[str, str] = {}
+        for index, joint in enumerate(joints):
+            if joint.child in parent_of:
+                raise self.fail(
+                    f"joints[{index}].child",
+                    f"{joint.child!r} already has a parent (close loops with [loop])",
+                )
+            if joint.child == base:
+                raise self.fail(f"joints[{index}].child", "the base link cannot be a child")
+            parent_of[joint.child] = joint.parent
+        for name in link_names:
+            seen = {name}
+            node = name
+            while node != base:
+                if node not in parent_of:
+                    raise self.fail("joints", f"link {name!r} is not connected to the base")
+                node = parent_of[node]
+                if node in seen:
+                    raise self.fail("joints", f"the joints make a cycle through {node!r}")
+                seen.add(node)
+
+
+def _design_stiffness(name: str, reader: _Reader, path: str):
+    try:
+        from flexair.design import builtin_stiffness
+    except ImportError:  # pragma: no cover - the design module ships with flexair
+        raise reader.fail(path, "leaf-spring designs are not available") from None
+    try:
+        return builtin_stiffness(name)
+    except (KeyError, FileNotFoundError, ValueError) as error:
+        raise reader.fail(path, f"unknown leaf-spring design {name!r} ({error})") from None

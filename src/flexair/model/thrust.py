@@ -1,0 +1,156 @@
+"""The thrust model and the wrench-allocation matrix Q(q), built here and nowhere else.
+
+A vectoring thruster is two virtual thrusters at the same point (paper Fig. 3b): a vertical one
+along the rotor axis at zero gimbal angle (u_iz) and a horizontal one along
+u_iy = gimbal_axis x u_iz, so a positive gimbal angle phi tilts the rotor by a positive rotation
+about the gimbal axis and lambda_iz u_iz + lambda_iy u_iy = lambda_total * u(phi).
+lambda_full orders them as eq. (3): (z, y) pairs of the vectoring thrusters, then the fixed ones.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from flexair.description import Description
+
+WRENCH_ROWS = ("fx", "fy", "fz", "tx", "ty", "tz")
+
+
+@dataclass(frozen=True)
+class ThrustLayout:
+    """Which thruster owns which columns of Q and entries of lambda_full, and their bounds."""
+
+    names: tuple[str, ...]  # physical thrusters in lambda_full order
+    vectoring: tuple[bool, ...]
+    columns: tuple[tuple[int, ...], ...]  # per thruster: (z, y) or (single,)
+    sigma_m: np.ndarray  # per physical thruster
+    lower_n: np.ndarray  # per column of Q
+    upper_n: np.ndarray
+    weights: np.ndarray  # diag of W (eq. 10)
+    total_max_n: np.ndarray  # per physical thruster
+    total_min_n: np.ndarray
+
+    @property
+    def n_columns(self) -> int:
+        return len(self.lower_n)
+
+    @property
+    def column_owner(self) -> np.ndarray:
+        """The physical thruster of each column of Q."""
+        return np.array([i for i, cols in enumerate(self.columns) for _ in cols])
+
+    @property
+    def column_is_y(self) -> np.ndarray:
+        """True for the horizontal virtual thruster of a vectoring pair."""
+        return np.array([k == 1 for cols in self.columns for k in range(len(cols))])
+
+    @property
+    def n_thrusters(self) -> int:
+        return len(self.names)
+
+    def column_labels(self) -> list[str]:
+        labels = []
+        for name, cols in zip(self.names, self.columns, strict=True):
+            labels += [f"{name}.z", f"{name}.y"] if len(cols) == 2 else [name]
+        return labels
+
+
+def thrust_layout(
+    description: Description, weight_z: float | None = None, weight_y: float | None = None
+) -> ThrustLayout:
+    """Order the thrusters as eq. (3) and build bounds and the weights of eq. (10).
+
+    A vectoring thruster's vertical virtual thrust is bounded by [thrust_min, thrust_max] and its
+    horizontal one by +-thrust_max (as the authors' allocator); the total is clipped afterwards.
+    """
+    wz = description.control.weight_z if weight_z is None else weight_z
+    wy = description.control.weight_y if weight_y is None else weight_y
+    ordered = [t for t in description.thrusters if t.kind == "vectoring"]
+    ordered += [t for t in description.thrusters if t.kind == "fixed"]
+    columns, lower, upper, weights = [], [], [], []
+    for thruster in ordered:
+        start = len(lower)
+        if thruster.kind == "vectoring":
+            columns.append((start, start + 1))
+            lower += [thruster.thrust_min_n, -thruster.thrust_max_n]
+            upper += [thruster.thrust_max_n, thruster.thrust_max_n]
+            weights += [wz, wy]
+        else:
+            columns.append((start,))
+            lower.append(thruster.thrust_min_n)
+            upper.append(thruster.thrust_max_n)
+            weights.append(wz)
+    return ThrustLayout(
+        names=tuple(t.name for t in ordered),
+        vectoring=tuple(t.kind == "vectoring" for t in ordered),
+        columns=tuple(columns),
+        sigma_m=np.array([t.sigma_m for t in ordered]),
+        lower_n=np.array(lower),
+        upper_n=np.array(upper),
+        weights=np.array(weights),
+        total_max_n=np.array([t.thrust_max_n for t in ordered]),
+        total_min_n=np.array([t.thrust_min_n for t in ordered]),
+    )
+
+
+def unit_wrench(u: np.ndarray, p: np.ndarray, sigma: float) -> np.ndarray:
+    """Eq. (5): the wrench of a unit thrust along u at p, with reaction torque sigma * u."""
+    return np.concatenate([u, np.cross(p, u) + sigma * u])
+
+
+def allocation_matrix(
+    layout: ThrustLayout,
+    positions: np.ndarray,
+    axes_z: np.ndarray,
+    axes_y: np.ndarray,
+    out: np.ndarray | None = None,
+) -> np.ndarray:
+    """Eq. (6): Q (6 x N) from thruster positions p_i (CoG frame) and virtual axes u_iz, u_iy.
+
+    ``positions``, ``axes_z`` and ``axes_y`` have one row per physical thruster (``axes_y`` rows
+    of fixed thrusters are ignored). Column k is ``unit_wrench`` of its virtual thruster,
+    computed for all columns at once.
+    """
+    owner = layout.column_owner
+    u = np.where(layout.column_is_y[:, None], axes_y[owner], axes_z[owner])
+    p = positions[owner]
+    sigma = layout.sigma_m[owner]
+    Q = np.empty((6, layout.n_columns)) if out is None else out
+    Q[:3] = u.T
+    Q[3] = p[:, 1] * u[:, 2] - p[:, 2] * u[:, 1] + sigma * u[:, 0]
+    Q[4] = p[:, 2] * u[:, 0] - p[:, 0] * u[:, 2] + sigma * u[:, 1]
+    Q[5] = p[:, 0] * u[:, 1] - p[:, 1] * u[:, 0] + sigma * u[:, 2]
+    return Q
+
+
+def thrust_commands(layout: ThrustLayout, lambda_full: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Eqs. (1)-(2): per physical thruster the total thrust and the gimbal angle phi.
+
+    phi is 0 for a fixed thruster. The total of a vectoring thruster is clipped to its bounds
+    (the QP bounds the two components as a box, whose corners exceed thrust_max).
+    """
+    total = np.empty(layout.n_thrusters)
+    phi = np.zeros(layout.n_thrusters)
+    for i, cols in enumerate(layout.columns):
+        if len(cols) == 2:
+            z, y = lambda_full[cols[0]], lambda_full[cols[1]]
+            total[i] = np.hypot(z, y)
+            phi[i] = np.arctan2(y, z)
+        else:
+            total[i] = lambda_full[cols[0]]
+    total = np.clip(np.nan_to_num(total), layout.total_min_n, layout.total_max_n)
+    return total, np.nan_to_num(phi)
+
+
+def virtual_thrusts(layout: ThrustLayout, total: np.ndarray, phi: np.ndarray) -> np.ndarray:
+    """The inverse of ``thrust_commands``: lambda_full from totals and gimbal angles."""
+    lambda_full = np.empty(layout.n_columns)
+    for i, cols in enumerate(layout.columns):
+        if len(cols) == 2:
+            lambda_full[cols[0]] = total[i] * np.cos(phi[i])
+            lambda_full[cols[1]] = total[i] * np.sin(phi[i])
+        else:
+            lambda_full[cols[0]] = total[i]
+    return lambda_full
