@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 from flexair.errors import FlexairError
 
@@ -22,3 +23,16 @@ def parse_assignments(items: list[str], option: str) -> dict[str, float]:
             raise FlexairError(f"{option} {item!r}: the value must be finite")
         values[name.strip()] = value
     return values
+
+
+def output_dir(requested: str | None, default: Path, overwrite: bool) -> Path:
+    """The folder a command writes into; refuses to mix with a previous run's unless asked."""
+    out = Path(requested) if requested else default
+    if out.exists() and any(out.iterdir()) and not overwrite:
+        raise FlexairError(f"{out} already holds a previous run (use --overwrite or --out DIR)")
+    if out.exists() and overwrite:
+        import shutil
+
+        shutil.rmtree(out)
+    out.mkdir(parents=True, exist_ok=True)
+    return out

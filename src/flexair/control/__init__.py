@@ -1,6 +1,7 @@
 """Control: PID pose control, the two-rate scheduling of Q, and the Controller facade."""
 
 from flexair.control.controller import Controller, ControllerSettings
+from flexair.control.estimator import Estimator, EstimatorSettings
 from flexair.control.pid import Pid
 from flexair.control.pose import MassProperties, PoseController, attitude_error, desired_rotation
 from flexair.control.types import Command, Setpoint, StateEstimate
@@ -9,6 +10,8 @@ __all__ = [
     "Command",
     "Controller",
     "ControllerSettings",
+    "Estimator",
+    "EstimatorSettings",
     "MassProperties",
     "Pid",
     "PoseController",

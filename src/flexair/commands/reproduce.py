@@ -1,0 +1,46 @@
+"""``flexair reproduce``: the paper's vibration-suppression experiments, results and report."""
+
+from __future__ import annotations
+
+import argparse
+import time
+from pathlib import Path
+
+from flexair.commands.common import output_dir
+from flexair.experiments import EXPERIMENTS, reproduce
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    parser = subparsers.add_parser(
+        "reproduce", help="run the paper's experiments in simulation and write the report",
+        description="Run every experiment of the paper's Sec. VI-B (both arms, several seeds), "
+        "then write results.json, figures, report.html and report.md. Experiments: "
+        + ", ".join(EXPERIMENTS))
+    parser.add_argument("--quick", action="store_true",
+                        help="shorter runs, one seed (every experiment still runs)")
+    parser.add_argument("--only", nargs="+", metavar="NAME", help="run only these experiments")
+    parser.add_argument("--seed", type=int, default=0, help="first seed")
+    parser.add_argument("--seeds", type=int, default=None,
+                        help="seeds per arm (default 5, or 1 with --quick)")
+    parser.add_argument("--workers", type=int, default=None, help="parallel runs (default: cores)")
+    parser.add_argument("--out", default=None, metavar="DIR",
+                        help="output folder (default flexair-out/reproduce)")
+    parser.add_argument("--overwrite", action="store_true",
+                        help="replace a previous run's folder (the default folder is replaced)")
+    parser.set_defaults(func=main)
+
+
+def main(args: argparse.Namespace) -> int:
+    default = Path("flexair-out") / "reproduce"
+    overwrite = args.overwrite or args.out is None  # the default folder is always the latest run
+    out = output_dir(args.out, default, overwrite)
+    started = time.perf_counter()
+    summary = reproduce(out, only=args.only, quick=args.quick, seeds=args.seeds,
+                        first_seed=args.seed, workers=args.workers)
+    elapsed = time.perf_counter() - started
+    print()
+    for name, experiment in summary["experiments"].items():
+        print(f"{name:>24}: {experiment['verdict']:<15} {experiment['verdict_explanation']}")
+    print(f"\nfinished in {elapsed:.0f} s; report: {summary['paths']['html']}")
+    print(f"results: {out / 'results.json'}")
+    return 0

@@ -1,0 +1,78 @@
+"""``flexair sim ROBOT --scenario NAME [...]``: fly one scenario in MuJoCo."""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+from tqdm import tqdm
+
+from flexair.commands.common import output_dir
+from flexair.control import ControllerSettings
+from flexair.description import load_robot
+from flexair.errors import FlexairError
+from flexair.sim.runner import RunSettings, run
+from flexair.sim.scenario import builtin_scenarios
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    parser = subparsers.add_parser(
+        "sim", help="fly a scenario in the MuJoCo simulator",
+        description="Fly SCENARIO with ROBOT in MuJoCo (physics 1 kHz, control 200 Hz), save the "
+        "log (log.npz + run.json) and print a summary.")
+    parser.add_argument("robot", help="built-in robot (loop-link, serial-link) or a TOML path")
+    parser.add_argument("--scenario", default="hover",
+                        help="hover, takeoff, land, morph (loop-link), bend (serial-link)")
+    parser.add_argument("--objective", choices=("thrust", "thrust-difference"), default=None)
+    parser.add_argument("--q-rate", type=float, default=None, metavar="HZ",
+                        help="Q update rate (default: the robot's; 0 = every control cycle)")
+    parser.add_argument("--duration", type=float, default=None, metavar="S")
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--thrust5-pose", choices=("mocap", "model"), default="mocap",
+                        help="where the controller takes thrust5's p5, u5 from")
+    parser.add_argument("--out", default=None, metavar="DIR",
+                        help="output folder (default flexair-out/sim/ROBOT-SCENARIO)")
+    parser.add_argument("--overwrite", action="store_true",
+                        help="replace an existing output folder")
+    parser.add_argument("--json", action="store_true", help="print the summary as JSON")
+    parser.set_defaults(func=main)
+
+
+def main(args: argparse.Namespace) -> int:
+    description = load_robot(args.robot)
+    scenarios = builtin_scenarios(description.name)
+    if args.scenario not in scenarios:
+        raise FlexairError(f"unknown scenario {args.scenario!r} for {description.name} "
+                           f"(scenarios: {', '.join(scenarios)})")
+    scenario = scenarios[args.scenario]
+    if args.duration is not None:
+        if not args.duration > 0:
+            raise FlexairError("--duration must be positive")
+        scenario = scenario.with_duration(args.duration)
+    overrides = {}
+    if args.objective:
+        overrides["objective"] = args.objective
+    if args.q_rate is not None:
+        if args.q_rate < 0:
+            raise FlexairError("--q-rate must be >= 0 (0: every control cycle)")
+        overrides["q_rate_hz"] = None if args.q_rate == 0 else args.q_rate
+    controller = ControllerSettings.from_description(description, **overrides)
+    settings = RunSettings(controller=controller, seed=args.seed,
+                           thrust5_pose_source=args.thrust5_pose)
+    out = output_dir(args.out, Path("flexair-out") / "sim" / f"{description.name}-{scenario.name}",
+                     args.overwrite)
+    with tqdm(total=scenario.duration_s, unit="sim-s", disable=args.json,
+              bar_format="{l_bar}{bar}| {n:.1f}/{total:.1f} s [{elapsed}<{remaining}]") as bar:
+        def progress(t: float) -> None:
+            bar.update(t - bar.n)
+
+        result = run(description, scenario, settings, out_dir=out, progress=progress)
+        bar.update(max(0.0, result.duration_s - bar.n))
+    summary = result.summary()
+    if args.json:
+        print(json.dumps(summary, indent=2))
+    else:
+        for key, value in summary.items():
+            print(f"{key:>16}: {value}")
+    return 0 if result.status == "ok" else 1

@@ -1,0 +1,93 @@
+"""State estimation from motion capture and an IMU, as on the prototypes (paper Sec. VI-A).
+
+Position and attitude come from motion capture; the angular velocity from the gyro, which also
+carries the attitude forward between samples. Between
+motion-capture samples (and through dropouts) the position and velocity are predicted with the
+accelerometer; each new sample corrects them with a fixed-gain (alpha-beta) filter. A sample
+that jumps further than ``outlier_m`` from the prediction is rejected and counted. NaN readings
+are ignored: the estimate keeps predicting and ``mocap_age_s`` grows, which callers can use as a
+failsafe signal.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from flexair.control.types import StateEstimate
+
+GRAVITY = np.array([0.0, 0.0, -9.80665])
+
+
+@dataclass(frozen=True)
+class EstimatorSettings:
+    position_gain: float = 0.5  # alpha: fraction of the position innovation taken per sample
+    velocity_gain_hz: float = 8.0  # beta / T: velocity correction (m/s) per metre of innovation
+    outlier_m: float = 0.25
+    use_accelerometer: bool = True
+
+
+def _exp_so3(w: np.ndarray) -> np.ndarray:
+    angle = float(np.linalg.norm(w))
+    if angle < 1e-12:
+        return np.eye(3)
+    k = w / angle
+    K = np.array([[0.0, -k[2], k[1]], [k[2], 0.0, -k[0]], [-k[1], k[0], 0.0]])
+    return np.eye(3) + np.sin(angle) * K + (1.0 - np.cos(angle)) * (K @ K)
+
+
+class Estimator:
+    """Alpha-beta filter on the base position with IMU prediction; attitude from mocap."""
+
+    def __init__(self, settings: EstimatorSettings | None = None) -> None:
+        self.settings = settings or EstimatorSettings()
+        self.position_m = np.full(3, np.nan)
+        self.velocity_m_s = np.zeros(3)
+        self.rotation = np.eye(3)
+        self.angular_velocity_rad_s = np.zeros(3)
+        self.last_mocap_time_s = -np.inf
+        self.time_s: float | None = None
+        self.rejected = 0
+
+    @property
+    def initialised(self) -> bool:
+        return bool(np.all(np.isfinite(self.position_m)))
+
+    def mocap_age_s(self) -> float:
+        return float("inf") if self.time_s is None else self.time_s - self.last_mocap_time_s
+
+    def update(self, t_s: float, gyro_rad_s: np.ndarray, accel_m_s2: np.ndarray,
+               mocap_time_s: float, mocap_position_m: np.ndarray,
+               mocap_rotation: np.ndarray) -> StateEstimate:
+        dt = 0.0 if self.time_s is None else max(t_s - self.time_s, 0.0)
+        self.time_s = t_s
+        if np.all(np.isfinite(gyro_rad_s)):
+            self.angular_velocity_rad_s = np.asarray(gyro_rad_s, dtype=float).copy()
+        if dt > 0:  # between samples the attitude follows the gyro
+            self.rotation = self.rotation @ _exp_so3(self.angular_velocity_rad_s * dt)
+        if self.initialised and dt > 0:
+            if self.settings.use_accelerometer and np.all(np.isfinite(accel_m_s2)):
+                acceleration = self.rotation @ np.asarray(accel_m_s2) + GRAVITY
+                self.position_m += self.velocity_m_s * dt + 0.5 * acceleration * dt * dt
+                self.velocity_m_s += acceleration * dt
+            else:
+                self.position_m += self.velocity_m_s * dt
+        fresh = (np.isfinite(mocap_time_s) and mocap_time_s > self.last_mocap_time_s
+                 and np.all(np.isfinite(mocap_position_m)) and np.all(np.isfinite(mocap_rotation)))
+        if fresh:
+            measured = np.asarray(mocap_position_m, dtype=float)
+            if not self.initialised:
+                self.position_m = measured.copy()
+                self.velocity_m_s[:] = 0.0
+            else:
+                innovation = measured - self.position_m
+                if np.linalg.norm(innovation) > self.settings.outlier_m:
+                    self.rejected += 1
+                else:
+                    self.position_m += self.settings.position_gain * innovation
+                    self.velocity_m_s += self.settings.velocity_gain_hz * innovation
+            self.rotation = np.asarray(mocap_rotation, dtype=float).copy()
+            self.last_mocap_time_s = float(mocap_time_s)
+        return StateEstimate(self.position_m.copy(), self.rotation.copy(),
+                             self.velocity_m_s.copy(), self.angular_velocity_rad_s.copy())

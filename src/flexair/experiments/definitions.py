@@ -1,0 +1,165 @@
+"""The paper's vibration-suppression experiments (Sec. VI-B) as data.
+
+An experiment is a robot, a scenario, two arms that differ only in the controller setting being
+compared, the signals analysed and the paper's figures to put beside the simulation's. Both arms
+fly the same scenario with the same seed.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from flexair.sim.scenario import BendMove, JointMove, Scenario
+
+
+@dataclass(frozen=True)
+class Arm:
+    label: str
+    role: str  # "baseline" | "proposed"
+    controller: dict  # ControllerSettings overrides
+    run: dict = field(default_factory=dict)  # RunSettings overrides (e.g. thrust5_pose_source)
+
+
+@dataclass(frozen=True)
+class PaperFigure:
+    baseline: float | None
+    proposed: float | None
+    frequency_hz: float | None
+    note: str = ""
+
+
+@dataclass(frozen=True)
+class Experiment:
+    name: str
+    title: str
+    robot: str
+    scenario: Scenario
+    arms: tuple[Arm, Arm]
+    band_hz: tuple[float, float]
+    paper: dict  # signal -> PaperFigure
+    paper_outcome: str
+    quick_duration_s: float
+    criterion: str  # what counts as reproducing the finding, stated up front
+    kind: str = "spectral"  # "spectral" (peak reduction) | "takeoff" (failure vs survival)
+
+
+LOW_Q_HZ = 20.0
+
+LOOP_MORPH = Scenario(
+    "loop-morph",
+    "loop-link hovering in the O shape, then q1 = q3 -> 1.5 rad at the joints' 0.1755 rad/s",
+    duration_s=45.0,
+    start_on_ground=False,
+    joint_moves=(JointMove(2.0, {"q1": 1.5, "q3": 1.5}),),
+    settle_time_s=2.0,
+    analysis_window_s=(15.0, 45.0),
+)
+
+SERIAL_BEND = Scenario(
+    "serial-bend",
+    "serial-link hovering, then the flexible link bent by tendon to q4 + q5 = 1.0 rad",
+    duration_s=35.0,
+    start_on_ground=False,
+    bend_moves=(BendMove(2.0, "flex", 1.0),),
+    settle_time_s=2.0,
+    analysis_window_s=(8.0, 35.0),
+)
+
+SERIAL_TAKEOFF = Scenario(
+    "serial-takeoff",
+    "serial-link with its flexible link bent (q4 + q5 = 1.0 rad) taking off from the ground",
+    duration_s=20.0,
+    start_on_ground=True,
+    bend_moves=(BendMove(0.0, "flex", 1.0),),
+    takeoff_start_s=1.0,
+    takeoff_duration_s=2.5,
+    settle_time_s=6.0,
+    analysis_window_s=(4.0, 20.0),
+)
+
+EXPERIMENTS: dict[str, Experiment] = {
+    e.name: e
+    for e in (
+        Experiment(
+            name="loop-objective",
+            title="Loop-link in-air morphing: thrust minimisation vs "
+                  "thrust-difference minimisation",
+            robot="loop-link",
+            scenario=LOOP_MORPH,
+            arms=(
+                Arm("thrust-min", "baseline", {"objective": "thrust", "q_rate_hz": LOW_Q_HZ}),
+                Arm("thrust-difference-min", "proposed",
+                    {"objective": "thrust-difference", "q_rate_hz": LOW_Q_HZ}),
+            ),
+            band_hz=(1.0, 8.0),
+            paper={"lambda5": PaperFigure(2.87, 0.19, 3.0),
+                   "psi_roll": PaperFigure(0.051, 0.0085, 3.0)},
+            paper_outcome="large oscillation at ~3 Hz with thrust minimisation; suppressed with "
+                          "thrust-difference minimisation",
+            quick_duration_s=20.0,
+            criterion="the proposed arm lowers the dominant peak of lambda5 and of psi_roll by at "
+                      "least 50 % and the baseline's peak lies in the band of the links' modes",
+        ),
+        Experiment(
+            name="serial-objective",
+            title="Serial-link in-air morphing (q4 + q5 = 1.0 rad): thrust minimisation vs "
+                  "thrust-difference minimisation",
+            robot="serial-link",
+            scenario=SERIAL_BEND,
+            arms=(
+                Arm("thrust-min", "baseline", {"objective": "thrust", "q_rate_hz": LOW_Q_HZ}),
+                Arm("thrust-difference-min", "proposed",
+                    {"objective": "thrust-difference", "q_rate_hz": LOW_Q_HZ}),
+            ),
+            band_hz=(1.0, 8.0),
+            paper={"lambda5": PaperFigure(1.154, 0.064, 2.0),
+                   "psi_roll": PaperFigure(0.321, 0.042, 2.0, "baseline landed at ~13 s")},
+            paper_outcome="large oscillation at ~2 Hz with thrust minimisation (landed at ~13 s);"
+                          " -87 % roll peak with thrust-difference minimisation",
+            quick_duration_s=16.0,
+            criterion="the proposed arm lowers the dominant peak of lambda5 and of psi_roll by at "
+                      "least 50 % and the baseline's peak lies in the band of the links' modes",
+        ),
+        Experiment(
+            name="loop-q-rate",
+            title="Loop-link in-air morphing: Q every cycle (200 Hz) vs Q at 20 Hz "
+                  "(thrust-difference minimisation in both)",
+            robot="loop-link",
+            scenario=LOOP_MORPH,
+            arms=(
+                Arm("Q-200Hz", "baseline", {"objective": "thrust-difference", "q_rate_hz": None}),
+                Arm("Q-20Hz", "proposed",
+                    {"objective": "thrust-difference", "q_rate_hz": LOW_Q_HZ}),
+            ),
+            band_hz=(1.0, 8.0),
+            paper={"lambda5": PaperFigure(0.985, 0.031, 3.5),
+                   "psi_roll": PaperFigure(0.05, 0.0006, 3.5)},
+            paper_outcome="large oscillation at ~3.5 Hz with Q at 200 Hz; suppressed with Q at "
+                          "<= 20 Hz",
+            quick_duration_s=20.0,
+            criterion="the 20 Hz arm lowers the dominant peak of lambda5 and of psi_roll by at "
+                      "least 50 % and the 200 Hz arm's peak lies in the band of the links' modes",
+        ),
+        Experiment(
+            name="serial-takeoff-q-rate",
+            title="Serial-link takeoff with the flexible link bent: Q every cycle vs Q at 20 Hz",
+            robot="serial-link",
+            scenario=SERIAL_TAKEOFF,
+            arms=(
+                Arm("Q-200Hz", "baseline", {"objective": "thrust-difference", "q_rate_hz": None}),
+                Arm("Q-20Hz", "proposed",
+                    {"objective": "thrust-difference", "q_rate_hz": LOW_Q_HZ}),
+            ),
+            band_hz=(1.0, 8.0),
+            paper={"lambda5": PaperFigure(None, None, None),
+                   "psi_roll": PaperFigure(None, None, None)},
+            paper_outcome="fast Q: large oscillation right after takeoff, failed takeoff; slow Q:"
+                          " transient oscillation that damps out, stable flight",
+            quick_duration_s=12.0,
+            criterion="the fast-Q arm fails (tilt beyond 1 rad, a link on the ground, or "
+                      "divergence) or its psi_roll peak is at least twice the slow-Q arm's, "
+                      "while the slow-Q arm flies to the end",
+            kind="takeoff",
+        ),
+    )
+}

@@ -1,0 +1,177 @@
+"""The reproduce report: the paper's figures beside the simulation's, per experiment and signal.
+
+Every number and figure here is computed from this run's logs. Where the simulation does not
+show a finding, the verdict says so; the mechanism notes explain what the model predicts and
+what the measured diagnostics (lambda5's mean, the null-space component, saturation) show.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from flexair.analysis import amplitude_spectrum
+from flexair.report import Report, Status
+from flexair.report.figures import arm_comparison_figure, bar_summary_figure
+
+UNITS = {"lambda5": "N", "psi_roll": "rad"}
+
+MECHANISM = {
+    "loop-objective": (
+        "Why thrust-difference minimisation can suppress the vibration, from the model: Q(q) "
+        "is rebuilt from thrust5's measured pose, so a twist or out-of-plane bend of the "
+        "flexible link changes u5 and the columns of Q. The minimum-thrust solution "
+        "lambda* = W^-1 Q^T (Q W^-1 Q^T)^-1 w then jumps to a new point of the null space on "
+        "every Q update, a redistribution among the thrusters that the wrench does not need; "
+        "that redistribution drives lambda5, which bends and twists the link again, closing a "
+        "loop lambda5 -> twist -> u5 -> Q -> lambda5. Thrust-difference minimisation keeps the "
+        "previous solution and adds only the W-smallest change that meets the new wrench, so a "
+        "change of Q moves lambda only as much as the wrench error demands: the loop's gain drops."
+    ),
+    "serial-objective": (
+        "As for the loop-link robot: with thrust5's pose from motion capture, the bent link's "
+        "roll changes u5 and Q; the minimum-thrust objective answers every such change with a "
+        "redistribution of all thrusts, the thrust-difference objective only with the change "
+        "the wrench needs."
+    ),
+    "loop-q-rate": (
+        "Holding Q for 50 ms (20 Hz) turns the measured configuration into a staircase: the "
+        "allocation sees u5 change only every 10th cycle. The paper explains the benefit as "
+        "filtering high-frequency configuration changes; the sample-and-hold also adds about "
+        "half a period (25 ms) of lag to the loop lambda5 -> twist -> u5 -> Q, which changes the "
+        "loop's phase at the link's mode. The diagnostics (lambda5's mean, the null-space "
+        "component) tell whether the arms flew at the same operating point."
+    ),
+    "serial-takeoff-q-rate": (
+        "At takeoff the bent link is loaded by thrust5 for the first time; with Q every cycle, "
+        "each measured change of u5 reaches the allocation at once, with Q at 20 Hz it is held."
+    ),
+}
+
+
+def _fmt(value, digits: int = 3) -> str:
+    if value is None:
+        return "-"
+    if isinstance(value, float) and not np.isfinite(value):
+        return "-"
+    return f"{value:.{digits}g}"
+
+
+def _spread_text(spread: dict, digits: int = 3) -> str:
+    if not spread or spread.get("median") is None:
+        return "-"
+    if spread["n"] == 1 or spread["min"] == spread["max"]:
+        return _fmt(spread["median"], digits)
+    return (f"{_fmt(spread['median'], digits)} [{_fmt(spread['min'], digits)}-"
+            f"{_fmt(spread['max'], digits)}]")
+
+
+def _status_cell(verdict: str) -> Status:
+    return Status({"reproduced": "ok", "partial": "partial", "not-reproduced": "not-reproduced",
+                   "not-run": "skipped"}.get(verdict, "failed"), verdict)
+
+
+def write_report(summary: dict, results: list[dict], out_dir: Path) -> dict:
+    report = Report("flexair: the paper's vibration-suppression experiments in simulation")
+    seeds = summary["seeds"]
+    report.paragraph(
+        f"Mode: **{'quick' if summary['quick'] else 'full'}**, seeds {seeds[0]}-{seeds[-1]} "
+        f"({len(seeds)} per arm), wall time {summary['elapsed_s']:.0f} s. Signals: thrust5's "
+        "command lambda5 and thrust5's true roll psi_roll; single-sided Hann-windowed FFT "
+        "amplitude over each scenario's analysis window; the dominant peak in the stated band. "
+        "Simulation values are the median over seeds with [min-max]."
+    )
+    rows = []
+    bars = []
+    for name, exp in summary["experiments"].items():
+        baseline, proposed = list(exp["arms"])
+        for signal in ("lambda5", "psi_roll"):
+            paper = exp["paper"][signal]
+            b = exp["arms"][baseline]["signals"][signal]
+            p = exp["arms"][proposed]["signals"][signal]
+            rows.append([
+                name, f"{signal} ({UNITS[signal]})",
+                _fmt(paper["baseline"]), _fmt(paper["proposed"]),
+                _fmt(paper["reduction_percent"], 3),
+                _spread_text(b["peak_amplitude"]), _spread_text(p["peak_amplitude"]),
+                _spread_text(exp["reduction_percent"][signal], 3),
+                _spread_text(b["peak_frequency_hz"], 2),
+                _status_cell(exp["verdict"]),
+            ])
+            bars.append({"label": f"{name}\n{signal}", "unit": UNITS[signal],
+                         "paper": paper["baseline"],
+                         "simulation": b["peak_amplitude"]["median"]})
+    report.heading("Results beside the paper's", 2)
+    report.table(["experiment", "signal", "paper baseline", "paper proposed", "paper -%",
+                  "sim baseline", "sim proposed", "sim -%", "sim baseline f (Hz)", "verdict"],
+                 rows, caption="Dominant FFT peak amplitudes (baseline arm vs proposed arm)")
+    try:
+        report.figure(bar_summary_figure(bars, title="baseline peaks: paper vs simulation"),
+                      "summary-bars", "Baseline-arm peak amplitudes, paper vs simulation.")
+    except ValueError:
+        pass
+
+    for name, exp in summary["experiments"].items():
+        report.heading(exp["title"], 2)
+        report.paragraph(f"Robot **{exp['robot']}**. Scenario: {exp['scenario']}. "
+                         f"Band {exp['band_hz'][0]:g}-{exp['band_hz'][1]:g} Hz.")
+        report.paragraph(f"Paper: {exp['paper_outcome']}. Criterion: {exp['criterion']}.")
+        report.status(_status_cell(exp["verdict"]).state, exp["verdict"],
+                      exp["verdict_explanation"])
+        arm_rows = []
+        for label, arm in exp["arms"].items():
+            statuses = arm["status"]
+            failures = [f"{r} at {t:.1f} s" for s, r, t in zip(statuses, arm["reasons"],
+                                                                 arm["failed_at_s"], strict=False)
+                        if s != "ok" and t is not None]
+            arm_rows.append([
+                label, arm["role"], f"{statuses.count('ok')}/{len(statuses)} flew",
+                "; ".join(failures) or "-",
+                _spread_text(arm["signals"]["lambda5"]["peak_amplitude"]),
+                _spread_text(arm["signals"]["psi_roll"]["peak_amplitude"]),
+                _spread_text(arm["lambda5_mean"]),
+                _spread_text(arm["nullspace_norm_mean"]),
+                _spread_text(arm["saturated_fraction"], 2),
+            ])
+        report.table(["arm", "role", "flights", "failures", "lambda5 peak (N)",
+                      "psi_roll peak (rad)", "lambda5 mean (N)", "null-space |.| (N)",
+                      "saturated"], arm_rows, caption=f"{name}: per arm, over seeds")
+        figure = _comparison_figure(name, exp, results)
+        if figure is not None:
+            report.figure(figure, f"{name}-seed0",
+                          "Seed 0: lambda5 and psi_roll over time (analysis window shaded) and "
+                          "their amplitude spectra, baseline blue, proposed orange.")
+        report.paragraph(MECHANISM.get(name, ""))
+    paths = report.write(out_dir)
+    return {key: str(path) for key, path in paths.items()}
+
+
+def _comparison_figure(name: str, exp: dict, results: list[dict]):
+    arms = []
+    colors = {"baseline": "#1f77b4", "proposed": "#ff7f0e"}
+    for label, arm in exp["arms"].items():
+        run = next((r for r in results if r["experiment"] == name and r["arm"] == label
+                    and r.get("series")), None)
+        if run is None or len(run["series"]["t"]) < 10:
+            continue
+        t = np.array(run["series"]["t"])
+        window = tuple(run["window_s"])
+        if window[1] - window[0] < 2.0:
+            continue
+        arms.append({"label": label, "t": t, "lambda5": np.array(run["series"]["lambda5"]),
+                     "psi_roll": np.array(run["series"]["psi_roll"]), "color": colors[arm["role"]],
+                     "window": window})
+    if not arms:
+        return None
+    try:
+        spectra = []
+        for arm in arms:
+            spectra.append({s: amplitude_spectrum(arm[s], 200.0, window_s=arm["window"],
+                                                  start_time_s=float(arm["t"][0]))
+                            for s in ("lambda5", "psi_roll")})
+        return arm_comparison_figure(arms, arms[0]["window"], spectra,
+                                     band=tuple(exp["band_hz"]), title=exp["title"],
+                                     fmax_hz=10.0)
+    except ValueError:
+        return None

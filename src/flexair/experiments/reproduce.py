@@ -1,0 +1,221 @@
+"""``flexair reproduce``: every experiment, both arms, several seeds -> results.json and a report.
+
+Jobs (experiment x arm x seed) run in a process pool over this machine's cores, with a progress
+bar. Each finished job's log is kept under ``runs/``; figures are drawn from seed 0's runs. The
+verdict of each experiment is decided by the criterion stated in its definition, over all seeds.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import time
+from collections.abc import Sequence
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from pathlib import Path
+
+import numpy as np
+from tqdm import tqdm
+
+from flexair.analysis.summary import jsonable
+from flexair.errors import FlexairError
+from flexair.experiments.definitions import EXPERIMENTS, Experiment
+from flexair.experiments.execute import SIGNALS, run_arm
+from flexair.experiments.report import write_report
+
+DEFAULT_SEEDS = 5
+QUICK_SEEDS = 1
+
+
+def _job(args: tuple) -> dict:
+    name, arm_index, seed, duration, out_dir = args
+    experiment = EXPERIMENTS[name]
+    arm = experiment.arms[arm_index]
+    try:
+        return run_arm(experiment, arm, seed, duration, out_dir, keep_series=seed == 0)
+    except FlexairError as error:  # a run that cannot even start is recorded, not lost
+        return {"experiment": name, "arm": arm.label, "role": arm.role, "seed": seed,
+                "status": "failed", "reason": f"error: {error}", "signals": {},
+                "diagnostics": {}, "failed_at_s": 0.0}
+
+
+def reproduce(
+    out_dir: str | Path,
+    *,
+    only: Sequence[str] | None = None,
+    quick: bool = False,
+    seeds: int | None = None,
+    first_seed: int = 0,
+    workers: int | None = None,
+    progress: bool = True,
+) -> dict:
+    """Run the experiments and write results.json, report.html, report.md and figures."""
+    names = list(only) if only else list(EXPERIMENTS)
+    unknown = [n for n in names if n not in EXPERIMENTS]
+    if unknown:
+        raise FlexairError(f"unknown experiment {unknown[0]!r} (experiments: "
+                           f"{', '.join(EXPERIMENTS)})")
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    n_seeds = seeds if seeds is not None else (QUICK_SEEDS if quick else DEFAULT_SEEDS)
+    seed_list = list(range(first_seed, first_seed + n_seeds))
+    jobs = []
+    for name in names:
+        experiment = EXPERIMENTS[name]
+        duration = experiment.quick_duration_s if quick else None
+        for arm_index, arm in enumerate(experiment.arms):
+            for seed in seed_list:
+                run_dir = out_dir / "runs" / name / arm.label / f"seed{seed}"
+                jobs.append((name, arm_index, seed, duration, str(run_dir)))
+    workers = workers or max(1, min(len(jobs), os.cpu_count() or 1))
+    started = time.perf_counter()
+    results: list[dict] = []
+    bar = tqdm(total=len(jobs), desc="flexair reproduce", unit="run", disable=not progress)
+    try:
+        if workers == 1:
+            for job in jobs:
+                results.append(_job(job))
+                bar.update()
+        else:
+            with ProcessPoolExecutor(max_workers=workers) as pool:
+                futures = [pool.submit(_job, job) for job in jobs]
+                for future in as_completed(futures):
+                    results.append(future.result())
+                    bar.update()
+    finally:
+        bar.close()
+        elapsed = time.perf_counter() - started
+        summary = summarise(names, results, quick=quick, seeds=seed_list, elapsed_s=elapsed)
+        (out_dir / "results.json").write_text(json.dumps(jsonable(summary), indent=2) + "\n")
+    summary["paths"] = write_report(summary, results, out_dir)
+    (out_dir / "results.json").write_text(json.dumps(jsonable(summary), indent=2) + "\n")
+    return summary
+
+
+def _spread(values: list[float | None]) -> dict:
+    finite = [v for v in values if v is not None and np.isfinite(v)]
+    if not finite:
+        return {"median": None, "min": None, "max": None, "n": 0}
+    return {"median": float(np.median(finite)), "min": float(np.min(finite)),
+            "max": float(np.max(finite)), "n": len(finite)}
+
+
+def summarise(names: list[str], results: list[dict], *, quick: bool, seeds: list[int],
+              elapsed_s: float) -> dict:
+    experiments = {}
+    for name in names:
+        experiment = EXPERIMENTS[name]
+        mine = [r for r in results if r["experiment"] == name]
+        experiments[name] = summarise_experiment(experiment, mine)
+    return {
+        "quick": quick,
+        "seeds": seeds,
+        "elapsed_s": elapsed_s,
+        "experiments": experiments,
+    }
+
+
+def summarise_experiment(experiment: Experiment, runs: list[dict]) -> dict:
+    baseline, proposed = experiment.arms
+    by_arm = {arm.label: sorted([r for r in runs if r["arm"] == arm.label],
+                                key=lambda r: r["seed"]) for arm in experiment.arms}
+    arms = {}
+    for arm in experiment.arms:
+        arm_runs = by_arm[arm.label]
+        signals = {}
+        for signal in SIGNALS:
+            amplitudes = [r["signals"].get(signal, {}).get("peak_amplitude") for r in arm_runs]
+            frequencies = [r["signals"].get(signal, {}).get("peak_frequency_hz")
+                           for r in arm_runs]
+            signals[signal] = {"peak_amplitude": _spread(amplitudes),
+                               "peak_frequency_hz": _spread(frequencies),
+                               "per_seed": amplitudes}
+        arms[arm.label] = {
+            "role": arm.role,
+            "settings": arm.controller,
+            "status": [r["status"] for r in arm_runs],
+            "reasons": [r["reason"] for r in arm_runs],
+            "failed_at_s": [r.get("failed_at_s") for r in arm_runs],
+            "signals": signals,
+            "lambda5_mean": _spread([r["diagnostics"].get("lambda5_mean") for r in arm_runs]),
+            "nullspace_norm_mean": _spread([r["diagnostics"].get("nullspace_norm_mean")
+                                            for r in arm_runs]),
+            "saturated_fraction": _spread([r["diagnostics"].get("saturated_fraction")
+                                           for r in arm_runs]),
+        }
+    reductions = {}
+    for signal in SIGNALS:
+        paired = []
+        for b, p in zip(by_arm[baseline.label], by_arm[proposed.label], strict=False):
+            base = b["signals"].get(signal, {}).get("peak_amplitude")
+            prop = p["signals"].get(signal, {}).get("peak_amplitude")
+            if base and prop is not None and base > 0:
+                paired.append(100.0 * (1.0 - prop / base))
+        reductions[signal] = {**_spread(paired), "per_seed": paired}
+    verdict, explanation = _verdict(experiment, arms, reductions, by_arm)
+    paper = {s: {"baseline": f.baseline, "proposed": f.proposed, "frequency_hz": f.frequency_hz,
+                 "reduction_percent": (100.0 * (1 - f.proposed / f.baseline)
+                                       if f.baseline and f.proposed is not None else None),
+                 "note": f.note}
+             for s, f in experiment.paper.items()}
+    return {
+        "title": experiment.title,
+        "robot": experiment.robot,
+        "scenario": experiment.scenario.summary,
+        "band_hz": list(experiment.band_hz),
+        "criterion": experiment.criterion,
+        "paper_outcome": experiment.paper_outcome,
+        "paper": paper,
+        "arms": arms,
+        "reduction_percent": reductions,
+        "verdict": verdict,
+        "verdict_explanation": explanation,
+    }
+
+
+def _verdict(experiment: Experiment, arms: dict, reductions: dict, by_arm: dict
+             ) -> tuple[str, str]:
+    baseline, proposed = experiment.arms
+    base_runs, prop_runs = by_arm[baseline.label], by_arm[proposed.label]
+    if not base_runs or not prop_runs:
+        return "not-run", "no runs"
+    if experiment.kind == "takeoff":
+        hits = 0
+        for b, p in zip(base_runs, prop_runs, strict=False):
+            b_roll = b["signals"].get("psi_roll", {}).get("peak_amplitude")
+            p_roll = p["signals"].get("psi_roll", {}).get("peak_amplitude")
+            base_worse = b["status"] != "ok" or (b_roll is not None and p_roll
+                                                 and b_roll >= 2 * p_roll)
+            if base_worse and p["status"] == "ok":
+                hits += 1
+        n = min(len(base_runs), len(prop_runs))
+        text = (f"{hits} of {n} seeds: the fast-Q arm failed or oscillated at least twice as "
+                "much while the slow-Q arm flew")
+        return _grade(hits, n), text
+    band = experiment.band_hz
+    hits = 0
+    n = min(len(base_runs), len(prop_runs))
+    for k in range(n):
+        ok = True
+        for signal in SIGNALS:
+            b = base_runs[k]["signals"].get(signal, {})
+            p = prop_runs[k]["signals"].get(signal, {})
+            if not b.get("peak_amplitude") or p.get("peak_amplitude") is None:
+                ok = False
+                continue
+            reduction = 100.0 * (1 - p["peak_amplitude"] / b["peak_amplitude"])
+            f = b.get("peak_frequency_hz")
+            if reduction < 50.0 or f is None or not band[0] <= f <= band[1]:
+                ok = False
+        hits += ok
+    text = (f"{hits} of {n} seeds met the criterion (both signals reduced by >= 50 %, baseline "
+            f"peak within {band[0]:g}-{band[1]:g} Hz)")
+    return _grade(hits, n), text
+
+
+def _grade(hits: int, n: int) -> str:
+    if n and hits == n:
+        return "reproduced"
+    if hits * 2 > n:
+        return "partial"
+    return "not-reproduced"
