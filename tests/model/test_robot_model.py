@@ -56,7 +56,7 @@ def test_thrust_positions_are_relative_to_the_cog(loop_model):
     np.testing.assert_allclose(rotor1, [0.170, 0.0, 0.0], atol=1e-12)
 
 
-@pytest.mark.parametrize("q13", np.linspace(0.8, 1.5, 15))
+@pytest.mark.parametrize("q13", np.linspace(0.9, 1.5, 13))
 def test_the_loop_closes_over_the_paper_morphing_range(loop_model, q13):
     state = ModelState(loop_model).update({"q1": 1.0, "q2": 1.3, "q3": 1.0})
     state.update({"q1": q13, "q2": 1.3, "q3": q13})

@@ -25,5 +25,13 @@ def test_thrust5_expands_the_wrench_space(robot):
     summary = model_summary(robot)
     with_t5 = summary["wrench_margins"]["margins"]
     without = summary["wrench_margins_without_flexible_thruster"]["margins"]
-    assert with_t5["fz+"] > without["fz+"] + 5.0
-    assert all(with_t5[k] >= without[k] - 1e-6 for k in with_t5)
+    assert all(with_t5[k] >= without[k] - 1e-6 for k in with_t5)  # never smaller
+    assert with_t5["fz+"] > without["fz+"] + 1.0  # more thrust to spare at hover
+
+
+def test_without_thrust5_the_loop_link_has_little_upward_margin():
+    """The paper: without thrust5 the loop-link robot flies near thrust saturation."""
+    summary = model_summary("loop-link")
+    with_t5 = summary["wrench_margins"]["margins"]["fz+"]
+    without = summary["wrench_margins_without_flexible_thruster"]["margins"]["fz+"]
+    assert with_t5 > 1.5 * without

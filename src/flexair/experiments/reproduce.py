@@ -48,8 +48,12 @@ def reproduce(
     first_seed: int = 0,
     workers: int | None = None,
     progress: bool = True,
+    duration_s: float | None = None,
 ) -> dict:
-    """Run the experiments and write results.json, report.html, report.md and figures."""
+    """Run the experiments and write results.json, report.html, report.md and figures.
+
+    ``duration_s`` overrides every scenario's length (tests use it to run a few seconds).
+    """
     names = list(only) if only else list(EXPERIMENTS)
     unknown = [n for n in names if n not in EXPERIMENTS]
     if unknown:
@@ -62,7 +66,7 @@ def reproduce(
     jobs = []
     for name in names:
         experiment = EXPERIMENTS[name]
-        duration = experiment.quick_duration_s if quick else None
+        duration = duration_s or (experiment.quick_duration_s if quick else None)
         for arm_index, arm in enumerate(experiment.arms):
             for seed in seed_list:
                 run_dir = out_dir / "runs" / name / arm.label / f"seed{seed}"

@@ -214,7 +214,7 @@ def _newton(
             and float(np.max(np.abs(stationarity))) < STATIONARITY_TOLERANCE
         ):
             return ClosureResult(position_error, angle_error, iteration - 1, True)
-        hessian = K - _planar_constraint_hessian(loop, poses, mu) if exact_hessian else K
+        hessian = K - _planar_constraint_hessian(loop, poses, mu)
         kkt = np.zeros((n + m, n + m))
         kkt[:n, :n] = hessian
         kkt[:n, n:] = -jacobian.T

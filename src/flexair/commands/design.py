@@ -1,0 +1,118 @@
+"""``flexair design leaf-spring [--design flat|folded|composite|PATH] [--length M] [--json]``.
+
+``design`` groups the design tools. Each action is one ``add_*`` function listed in ``ACTIONS``
+that adds its parser and handler, so a later action (``design compare``, once the simulator
+exists) is one more function and one more entry there.
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import json
+import math
+
+from flexair.design import BUILTIN_DESIGNS, design_summary, load_design
+from flexair.design.summary import STIFFNESS_KEYS
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    parser = subparsers.add_parser(
+        "design",
+        help="leaf-spring designs of the flexible links: stiffness, frequencies, buckling",
+        description="Design tools for the flexible continuum links.",
+    )
+    actions = parser.add_subparsers(dest="design_action", metavar="ACTION")
+    for add_action in ACTIONS:
+        add_action(actions)
+    parser.set_defaults(func=lambda args: _print_help(parser))
+
+
+def _print_help(parser: argparse.ArgumentParser) -> int:
+    parser.print_help()
+    return 2
+
+
+def add_leaf_spring(actions: argparse._SubParsersAction) -> None:
+    parser = actions.add_parser(
+        "leaf-spring",
+        help="section stiffness and first natural frequencies of leaf-spring designs",
+        description="Compute each design's section stiffness (finite-element cross-section), its "
+        "first horizontal, vertical and torsion frequencies as a cantilever carrying thrust5 at "
+        "the tip, and its lateral-torsional buckling load against thrust5's hover thrust. "
+        f"Without --design: all built-in designs ({', '.join(BUILTIN_DESIGNS)}).",
+    )
+    parser.add_argument(
+        "--design",
+        action="append",
+        metavar="NAME|PATH",
+        help=f"a built-in design ({', '.join(BUILTIN_DESIGNS)}) or a design TOML file (repeatable)",
+    )
+    parser.add_argument(
+        "--length",
+        type=_positive_length,
+        metavar="M",
+        help="cantilever length in m for every design (default: each design's length_m)",
+    )
+    parser.add_argument("--json", action="store_true", help="print JSON")
+    parser.set_defaults(func=run_leaf_spring)
+
+
+ACTIONS = (add_leaf_spring,)
+
+
+def _positive_length(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
+    if not (math.isfinite(value) and value > 0):
+        raise argparse.ArgumentTypeError(f"must be a positive length in m, got {text}")
+    return value
+
+
+def run_leaf_spring(args: argparse.Namespace) -> int:
+    designs = [load_design(name) for name in (args.design or BUILTIN_DESIGNS)]
+    if args.length is not None:
+        designs = [dataclasses.replace(design, length_m=args.length) for design in designs]
+    summaries = [design_summary(design) for design in designs]
+    if args.json:
+        print(json.dumps({"designs": summaries}, indent=2))
+    else:
+        print(format_leaf_spring_table(summaries))
+    return 0
+
+
+def format_leaf_spring_table(summaries: list[dict]) -> str:
+    """One column per design, one row per quantity, the units in the row names."""
+    first = summaries[0]
+    tip = first["tip"]
+    lines = [
+        f"leaf-spring designs as cantilevers carrying thrust5 at the tip ({tip['mass_kg']} kg, "
+        f"{tip['rotary_inertia_kg_m2']:g} kg m^2 about the link axis); buckling against "
+        f"{first['buckling']['hover_thrust_n']:g} N hover thrust",
+    ]
+    rows: list[tuple[str, list]] = [
+        ("design", [s["design"] for s in summaries]),
+        ("shape", [s["shape"] for s in summaries]),
+        ("length_m", [s["length_m"] for s in summaries]),
+    ]
+    rows += [(key, [s["stiffness"][key] for s in summaries]) for key in STIFFNESS_KEYS]
+    for group in ("frequencies", "buckling"):
+        keys = [key for key in first[group] if key != "hover_thrust_n"]
+        rows += [(key, [s[group][key] for s in summaries]) for key in keys]
+    name_width = max(len(name) for name, _ in rows)
+    for name, values in rows:
+        cells = "".join(f"{_cell(value):>13}" for value in values)
+        lines.append(f"  {name:<{name_width}}{cells}")
+    lines.append("  notes:")
+    for s in summaries:
+        lines += [f"    {s['design']}: {note}" for note in s["notes"]]
+    return "\n".join(lines)
+
+
+def _cell(value: object) -> str:
+    return f"{value:.4g}" if isinstance(value, float) else str(value)
+
+
+__all__ = ["ACTIONS", "add_leaf_spring", "format_leaf_spring_table", "register", "run_leaf_spring"]

@@ -1,0 +1,167 @@
+"""First natural frequencies and the lateral-torsional buckling load of a leaf spring carrying
+thrust5 at its tip, modelled as a cantilever clamped at the rigid link.
+
+Why these three numbers: the paper's flat spring twists and sags (torsion and lateral-torsional
+buckling), its folded spring oscillates vertically after take-off (vertical bending), and the
+morphing itself is horizontal bending; the controller runs at 200 Hz and the observed
+oscillations are at 2-3.5 Hz, so where each mode sits matters.
+
+Models (exact frequency equations of the continuous beam, solved numerically; no Rayleigh
+quotient):
+- bending: Euler-Bernoulli cantilever with a point tip mass M. With beta^4 = omega^2 m / EI and
+  mu = M / (m L), the first root x = beta L of
+  1 + cos x cosh x + mu x (cos x sinh x - sin x cosh x) = 0.
+  The tip body's rotary inertia about the bending axes and its CoG offset are left out (both
+  would lower the frequency a little), as are shear deformation and the thrust preload.
+- torsion: Saint-Venant shaft (warping restraint left out: negligible for the closed loops, small
+  for a thin strip) with a tip rotary inertia J_t: x tan x = rho I_p L / J_t, x = k L,
+  omega = (x / L) sqrt(GJ / (rho I_p)).
+- buckling: the classical lateral-torsional buckling load of a cantilever with a vertical tip
+  load through the centroid, P_cr = gamma sqrt(EI_soft GJ) / L^2, gamma = 2 z1 = 4.0126 with z1
+  the first zero of J_{-1/4} (Timoshenko & Gere). It ignores load height (a thrust line above
+  the axis lowers it), that the thrust turns with the tip (a follower load lowers it), and the
+  pre-buckling vertical deflection (raises it a little when EI_soft / EI_stiff is not small).
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+from dataclasses import dataclass
+
+from scipy.optimize import brentq
+from scipy.special import jv
+
+from flexair.design.spring import LeafSpringDesign
+from flexair.design.stiffness import section_stiffness
+
+# thrust5: the loop-link's flexible-link thruster unit, 0.222 kg (jsk PR #752).
+THRUST5_MASS_KG = 0.222
+# CHOSEN: its rotary inertia about the link axis. Motor and 5-inch propeller (~0.06 kg) about
+# 35 mm above the spring axis give ~7e-5 kg m^2; the rest (~0.16 kg: ESC, arms, mount) spread
+# over roughly 80 x 40 mm across the axis ~1.1e-4 kg m^2; rounded to 2e-4 kg m^2.
+THRUST5_ROTARY_INERTIA_KG_M2 = 2.0e-4
+# thrust5 hover thrust, about half of its 20.2 N maximum (paper); the load buckling is judged by.
+HOVER_THRUST_N = 10.0
+
+
+def _require_positive(**values: float) -> None:
+    for name, value in values.items():
+        if not value > 0:
+            raise ValueError(f"{name}: must be positive, got {value}")
+
+
+def _require_non_negative(**values: float) -> None:
+    for name, value in values.items():
+        if not value >= 0:
+            raise ValueError(f"{name}: must not be negative, got {value}")
+
+
+@dataclass(frozen=True)
+class TipBody:
+    """What the spring carries at its tip: a point mass and a rotary inertia about the link axis."""
+
+    mass_kg: float = THRUST5_MASS_KG
+    rotary_inertia_kg_m2: float = THRUST5_ROTARY_INERTIA_KG_M2
+
+    def __post_init__(self) -> None:
+        _require_non_negative(mass=self.mass_kg, rotary_inertia=self.rotary_inertia_kg_m2)
+
+
+THRUST5 = TipBody()
+
+
+def bending_frequency_hz(
+    ei_n_m2: float, mass_per_length_kg_m: float, length_m: float, tip_mass_kg: float = 0.0
+) -> float:
+    """First bending frequency of a clamped-free Euler-Bernoulli beam with a tip point mass."""
+    _require_positive(ei=ei_n_m2, mass_per_length=mass_per_length_kg_m, length=length_m)
+    _require_non_negative(tip_mass=tip_mass_kg)
+    mu = tip_mass_kg / (mass_per_length_kg_m * length_m)
+
+    def equation(x: float) -> float:
+        return (
+            1.0
+            + math.cos(x) * math.cosh(x)
+            + mu * x * (math.cos(x) * math.sinh(x) - math.sin(x) * math.cosh(x))
+        )
+
+    # 1.8751 without a tip mass, falling towards 0 as mu grows; the second root is above pi
+    # for every mu >= 0 (4.694 free, 3.927 for an infinite mass), so (0, pi) brackets the first.
+    x = brentq(equation, 1e-9, math.pi, xtol=1e-14)
+    omega = x**2 * math.sqrt(ei_n_m2 / (mass_per_length_kg_m * length_m**4))
+    return omega / (2.0 * math.pi)
+
+
+def torsion_frequency_hz(
+    gj_n_m2: float,
+    rotary_inertia_per_length_kg_m: float,
+    length_m: float,
+    tip_inertia_kg_m2: float = 0.0,
+) -> float:
+    """First torsion frequency of a clamped-free Saint-Venant shaft with a tip rotary inertia."""
+    _require_positive(
+        gj=gj_n_m2, rotary_inertia_per_length=rotary_inertia_per_length_kg_m, length=length_m
+    )
+    _require_non_negative(tip_inertia=tip_inertia_kg_m2)
+    if tip_inertia_kg_m2 == 0:
+        x = math.pi / 2  # a quarter wave: the free end has no torque
+    else:
+        # x tan x = (shaft's own inertia) / (tip inertia), written without the pole of tan
+        ratio = rotary_inertia_per_length_kg_m * length_m / tip_inertia_kg_m2
+        x = brentq(lambda x: x * math.sin(x) - ratio * math.cos(x), 0.0, math.pi / 2, xtol=1e-14)
+    omega = (x / length_m) * math.sqrt(gj_n_m2 / rotary_inertia_per_length_kg_m)
+    return omega / (2.0 * math.pi)
+
+
+@functools.cache
+def _buckling_coefficient() -> float:
+    first_zero = brentq(lambda z: jv(-0.25, z), 1.0, 3.0, xtol=1e-14)
+    return 2.0 * first_zero
+
+
+def lateral_torsional_buckling_load_n(
+    ei_soft_n_m2: float, gj_n_m2: float, length_m: float
+) -> float:
+    """Tip load at which a cantilever under a vertical tip load twists and bends out sideways."""
+    _require_positive(ei_soft=ei_soft_n_m2, gj=gj_n_m2, length=length_m)
+    return _buckling_coefficient() * math.sqrt(ei_soft_n_m2 * gj_n_m2) / length_m**2
+
+
+@dataclass(frozen=True)
+class LinkDynamics:
+    """First frequencies of a design carrying a tip body, and its buckling margin."""
+
+    horizontal_bending_hz: float
+    vertical_bending_hz: float
+    torsion_hz: float
+    lateral_torsional_buckling_n: float
+    hover_thrust_n: float
+
+    @property
+    def buckling_margin(self) -> float:
+        """Buckling load over hover thrust: below 1 the spring twists out under hover thrust."""
+        return self.lateral_torsional_buckling_n / self.hover_thrust_n
+
+
+def link_dynamics(
+    design: LeafSpringDesign, tip: TipBody = THRUST5, hover_thrust_n: float = HOVER_THRUST_N
+) -> LinkDynamics:
+    """Frequencies and buckling load of ``design`` as a cantilever of its own length."""
+    s = section_stiffness(design)
+    length = design.length_m
+    return LinkDynamics(
+        horizontal_bending_hz=bending_frequency_hz(
+            s.ei_horizontal_n_m2, s.mass_per_length_kg_m, length, tip.mass_kg
+        ),
+        vertical_bending_hz=bending_frequency_hz(
+            s.ei_vertical_n_m2, s.mass_per_length_kg_m, length, tip.mass_kg
+        ),
+        torsion_hz=torsion_frequency_hz(
+            s.gj_n_m2, s.rotary_inertia_per_length_kg_m, length, tip.rotary_inertia_kg_m2
+        ),
+        lateral_torsional_buckling_n=lateral_torsional_buckling_load_n(
+            s.ei_horizontal_n_m2, s.gj_n_m2, length
+        ),
+        hover_thrust_n=hover_thrust_n,
+    )

@@ -1,0 +1,209 @@
+"""Load leaf-spring designs from TOML: the three built-in ones by name, or a file by path.
+
+A robot description names a design ("composite") instead of raw stiffness numbers, so the
+numbers come from the cross-section. Every problem in a file is one ``DescriptionError`` line
+naming the file and the field, e.g. ``my.toml: section.wall_thickness_m: must be positive, got
+-0.0005``.
+
+File layout (all lengths in metres)::
+
+    name = "composite"              # optional, default: the file's stem
+    description = "..."             # optional
+    length_m = 0.3525
+    [material]                      # optional; every key defaults to PLA (flexair.design.material)
+    youngs_modulus_pa = 2.5e9
+    poisson_ratio = 0.35            # or shear_modulus_pa, not both
+    density_kg_m3 = 1240.0
+    [section]
+    shape = "flat" | "folded" | "composite"
+    # flat:      thickness_m, height_m
+    # folded:    width_m, height_m, wall_thickness_m
+    # composite: a [section.flat] and a [section.folded] table with the keys above
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+import tomllib
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any, TypeVar
+
+from flexair.design.material import (
+    PLA_DENSITY_KG_M3,
+    PLA_POISSON_RATIO,
+    PLA_YOUNGS_MODULUS_PA,
+    Material,
+)
+from flexair.design.sections import (
+    CompositeStrip,
+    FlatStrip,
+    FoldedStrip,
+    Section,
+)
+from flexair.design.spring import LeafSpringDesign
+from flexair.design.stiffness import SectionStiffness, section_stiffness
+from flexair.errors import DescriptionError
+
+DESIGNS_DIR = Path(__file__).parent / "designs"
+BUILTIN_DESIGNS = ("flat", "folded", "composite")
+
+T = TypeVar("T")
+_TOP_KEYS = {"name", "description", "length_m", "material", "section"}
+_MATERIAL_KEYS = {"name", "youngs_modulus_pa", "poisson_ratio", "shear_modulus_pa", "density_kg_m3"}
+_SHAPE_KEYS = {
+    "flat": ("thickness_m", "height_m"),
+    "folded": ("width_m", "height_m", "wall_thickness_m"),
+}
+
+
+def load_design(name_or_path: str | Path) -> LeafSpringDesign:
+    """A built-in design by name (``flat``, ``folded``, ``composite``) or a design file."""
+    if isinstance(name_or_path, str) and name_or_path in BUILTIN_DESIGNS:
+        path = DESIGNS_DIR / f"{name_or_path}.toml"
+        source = path.name
+    else:
+        path = Path(name_or_path)
+        source = str(name_or_path)
+        if not path.is_file():
+            raise DescriptionError(
+                f"{source}: no such design file (built-in designs: {', '.join(BUILTIN_DESIGNS)})"
+            )
+    return parse_design(path.read_text(encoding="utf-8"), source=source, default_name=path.stem)
+
+
+def parse_design(
+    text: str, source: str = "<string>", default_name: str = "design"
+) -> LeafSpringDesign:
+    """Parse and validate a design file's text; ``source`` names it in error messages."""
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as error:
+        problem = " ".join(str(error).split())
+        raise DescriptionError(f"{source}: not valid TOML: {problem}") from None
+    return _Reader(source).design(data, default_name)
+
+
+@functools.cache
+def builtin_stiffness(name: str) -> SectionStiffness:
+    """Section stiffness of a built-in design, computed once per process.
+
+    Raises ``ValueError`` for a name that is not built in (the robot loader reports it against
+    the robot file's field)."""
+    if name not in BUILTIN_DESIGNS:
+        raise ValueError(f"expected one of {', '.join(BUILTIN_DESIGNS)}")
+    return section_stiffness(load_design(name))
+
+
+class _Reader:
+    """Strict reading: unknown keys, missing keys and wrong types are errors with their path."""
+
+    def __init__(self, source: str) -> None:
+        self.source = source
+
+    def fail(self, where: str, problem: str) -> DescriptionError:
+        return DescriptionError(f"{self.source}: {where}: {problem}")
+
+    def table(self, data: Any, where: str, allowed: set[str]) -> dict:
+        if not isinstance(data, dict):
+            raise self.fail(where, f"expected a table, got {data!r}")
+        unknown = sorted(set(data) - allowed)
+        if unknown:
+            prefix = f"{where}." if where else ""
+            expected = ", ".join(sorted(allowed))
+            raise self.fail(prefix + unknown[0], f"unknown key (expected one of {expected})")
+        return data
+
+    def number(self, data: dict, key: str, where: str, default: float | None = None) -> float:
+        field = f"{where}.{key}" if where else key
+        if key not in data:
+            if default is None:
+                raise self.fail(field, "missing")
+            return default
+        value = data[key]
+        if isinstance(value, bool) or not isinstance(value, int | float):
+            raise self.fail(field, f"expected a number, got {value!r}")
+        if not math.isfinite(value):
+            raise self.fail(field, f"must be finite, got {value}")
+        return float(value)
+
+    def string(self, data: dict, key: str, where: str, default: str | None = None) -> str:
+        field = f"{where}.{key}" if where else key
+        if key not in data:
+            if default is None:
+                raise self.fail(field, "missing")
+            return default
+        value = data[key]
+        if not isinstance(value, str):
+            raise self.fail(field, f"expected a string, got {value!r}")
+        return value
+
+    def design(self, data: dict, default_name: str) -> LeafSpringDesign:
+        self.table(data, "", _TOP_KEYS)
+        name = self.string(data, "name", "", default_name)
+        length = self.number(data, "length_m", "")
+        material = self.material(data.get("material", {}))
+        if "section" not in data:
+            raise self.fail("section", "missing")
+        section = self.section(data["section"], "section")
+        description = self.string(data, "description", "", "")
+        return self.build(
+            LeafSpringDesign,
+            "",
+            name=name,
+            section=section,
+            length_m=length,
+            material=material,
+            description=description,
+        )
+
+    def material(self, data: Any) -> Material:
+        where = "material"
+        self.table(data, where, _MATERIAL_KEYS)
+        if "poisson_ratio" in data and "shear_modulus_pa" in data:
+            raise self.fail(f"{where}.shear_modulus_pa", "give poisson_ratio or shear_modulus_pa")
+        common = {
+            "youngs_modulus_pa": self.number(
+                data, "youngs_modulus_pa", where, PLA_YOUNGS_MODULUS_PA
+            ),
+            "density_kg_m3": self.number(data, "density_kg_m3", where, PLA_DENSITY_KG_M3),
+            "name": self.string(data, "name", where, "PLA"),
+        }
+        if "shear_modulus_pa" in data:
+            shear = self.number(data, "shear_modulus_pa", where)
+            return self.build(Material, where, shear_modulus_pa=shear, **common)
+        nu = self.number(data, "poisson_ratio", where, PLA_POISSON_RATIO)
+        return self.build(Material.isotropic, where, poisson_ratio=nu, **common)
+
+    def section(self, data: Any, where: str) -> Section:
+        if not isinstance(data, dict):
+            raise self.fail(where, f"expected a table, got {data!r}")
+        shape = self.string(data, "shape", where)
+        if shape == "composite":
+            self.table(data, where, {"shape", "flat", "folded"})
+            parts = {}
+            for part in ("flat", "folded"):
+                if part not in data:
+                    raise self.fail(f"{where}.{part}", "missing (a table of its dimensions)")
+                parts[part] = self.strip(data[part], f"{where}.{part}", part)
+            return self.build(CompositeStrip, where, **parts)
+        if shape not in _SHAPE_KEYS:
+            raise self.fail(
+                f"{where}.shape", f"must be one of flat, folded, composite, got {shape!r}"
+            )
+        return self.strip({k: v for k, v in data.items() if k != "shape"}, where, shape)
+
+    def strip(self, data: Any, where: str, shape: str) -> FlatStrip | FoldedStrip:
+        keys = _SHAPE_KEYS[shape]
+        self.table(data, where, set(keys))
+        values = {key: self.number(data, key, where) for key in keys}
+        return self.build(FlatStrip if shape == "flat" else FoldedStrip, where, **values)
+
+    def build(self, make: Callable[..., T], where: str, **values: Any) -> T:
+        """``make(**values)``, its ``"field: problem"`` ValueErrors reported against the file."""
+        try:
+            return make(**values)
+        except ValueError as error:  # SectionError and the dataclasses' own checks
+            field, _, problem = str(error).partition(": ")
+            raise self.fail(f"{where}.{field}" if where else field, problem) from None
