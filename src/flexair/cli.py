@@ -13,7 +13,14 @@ import sys
 from flexair import __version__
 from flexair.errors import FlexairError
 
-COMMAND_MODULES = ("flexair.commands.model",)
+COMMAND_MODULES = (
+    "flexair.commands.model",
+    "flexair.commands.allocate",
+    "flexair.commands.sim",
+    "flexair.commands.reproduce",
+    "flexair.commands.design",
+    "flexair.commands.bench",
+)
 
 
 def build_parser() -> argparse.ArgumentParser:

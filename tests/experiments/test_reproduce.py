@@ -29,7 +29,7 @@ def test_every_experiment_states_its_criterion_and_the_paper_figures():
 @pytest.mark.slow
 def test_a_shortened_experiment_writes_results_and_report(tmp_path):
     summary = reproduce(tmp_path, only=["loop-objective"], quick=True, seeds=1, workers=1,
-                        progress=False, duration_s=7.0)
+                        progress=False, duration_s=10.0, scan=False)
     results = json.loads((tmp_path / "results.json").read_text())
     experiment = results["experiments"]["loop-objective"]
     assert set(experiment["arms"]) == {"thrust-min", "thrust-difference-min"}

@@ -14,6 +14,7 @@ from flexair.description.schema import (
     SensorSettings,
     Thruster,
     rpy_matrix,
+    with_spring_scale,
 )
 
 __all__ = [
@@ -32,4 +33,5 @@ __all__ = [
     "load_robot",
     "parse_robot",
     "rpy_matrix",
+    "with_spring_scale",
 ]

@@ -227,3 +227,28 @@ def rpy_matrix(rpy: Vector3) -> np.ndarray:
             [-sp, cp * sr, cp * cr],
         ]
     )
+
+
+def with_spring_scale(description: Description, *, horizontal: float = 1.0,
+                      vertical: float = 1.0, torsion: float = 1.0) -> Description:
+    """A copy whose flexible links' stiffnesses are scaled (sensitivity studies).
+
+    The scale is recorded in the copy's name and summary so a log never hides it.
+    """
+    from dataclasses import replace
+
+    if min(horizontal, vertical, torsion) <= 0:
+        raise ValueError("stiffness scales must be positive")
+    if horizontal == vertical == torsion == 1.0:
+        return description
+    links = []
+    for link in description.links:
+        if isinstance(link, FlexibleLink):
+            spring = replace(link.spring,
+                             ei_horizontal_n_m2=link.spring.ei_horizontal_n_m2 * horizontal,
+                             ei_vertical_n_m2=link.spring.ei_vertical_n_m2 * vertical,
+                             gj_n_m2=link.spring.gj_n_m2 * torsion)
+            link = replace(link, spring=spring)
+        links.append(link)
+    tag = f"stiffness x(h {horizontal:g}, v {vertical:g}, t {torsion:g})"
+    return replace(description, links=tuple(links), summary=f"{description.summary} [{tag}]")

@@ -41,6 +41,9 @@ class Experiment:
     quick_duration_s: float
     criterion: str  # what counts as reproducing the finding, stated up front
     kind: str = "spectral"  # "spectral" (peak reduction) | "takeoff" (failure vs survival)
+    # Sensitivity: the flexible links' vertical-bending and torsion stiffness scaled by these
+    # factors (1.0 = the design's cross-section), both arms, first seed only.
+    stiffness_scan: tuple[float, ...] = (1.0, 0.6, 0.4, 0.25)
 
 
 LOW_Q_HZ = 20.0

@@ -16,7 +16,7 @@ import numpy as np
 from flexair.analysis import amplitude_spectrum, dominant_peak, growth, growth_ratio
 from flexair.analysis.summary import jsonable
 from flexair.control import ControllerSettings
-from flexair.description import load_robot
+from flexair.description import load_robot, with_spring_scale
 from flexair.experiments.definitions import Arm, Experiment
 from flexair.sim.runner import RunSettings, run
 
@@ -54,9 +54,15 @@ def analyse_signal(t: np.ndarray, signal: np.ndarray, rate_hz: float,
 
 
 def run_arm(experiment: Experiment, arm: Arm, seed: int, duration_s: float | None,
-            out_dir: str | Path | None, keep_series: bool = False) -> dict:
-    """Fly one arm; returns plain data (picklable, JSON-ready) for the results and figures."""
-    description = load_robot(experiment.robot)
+            out_dir: str | Path | None, keep_series: bool = False,
+            stiffness_scale: float = 1.0) -> dict:
+    """Fly one arm; returns plain data (picklable, JSON-ready) for the results and figures.
+
+    ``stiffness_scale`` scales the flexible links' vertical-bending and torsion stiffness (the
+    out-of-plane compliance through which thrust5's motion feeds back into Q).
+    """
+    description = with_spring_scale(load_robot(experiment.robot), vertical=stiffness_scale,
+                                    torsion=stiffness_scale)
     scenario = experiment.scenario
     if duration_s is not None:
         scenario = scenario.with_duration(duration_s)
@@ -88,6 +94,7 @@ def run_arm(experiment: Experiment, arm: Arm, seed: int, duration_s: float | Non
         "arm": arm.label,
         "role": arm.role,
         "seed": seed,
+        "stiffness_scale": stiffness_scale,
         "status": result.status,
         "reason": result.reason,
         "failed_at_s": float(t[-1]) if result.status != "ok" and len(t) else None,

@@ -142,6 +142,7 @@ def write_report(summary: dict, results: list[dict], out_dir: Path) -> dict:
             report.figure(figure, f"{name}-seed0",
                           "Seed 0: lambda5 and psi_roll over time (analysis window shaded) and "
                           "their amplitude spectra, baseline blue, proposed orange.")
+        _scan_section(report, name, exp)
         report.paragraph(MECHANISM.get(name, ""))
     paths = report.write(out_dir)
     return {key: str(path) for key, path in paths.items()}
@@ -175,3 +176,60 @@ def _comparison_figure(name: str, exp: dict, results: list[dict]):
                                      fmax_hz=10.0)
     except ValueError:
         return None
+
+
+def _scan_section(report: Report, name: str, exp: dict) -> None:
+    scan = exp.get("stiffness_scan") or []
+    if len(scan) < 2:
+        return
+    baseline, proposed = list(exp["arms"])
+    rows = []
+    for row in scan:
+        arms = row["arms"]
+        if baseline not in arms or proposed not in arms:
+            continue
+        b, p = arms[baseline], arms[proposed]
+        rows.append([
+            f"{row['stiffness_scale']:g}",
+            f"{b['status']}{' (' + b['reason'] + ')' if b['reason'] else ''}",
+            f"{p['status']}{' (' + p['reason'] + ')' if p['reason'] else ''}",
+            _fmt(b["lambda5_peak"]), _fmt(p["lambda5_peak"]),
+            _fmt(row.get("lambda5_reduction_percent")),
+            _fmt(b["psi_roll_peak"]), _fmt(p["psi_roll_peak"]),
+            _fmt(row.get("psi_roll_reduction_percent")),
+            _fmt(b["psi_roll_frequency_hz"], 2),
+        ])
+    report.paragraph(
+        "**Stiffness scan** (first seed): the flexible links' vertical-bending and torsion "
+        "stiffness scaled from the leaf-spring design's cross-section values (scale 1) toward a "
+        "more compliant link. The self-excited vibration of the paper is a stability-boundary "
+        "effect; the scan shows at which compliance each arm crosses it.")
+    report.table(["scale", f"{baseline}", f"{proposed}", "lambda5 base (N)",
+                  "lambda5 prop (N)", "-%", "psi_roll base (rad)", "psi_roll prop (rad)", "-%",
+                  "f base (Hz)"], rows, caption=f"{name}: stiffness scan")
+    figure = _scan_figure(name, scan, baseline, proposed)
+    if figure is not None:
+        report.figure(figure, f"{name}-stiffness-scan",
+                      "Dominant peak of psi_roll and lambda5 against the stiffness scale, "
+                      "both arms (log scale).")
+
+
+def _scan_figure(name: str, scan: list[dict], baseline: str, proposed: str):
+    from flexair.report.figures import new_figure
+
+    scales = [row["stiffness_scale"] for row in scan]
+    figure, axes = new_figure(1, 2, figsize=(10.0, 4.0))
+    for ax, signal, unit in ((axes[0, 0], "lambda5", "N"), (axes[0, 1], "psi_roll", "rad")):
+        for label, color in ((baseline, "#1f77b4"), (proposed, "#ff7f0e")):
+            values = [row["arms"].get(label, {}).get(f"{signal}_peak") for row in scan]
+            points = [(x, v) for x, v in zip(scales, values, strict=True) if v and v > 0]
+            if points:
+                ax.plot(*zip(*points, strict=True), "o-", color=color, label=label)
+        ax.set_xscale("log")
+        ax.set_yscale("log")
+        ax.set_xlabel("stiffness scale (vertical bending and torsion)")
+        ax.set_ylabel(f"{signal} peak ({unit})")
+        ax.grid(True, which="both", alpha=0.3)
+        ax.legend()
+    figure.suptitle(f"{name}: stiffness scan")
+    return figure

@@ -28,15 +28,16 @@ QUICK_SEEDS = 1
 
 
 def _job(args: tuple) -> dict:
-    name, arm_index, seed, duration, out_dir = args
+    name, arm_index, seed, duration, out_dir, scale, keep_series = args
     experiment = EXPERIMENTS[name]
     arm = experiment.arms[arm_index]
     try:
-        return run_arm(experiment, arm, seed, duration, out_dir, keep_series=seed == 0)
+        return run_arm(experiment, arm, seed, duration, out_dir, keep_series=keep_series,
+                       stiffness_scale=scale)
     except FlexairError as error:  # a run that cannot even start is recorded, not lost
         return {"experiment": name, "arm": arm.label, "role": arm.role, "seed": seed,
-                "status": "failed", "reason": f"error: {error}", "signals": {},
-                "diagnostics": {}, "failed_at_s": 0.0}
+                "stiffness_scale": scale, "status": "failed", "reason": f"error: {error}",
+                "signals": {}, "diagnostics": {}, "failed_at_s": 0.0}
 
 
 def reproduce(
@@ -49,10 +50,12 @@ def reproduce(
     workers: int | None = None,
     progress: bool = True,
     duration_s: float | None = None,
+    scan: bool = True,
 ) -> dict:
     """Run the experiments and write results.json, report.html, report.md and figures.
 
-    ``duration_s`` overrides every scenario's length (tests use it to run a few seconds).
+    ``duration_s`` overrides every scenario's length (tests use it to run a few seconds);
+    ``scan`` adds each experiment's stiffness scan (both arms, the first seed).
     """
     names = list(only) if only else list(EXPERIMENTS)
     unknown = [n for n in names if n not in EXPERIMENTS]
@@ -70,7 +73,14 @@ def reproduce(
         for arm_index, arm in enumerate(experiment.arms):
             for seed in seed_list:
                 run_dir = out_dir / "runs" / name / arm.label / f"seed{seed}"
-                jobs.append((name, arm_index, seed, duration, str(run_dir)))
+                jobs.append((name, arm_index, seed, duration, str(run_dir), 1.0,
+                             seed == seed_list[0]))
+            for scale in (experiment.stiffness_scan if scan else ()):
+                if scale == 1.0:
+                    continue  # the main runs' first seed is the scan's 1.0 point
+                run_dir = out_dir / "runs" / name / arm.label / f"stiffness{scale:g}"
+                jobs.append((name, arm_index, seed_list[0], duration, str(run_dir), scale,
+                             False))
     workers = workers or max(1, min(len(jobs), os.cpu_count() or 1))
     started = time.perf_counter()
     results: list[dict] = []
@@ -110,7 +120,9 @@ def summarise(names: list[str], results: list[dict], *, quick: bool, seeds: list
     for name in names:
         experiment = EXPERIMENTS[name]
         mine = [r for r in results if r["experiment"] == name]
-        experiments[name] = summarise_experiment(experiment, mine)
+        main = [r for r in mine if r.get("stiffness_scale", 1.0) == 1.0]
+        experiments[name] = summarise_experiment(experiment, main)
+        experiments[name]["stiffness_scan"] = summarise_scan(experiment, mine, seeds[0])
     return {
         "quick": quick,
         "seeds": seeds,
@@ -175,6 +187,37 @@ def summarise_experiment(experiment: Experiment, runs: list[dict]) -> dict:
         "verdict": verdict,
         "verdict_explanation": explanation,
     }
+
+
+def summarise_scan(experiment: Experiment, runs: list[dict], seed: int) -> list[dict]:
+    """Per stiffness scale (first seed): each arm's peaks and status, and the reductions."""
+    rows = []
+    scales = sorted({r.get("stiffness_scale", 1.0) for r in runs if r["seed"] == seed},
+                    reverse=True)
+    for scale in scales:
+        at = [r for r in runs if r["seed"] == seed and r.get("stiffness_scale", 1.0) == scale]
+        by_arm = {r["arm"]: r for r in at}
+        row = {"stiffness_scale": scale, "arms": {}}
+        for arm in experiment.arms:
+            r = by_arm.get(arm.label)
+            if r is None:
+                continue
+            row["arms"][arm.label] = {
+                "status": r["status"], "reason": r["reason"],
+                **{f"{s}_peak": r["signals"].get(s, {}).get("peak_amplitude") for s in SIGNALS},
+                **{f"{s}_frequency_hz": r["signals"].get(s, {}).get("peak_frequency_hz")
+                   for s in SIGNALS},
+                **{f"{s}_growth": r["signals"].get(s, {}).get("growth_ratio") for s in SIGNALS},
+            }
+        baseline, proposed = (a.label for a in experiment.arms)
+        if baseline in row["arms"] and proposed in row["arms"]:
+            for s in SIGNALS:
+                b = row["arms"][baseline][f"{s}_peak"]
+                p = row["arms"][proposed][f"{s}_peak"]
+                row[f"{s}_reduction_percent"] = (100.0 * (1 - p / b) if b and p is not None
+                                                 else None)
+        rows.append(row)
+    return rows
 
 
 def _verdict(experiment: Experiment, arms: dict, reductions: dict, by_arm: dict

@@ -192,10 +192,52 @@ def _solve(matrix: np.ndarray, rhs: np.ndarray) -> np.ndarray:
         return np.linalg.lstsq(matrix, rhs, rcond=1e-12)[0]
 
 
+def _errors(loop: LoopStructure, residual: np.ndarray) -> tuple[float, float]:
+    split = 2 if loop.planar else 3
+    return float(np.linalg.norm(residual[:split])), float(np.linalg.norm(residual[split:]))
+
+
+def _projected_sqp(
+    model: KinematicModel, loop: LoopStructure, q: np.ndarray, poses: Poses
+) -> ClosureResult:
+    """The general path: v+ = K^-1 J^T (J K^-1 J^T)^+ (J v - c), backtracking on |c|.
+
+    Its fixed points satisfy the KKT conditions; it ignores the constraints' curvature, so it
+    converges only linearly, which is why planar loops take the exact Newton path instead.
+    """
+    inverse_stiffness = 1.0 / loop.stiffness
+    forward_kinematics(model, q, poses)
+    residual = closure_residual(loop, poses)
+    max_iterations = 10 * MAX_ITERATIONS
+    for iteration in range(1, max_iterations + 1):
+        jacobian = closure_jacobian(loop, poses)
+        v = q[loop.joints].copy()
+        weighted = jacobian * inverse_stiffness
+        multiplier = np.linalg.lstsq(weighted @ jacobian.T, jacobian @ v - residual,
+                                     rcond=1e-10)[0]
+        step = inverse_stiffness * (jacobian.T @ multiplier) - v
+        merit = float(np.linalg.norm(residual))
+        for _ in range(10):
+            q[loop.joints] = v + step
+            forward_kinematics(model, q, poses)
+            new_residual = closure_residual(loop, poses)
+            if np.linalg.norm(new_residual) <= max(merit, 1e-12) * 1.0001:
+                break
+            step = step / 2
+        residual = new_residual
+        position_error, angle_error = _errors(loop, residual)
+        if (position_error < POSITION_TOLERANCE_M and angle_error < ANGLE_TOLERANCE_RAD
+                and float(np.max(np.abs(step))) < 1e-7):
+            return ClosureResult(position_error, angle_error, iteration, True)
+    position_error, angle_error = _errors(loop, residual)
+    return ClosureResult(position_error, angle_error, max_iterations, False)
+
+
 def _newton(
     model: KinematicModel, loop: LoopStructure, q: np.ndarray, poses: Poses
 ) -> ClosureResult:
-    exact_hessian = loop.planar and bool(np.all(loop.tip_side > 0))
+    if not (loop.planar and bool(np.all(loop.tip_side > 0))):
+        return _projected_sqp(model, loop, q, poses)
     K = np.diag(loop.stiffness)
     n = len(loop.joints)
     forward_kinematics(model, q, poses)

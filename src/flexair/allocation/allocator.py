@@ -1,0 +1,248 @@
+"""The allocator the control loop calls: set up once, ``update(Q)`` <= 20 Hz, ``solve`` >= 200 Hz.
+
+The per-cycle path is kept short (a handful of small numpy operations around one back-end call)
+because it runs every control cycle onboard. It never raises for bad *values*: NaN/inf in the
+wrench, prev or Q give status INVALID_INPUT and a defined thrust; only wrong *shapes* (a
+programming error) raise ``AllocationError``. Whatever happens, ``lambda_full`` is finite and
+inside [lower, upper]: clipping is the last step of every path.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from flexair.allocation.backends.base import FAILED, INFEASIBLE, SOLVED, Backend
+from flexair.allocation.backends.closed_form import ClosedFormBackend
+from flexair.allocation.backends.daqp_qp import DaqpBackend
+from flexair.allocation.backends.osqp_qp import OsqpBackend
+from flexair.allocation.diagnostics import MinNormOperator, min_norm_operator
+from flexair.allocation.fallback import SaturationFallback
+from flexair.allocation.types import (
+    Allocation,
+    AllocationStatus,
+    AllocationStructure,
+    Objective,
+)
+from flexair.errors import AllocationError
+
+SOLVERS = ("daqp", "osqp", "fast")
+
+# A back-end answer whose wrench error exceeds this, relative to |(1, wrench, prev)|, is not
+# trusted (exact solvers reach ~1e-13; this only catches answers that ignore the equalities).
+EQUALITY_CHECK = 1e-7
+
+OPTIMAL = AllocationStatus.OPTIMAL
+_NAN6 = np.full(6, np.nan)
+_NAN6.setflags(write=False)
+
+
+def _make_backend(solver: str, structure: AllocationStructure) -> Backend:
+    if solver == "daqp":
+        return DaqpBackend(structure)
+    if solver == "osqp":
+        return OsqpBackend(structure)
+    if solver == "fast":
+        return ClosedFormBackend(structure)
+    raise AllocationError(f"unknown solver {solver!r}: choose one of {', '.join(SOLVERS)}")
+
+
+class Allocator:
+    """Thrust allocation as a QP over ``lambda_full`` for one structure and objective.
+
+    ``Objective.THRUST``: ``min lambda^T W lambda`` (paper eq. 7-9).
+    ``Objective.THRUST_DIFFERENCE``: ``min (lambda - prev)^T W (lambda - prev)`` (eq. 11-13);
+    called with ``prev=None`` (first cycle) it returns the minimum-thrust solution instead.
+    Both subject to ``Q[rows] lambda = wrench[rows]`` and ``lower <= lambda <= upper``.
+
+    ``restoring_eps`` (default 0: the paper's exact objective) targets ``prev / (1 + eps)``
+    instead of ``prev``, which is exactly ``min (lambda-prev)^T W (lambda-prev) + eps lambda^T W
+    lambda``: a tiny pull toward minimum thrust that bounds the null-space drift the pure
+    thrust-difference objective accumulates over long runs (eps <= 1e-4 per cycle kept ~95 % of
+    the vibration suppression in prototype runs). ``solver`` is ``"daqp"`` (exact active set,
+    default), ``"osqp"`` (the paper's ADMM solver) or ``"fast"`` (closed form, DAQP whenever a
+    bound would be broken). Wrenches out of reach fall back to the priority-weighted bounded least
+    squares of ``fallback.py`` (status SATURATED). A back-end that fails otherwise gets an exact
+    second opinion from DAQP (``solver == "daqp-rescue"``).
+
+    ``Allocation.solver`` says who produced each answer, ``status`` what kind of answer it is.
+    """
+
+    def __init__(
+        self,
+        structure: AllocationStructure,
+        objective: Objective = Objective.THRUST_DIFFERENCE,
+        solver: str = "daqp",
+        restoring_eps: float = 0.0,
+    ) -> None:
+        if not isinstance(structure, AllocationStructure):
+            raise AllocationError("structure must be an AllocationStructure")
+        if not isinstance(objective, Objective):
+            raise AllocationError(f"objective must be an Objective, got {objective!r}")
+        if not (math.isfinite(restoring_eps) and restoring_eps >= 0.0):
+            raise AllocationError("restoring_eps must be finite and >= 0")
+        self.structure = structure
+        self.objective = objective
+        self.solver = solver
+        self.restoring_eps = float(restoring_eps)
+        self._backend = _make_backend(solver, structure)
+        self._fallback = SaturationFallback(structure)
+        self._size = structure.size
+        self._rows = structure.rows
+        self._row_index = np.array(structure.rows)
+        self._all_rows = structure.rows == (0, 1, 2, 3, 4, 5)
+        self._weights = structure.weights
+        self._lower = structure.lower
+        self._upper = structure.upper
+        self._tolerance = structure.tolerance
+        self._difference = objective is Objective.THRUST_DIFFERENCE
+        self._shrink = 1.0 / (1.0 + self.restoring_eps)
+        self._q: np.ndarray | None = None
+        self._updated = False
+        self._q_valid = False
+        self._operator: MinNormOperator | None = None
+        self._projector: np.ndarray | None = None
+        self._last: np.ndarray | None = None
+        self._rest = np.minimum(np.maximum(np.zeros(self._size), self._lower), self._upper)
+        self._rest.setflags(write=False)
+
+    # -- low rate ---------------------------------------------------------------------------
+
+    def update(self, q: np.ndarray) -> bool:
+        """Take a new Q (6 x N, rows fx fy fz tx ty tz). Cheap: call it at the Q rate (<= 20 Hz).
+
+        Returns False (and keeps nothing of it) if Q has NaN/inf: solves then report
+        INVALID_INPUT until a finite Q arrives, since no allocation is defined without one.
+        """
+        matrix = np.asarray(q, dtype=float)
+        if matrix.shape != (6, self._size):
+            raise AllocationError(f"Q must have shape (6, {self._size}), got {matrix.shape}")
+        self._updated = True
+        if not np.isfinite(matrix).all():
+            self._q_valid = False
+            return False
+        matrix = matrix.copy()
+        matrix.setflags(write=False)
+        controlled = np.ascontiguousarray(matrix[self._row_index])
+        self._operator = min_norm_operator(controlled, self._weights)
+        self._projector = self._operator.null_projector
+        self._backend.update(controlled, self._operator)
+        self._fallback.update(controlled, self._operator)
+        self._q = matrix
+        self._controlled = controlled
+        self._q_valid = True
+        return True
+
+    @property
+    def operator(self) -> MinNormOperator | None:
+        """W-weighted minimum-norm operator of the current Q (None before a valid update)."""
+        return self._operator if self._q_valid else None
+
+    # -- every cycle ------------------------------------------------------------------------
+
+    def solve(self, wrench: np.ndarray, prev: np.ndarray | None = None) -> Allocation:
+        """Allocate ``wrench`` (6,); ``prev`` (N,) is the last thrust command for the
+        thrust-difference objective (ignored by the thrust objective, but still checked)."""
+        w = np.asarray(wrench, dtype=float)
+        if w.shape != (6,):
+            raise AllocationError(f"wrench must have shape (6,), got {w.shape}")
+        check = w.dot(w)  # NaN/inf anywhere makes this non-finite
+        target = None
+        if prev is not None:
+            prev = np.asarray(prev, dtype=float)
+            if prev.shape != (self._size,):
+                raise AllocationError(f"prev must have shape ({self._size},), got {prev.shape}")
+            check += prev.dot(prev)
+            if self._difference:
+                target = prev if self._shrink == 1.0 else prev * self._shrink
+            else:
+                prev = None
+        if not (self._q_valid and math.isfinite(check)):
+            if not self._updated:
+                raise AllocationError("call update(Q) before solve()")
+            return self._invalid(w)
+        rhs = w if self._all_rows else w[self._row_index]
+        x, outcome, name = self._backend.solve(rhs, target)
+        if outcome == SOLVED:
+            result = self._accept(x, w, check, name, prev)
+            if result is not None:
+                return result
+            self._backend.reset()  # an answer that misses the wrench is not an optimum
+            outcome = FAILED
+        if outcome == FAILED:  # a second opinion, exact, before settling for least squares
+            x, outcome = self._fallback.exact(rhs, target)
+            if outcome == SOLVED:
+                result = self._accept(x, w, check, "daqp-rescue", prev)
+                if result is not None:
+                    return result
+        return self._best_effort(w, rhs, target, prev, outcome == INFEASIBLE)
+
+    def _accept(self, x: np.ndarray, w: np.ndarray, check: float, name: str,
+                prev: np.ndarray | None) -> Allocation | None:
+        """Clip a back-end's optimum to the bounds; None if it then misses the wrench."""
+        lam = np.minimum(np.maximum(x, self._lower, out=x), self._upper, out=x)
+        residual = self._q.dot(lam)  # type: ignore[union-attr]  # (.dot: 3x faster than @ here)
+        residual -= w
+        error = residual if self._all_rows else residual[self._row_index]
+        if not error.dot(error) <= EQUALITY_CHECK * EQUALITY_CHECK * (1.0 + check):
+            return None  # (written so that a NaN answer is refused too)
+        lam.setflags(write=False)
+        self._last = lam
+        return Allocation(lam, OPTIMAL, residual, (), name, prev, self._weights, self._projector)
+
+    def min_thrust(self, wrench: np.ndarray) -> Allocation:
+        """The exact bounded minimum-thrust allocation (eq. 7-9), whatever the objective: the
+        reference the null-space drift of the thrust-difference objective is measured from."""
+        last = self._last
+        try:
+            return self.solve(wrench)
+        finally:
+            self._last = last
+
+    # -- rare paths ---------------------------------------------------------------------------
+
+    def _best_effort(
+        self,
+        w: np.ndarray,
+        rhs: np.ndarray,
+        target: np.ndarray | None,
+        prev: np.ndarray | None,
+        infeasible: bool,
+    ) -> Allocation:
+        x, exact = self._fallback.solve(rhs, target)
+        name = "fallback-lsq"
+        if x is None:  # DAQP failed even on the always-feasible least squares: clip the closed form
+            operator = self._operator
+            assert operator is not None
+            x = operator.gain @ rhs
+            name = "clipped-min-norm"
+        lam = np.minimum(np.maximum(x, self._lower), self._upper)
+        if not np.isfinite(lam).all():  # never hand out NaN, whatever a solver did
+            lam = (self._last if self._last is not None else self._rest).copy()
+            name = "hold-last"
+        residual = self._q @ lam - w  # type: ignore[operator]
+        errors = np.abs(residual[self._row_index])
+        dropped = tuple(int(r) for r, e in zip(self._rows, errors, strict=True)
+                        if e > self._tolerance)
+        if exact and not dropped:
+            # the back-end failed (or wrongly said infeasible) but the exact QP was solved
+            status, name = OPTIMAL, "daqp-rescue"
+        elif infeasible or dropped:
+            status = AllocationStatus.SATURATED
+        else:
+            status = AllocationStatus.SOLVER_FAILURE
+        lam.setflags(write=False)
+        self._last = lam
+        return Allocation(lam, status, residual, dropped, name, prev, self._weights,
+                          self._projector)
+
+    def _invalid(self, w: np.ndarray) -> Allocation:
+        lam = self._last if self._last is not None else self._rest
+        name = "hold-last" if self._last is not None else "clipped-zero"
+        if self._q_valid:
+            with np.errstate(invalid="ignore", over="ignore"):
+                residual = self._q @ lam - w  # type: ignore[operator]
+        else:
+            residual = _NAN6.copy()
+        return Allocation(lam, AllocationStatus.INVALID_INPUT, residual, self._rows, name)
