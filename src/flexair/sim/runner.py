@@ -30,6 +30,7 @@ from flexair.sim.plant import Command as PlantCommand
 from flexair.sim.plant import Plant, PlantOptions
 from flexair.sim.scenario import Scenario, setpoint_height
 
+AIRBORNE_M = 0.15  # CoG this far above its resting height: the robot has taken off
 STATUS_CODES = {"optimal": 0, "saturated": 1, "solver-failure": 2, "invalid-input": 3}
 
 
@@ -128,9 +129,10 @@ def run(
     n_cycles = int(round(scenario.duration_s / control_period))
     wall_start = time.perf_counter()
     t = 0.0
+    airborne = not scenario.start_on_ground
     try:
         for k in range(n_cycles):
-            t = k * control_period
+            t = plant.time_s  # the plant's clock: exact on its step grid
             while pending_joint_moves and pending_joint_moves[0].t_s <= t + 1e-9:
                 move = pending_joint_moves.pop(0)
                 for name, value in move.targets.items():
@@ -171,7 +173,9 @@ def run(
                        joint_target)
             plant.step(steps_per_cycle)
             failure = plant.failure()
-            if failure is not None and not (failure == "ground_hit" and t < 1.0):
+            airborne = airborne or truth.com_position_m[2] > ground_cog_z + AIRBORNE_M
+            # resting on the ground before takeoff is not a crash; touching it after is
+            if failure is not None and not (failure == "ground_hit" and not airborne):
                 status, reason = "failed", failure
                 break
             if progress is not None and k % 20 == 0:

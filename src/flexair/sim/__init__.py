@@ -1,0 +1,7 @@
+"""The plant: a MuJoCo model of the robot generated from its Description, and its sensors.
+
+Data flow: ``flexchain`` (one flexible link as a hinge chain) -> ``builder`` (Description ->
+MjModel) -> ``plant`` (owns MjData: commands in, sensors and true state out). ``physics`` holds
+the integrator choice, ``beam_theory`` the closed-form checks, ``integrator_study`` the
+measurements.
+"""

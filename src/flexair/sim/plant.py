@@ -1,0 +1,497 @@
+"""The plant: owns MjModel/MjData, takes commands, gives sensors to the controller.
+
+The controller may use only ``sensors()``; ``true_state()``, ``psi_roll_rad()``,
+``loop_closure_error()``, ``contact_forces()`` and ``failure()`` are for logging, scoring and
+tests. A run is deterministic for a seed: the only randomness is sensor noise, drawn per sample
+from generators seeded by (seed, sensor, step) (see ``flexair.sim.sensors``).
+
+Commands (``Command``) are plain arrays in the description's order: thrust per physical thruster
+(N, clipped to its bounds, then lagged by the thruster's first-order time constant), gimbal angle
+per vectoring thruster (rad, right-hand about the gimbal axis; see ``flexair.sim.builder``), rigid
+joint targets (rad) and tendon bend targets (rad, a link's total in-plane bend). Servo targets are
+rate-limited here to the joint's ``max_speed_rad_s`` / the gimbal's ``gimbal_speed_rad_s`` /
+``SimSettings.tendon_speed_rad_s``, then tracked by the position servos.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import NamedTuple
+
+import mujoco
+import numpy as np
+
+from flexair.description import Description
+from flexair.errors import SimulationError
+from flexair.sim.builder import BuiltModel, SimSettings, build_model, loop_turning_rad
+from flexair.sim.physics import PhysicsOptions
+from flexair.sim.sensors import SensorOptions, SensorReading, SensorSuite
+from flexair.sim.world import WorldObject, rpy_quat
+
+
+@dataclass(frozen=True)
+class PlantOptions:
+    """How to build and run the plant.
+
+    ``sensors`` None takes the description's ``[sensors]``. ``settings`` overrides the
+    description's ``[sim]`` table (see ``SimSettings``). ``tilt_limit_rad`` is the base tilt
+    (angle between its z axis and the world's) counted as a failure.
+    """
+
+    physics: PhysicsOptions = field(default_factory=PhysicsOptions)
+    sensors: SensorOptions | None = None
+    settings: dict = field(default_factory=dict)
+    objects: tuple[WorldObject, ...] = ()
+    tilt_limit_rad: float = 1.0
+    control_chunk_steps: int = 5  # servo rate limiter update period (steps)
+    settle_time_s: float = 3.0
+    spec_hook: Callable[[mujoco.MjSpec], None] | None = None  # edit the MjSpec before compiling
+
+
+class Command(NamedTuple):
+    """One actuator command; None leaves that group's last target unchanged."""
+
+    thrust_n: np.ndarray
+    gimbal_rad: np.ndarray | None = None
+    joint_target_rad: np.ndarray | None = None
+    bend_rad: np.ndarray | None = None
+
+
+@dataclass(frozen=True)
+class TrueState:
+    """Ground truth (world frame unless ``_base``; base angular velocity in the base frame)."""
+
+    t_s: float
+    base_position_m: np.ndarray
+    base_rotation: np.ndarray
+    base_velocity_m_s: np.ndarray
+    base_angular_velocity_rad_s: np.ndarray
+    com_position_m: np.ndarray
+    joint_angles_rad: np.ndarray
+    joint_velocities_rad_s: np.ndarray
+    gimbal_angles_rad: np.ndarray
+    thrust_n: np.ndarray  # after the motor lag
+    bend_rad: np.ndarray  # total horizontal bend of each tendon link
+    thrust5_position_m: np.ndarray
+    thrust5_rotation: np.ndarray
+    thrust5_position_base_m: np.ndarray
+    u5_base: np.ndarray
+    psi_roll_rad: float
+    loop_error_m: float
+    loop_error_rad: float
+    qpos: np.ndarray
+    qvel: np.ndarray
+
+
+class ContactForce(NamedTuple):
+    robot_geom: str
+    other_geom: str
+    position_m: np.ndarray
+    force_on_robot_n: np.ndarray  # world frame
+
+
+def _rotation_angle(r: np.ndarray) -> float:
+    return float(math.acos(max(-1.0, min(1.0, (np.trace(r) - 1.0) / 2.0))))
+
+
+class Plant:
+    """The simulated robot, at rest in its hover shape on the ground once constructed.
+
+    Loop: ``apply(command)`` then ``step(n)``; read ``sensors()`` (controller) and
+    ``true_state()`` / ``psi_roll_rad()`` / ``loop_closure_error()`` / ``contact_forces()`` /
+    ``failure()`` (logging and scoring). ``reset(...)`` starts again (same noise for the same
+    seed); ``hold_base()`` puts the base on a stand. ``model``/``data``/``built`` expose MuJoCo
+    and the name -> index maps for anything else.
+    """
+
+    def __init__(self, description: Description, seed: int = 0,
+                 options: PlantOptions | None = None) -> None:
+        self.options = options or PlantOptions()
+        self.description = description
+        self.seed = seed
+        settings = SimSettings.from_description(description, **self.options.settings)
+        self.built: BuiltModel = build_model(description, self.options.objects,
+                                             self.options.physics, settings,
+                                             self.options.spec_hook)
+        self.model = self.built.model
+        self.data = mujoco.MjData(self.model)
+        self.dt = float(self.model.opt.timestep)
+        b = self.built
+        self._rigid = b.description.rigid_joints
+        self._max_speed = np.array([j.max_speed_rad_s for j in self._rigid])
+        self._gimbal_speed = np.array([description.thruster(t).gimbal_speed_rad_s
+                                       for t in b.vectoring])
+        self._joint_target = np.array([j.initial_rad for j in self._rigid])
+        self._gimbal_target = np.zeros(len(b.vectoring))
+        self._bend_target = np.zeros(len(b.tendon_links))
+        self._thrust = np.zeros(len(b.thrusters))
+        self._t5_site = b.thruster_site[b.flexible_thruster] if b.flexible_thruster >= 0 else -1
+        self._t5_body = int(self.model.site_bodyid[self._t5_site]) if self._t5_site >= 0 else -1
+        flex = [dof for c in b.chains.values() for dof in c.dof.values()]
+        self._flex_dofs = np.concatenate(flex) if flex else np.zeros(0, dtype=int)
+        sensor_options = self.options.sensors or SensorOptions.from_settings(description.sensors)
+        self._sensor_options = sensor_options
+        self._settle_cache: dict = {}
+        self._suite = SensorSuite(sensor_options, self.dt, seed)
+        self._lower = np.array([j.lower_rad for j in self._rigid])
+        self._upper = np.array([j.upper_rad for j in self._rigid])
+        self._step = 0
+        self._next_record = 0
+        self._diverged = False
+        self.reset()
+
+    # -- reset -------------------------------------------------------------------------------
+    @property
+    def time_s(self) -> float:
+        return self._step * self.dt
+
+    def reset(self, joint_angles: dict[str, float] | np.ndarray | None = None,
+              on_ground: bool = True, position_m: tuple[float, float, float] = (0.0, 0.0, 0.0),
+              yaw_rad: float = 0.0, bend_rad: np.ndarray | None = None) -> None:
+        """Put the robot at rest in the shape of ``joint_angles`` (default: the hover shape).
+
+        The loop is closed and the flexible links relaxed: from a constant-curvature guess, the
+        plant is integrated with extra hinge damping, base held, gravity off, until at rest. With
+        ``on_ground`` the robot is then lowered onto its legs at ``position_m`` (x, y) and settled
+        under gravity; otherwise the base is put at ``position_m`` in the air, relaxed but without
+        gravity sag. The clock, the sensor buffers and the noise generator restart at 0.
+        """
+        b = self.built
+        angles = self._joint_vector(joint_angles)
+        bend = (np.zeros(len(b.tendon_links)) if bend_rad is None
+                else np.asarray(bend_rad, dtype=float).reshape(len(b.tendon_links)))
+        key = (tuple(np.round(angles, 9)), tuple(np.round(bend, 9)), bool(on_ground),
+               tuple(np.round(position_m, 9)), round(float(yaw_rad), 9))
+        if key not in self._settle_cache:
+            self._settle_cache[key] = self._settle(angles, bend, on_ground, position_m, yaw_rad)
+        qpos, act = self._settle_cache[key]
+        mujoco.mj_resetData(self.model, self.data)
+        self.data.qpos[:] = qpos
+        self.data.act[:] = act
+        self._joint_target = angles.copy()
+        self._gimbal_target[:] = 0.0
+        self._bend_target = bend.copy()
+        self._thrust[:] = 0.0
+        self._write_servo_ctrl(angles, np.zeros(len(b.vectoring)), bend)
+        self.data.ctrl[b.thruster_act] = 0.0
+        mujoco.mj_forward(self.model, self.data)
+        self._suite = SensorSuite(self._sensor_options, self.dt, self.seed)
+        self._step = 0
+        self._diverged = False
+        self._record()
+
+    def _joint_vector(self, joint_angles: dict[str, float] | np.ndarray | None) -> np.ndarray:
+        if joint_angles is None:
+            return np.array([j.initial_rad for j in self._rigid])
+        if isinstance(joint_angles, dict):
+            unknown = set(joint_angles) - {j.name for j in self._rigid}
+            if unknown:
+                raise SimulationError(f"unknown rigid joints {sorted(unknown)}")
+            return np.array([joint_angles.get(j.name, j.initial_rad) for j in self._rigid])
+        return np.asarray(joint_angles, dtype=float).reshape(len(self._rigid))
+
+    def _write_servo_ctrl(self, joints: np.ndarray, gimbals: np.ndarray, bend: np.ndarray) -> None:
+        b = self.built
+        self.data.ctrl[b.rigid_act] = joints
+        self.data.ctrl[b.gimbal_act] = gimbals
+        self.data.ctrl[b.tendon_act] = bend
+
+    def _initial_qpos(self, angles: np.ndarray, bend: np.ndarray,
+                      position_m: tuple[float, float, float], yaw_rad: float) -> np.ndarray:
+        b, m = self.built, self.model
+        qpos = m.qpos0.copy()
+        qpos[b.base_qpos:b.base_qpos + 3] = position_m
+        qpos[b.base_qpos + 3:b.base_qpos + 7] = rpy_quat((0.0, 0.0, yaw_rad))
+        qpos[b.rigid_qpos] = angles
+        loop_chains = [c for name, c in b.chains.items() if name in b.loop_links]
+        if loop_chains:
+            turning = loop_turning_rad(self.description, dict(zip(
+                [j.name for j in self._rigid], angles, strict=True)))
+            length = sum(c.chain.spec.length_m for c in loop_chains)
+            for c in loop_chains:
+                per_hinge = turning * c.chain.spec.segment_length_m / length
+                qpos[c.qpos["horizontal"]] = c.horizontal_sign * per_hinge
+        for name, value in zip(b.tendon_links, bend, strict=True):
+            c = b.chains[name]
+            qpos[c.qpos["horizontal"]] = c.horizontal_sign * value / len(c.qpos["horizontal"])
+        return qpos
+
+    def _settle(self, angles: np.ndarray, bend: np.ndarray, on_ground: bool,
+                position_m: tuple[float, float, float], yaw_rad: float) -> tuple[np.ndarray,
+                                                                                 np.ndarray]:
+        """Relax the shape in free fall-less space, then place it (and settle it on the ground).
+
+        Relaxation: gravity and thrust off, the flexible hinges' damping raised (c += 0.05 s * k)
+        so the loop's elastic transient dies in well under a second; the servos hold the joints.
+        With no external force the robot only moves internally, so its base pose is simply put
+        back to the requested one afterwards.
+        """
+        m, b = self.model, self.built
+        d = mujoco.MjData(m)
+        saved_damping = m.dof_damping.copy()
+        saved_gravity = m.opt.gravity.copy()
+        saved_gain = m.actuator_gainprm[b.thruster_act, 0].copy()
+        chunk = 50
+        chunks = max(1, int(round(self.options.settle_time_s / self.dt / chunk)))
+        m.dof_damping[self._flex_dofs] += 0.05 * m.jnt_stiffness[m.dof_jntid[self._flex_dofs]]
+        try:
+            d.qpos[:] = self._initial_qpos(angles, bend, (position_m[0], position_m[1], 1.0),
+                                           yaw_rad)
+            base_q = d.qpos[b.base_qpos:b.base_qpos + 7].copy()
+            self._servo_hold(d, angles, bend)
+            m.opt.gravity[:] = 0.0
+            m.actuator_gainprm[b.thruster_act, 0] = 0.0
+            for k in range(chunks):
+                mujoco.mj_step(m, d, chunk)
+                if k >= 4 and np.abs(d.qvel[b.base_dof + 6:]).max() < 1e-4:
+                    break
+            if not np.all(np.isfinite(d.qpos)):
+                raise SimulationError("the plant diverged while closing the loop")
+            m.opt.gravity[:] = saved_gravity
+            m.actuator_gainprm[b.thruster_act, 0] = saved_gain
+            d.qpos[b.base_qpos:b.base_qpos + 7] = base_q
+            d.qvel[:] = 0.0
+            d.act[:] = 0.0
+            if on_ground:
+                d.qpos[b.base_qpos + 2] -= self._lowest_point(d) - 1e-4
+                for k in range(chunks):
+                    mujoco.mj_step(m, d, chunk)
+                    if k >= 10 and np.abs(d.qvel).max() < 1e-3:
+                        break
+                if not np.all(np.isfinite(d.qpos)):
+                    raise SimulationError("the plant diverged while settling on the ground")
+            else:
+                d.qpos[b.base_qpos + 2] = position_m[2]
+        finally:
+            m.dof_damping[:] = saved_damping
+            m.opt.gravity[:] = saved_gravity
+            m.actuator_gainprm[b.thruster_act, 0] = saved_gain
+        return d.qpos.copy(), d.act.copy()
+
+    def _servo_hold(self, d: mujoco.MjData, angles: np.ndarray, bend: np.ndarray) -> None:
+        b = self.built
+        d.ctrl[b.rigid_act] = angles
+        d.ctrl[b.gimbal_act] = 0.0
+        d.ctrl[b.tendon_act] = bend
+        d.ctrl[b.thruster_act] = 0.0
+
+    def _lowest_point(self, d: mujoco.MjData) -> float:
+        """Lowest z of the robot's geoms (exact for spheres/capsules/boxes)."""
+        m = self.model
+        mujoco.mj_kinematics(m, d)
+        lowest = np.inf
+        for g in np.nonzero(self.built.robot_geom)[0]:
+            z = d.geom_xpos[g][2]
+            size = m.geom_size[g]
+            rot = d.geom_xmat[g].reshape(3, 3)
+            kind = m.geom_type[g]
+            if kind == mujoco.mjtGeom.mjGEOM_SPHERE:
+                low = z - size[0]
+            elif kind == mujoco.mjtGeom.mjGEOM_CAPSULE:
+                low = z - abs(rot[2, 2]) * size[1] - size[0]
+            else:
+                low = z - np.abs(rot[2, :]) @ size
+            lowest = min(lowest, low)
+        return float(lowest)
+
+    def hold_base(self, hold: bool = True) -> None:
+        """Weld the base to the world where it is now (a test stand), or release it.
+
+        ``reset()`` releases it.
+        """
+        b, m, d = self.built, self.model, self.data
+        if hold:
+            d.mocap_pos[b.anchor_mocap] = d.xpos[b.base_body]
+            d.mocap_quat[b.anchor_mocap] = d.xquat[b.base_body]
+        d.eq_active[b.anchor_eq] = 1 if hold else 0
+        mujoco.mj_forward(m, d)
+
+    # -- running -----------------------------------------------------------------------------
+    def apply(self, command: Command) -> None:
+        """Set the targets; they act from the next step on."""
+        b = self.built
+        thrust = np.asarray(command.thrust_n, dtype=float)
+        if thrust.shape != (len(b.thrusters),):
+            raise SimulationError(f"thrust_n must have {len(b.thrusters)} values")
+        if not np.all(np.isfinite(thrust)):
+            raise SimulationError(f"non-finite thrust command {thrust}")
+        self._thrust = thrust.copy()
+        self.data.ctrl[b.thruster_act] = thrust  # MuJoCo clamps to ctrlrange
+        if command.gimbal_rad is not None:
+            self._gimbal_target = np.asarray(command.gimbal_rad, dtype=float).reshape(
+                len(b.vectoring)).copy()
+        if command.joint_target_rad is not None:
+            target = np.asarray(command.joint_target_rad, dtype=float).reshape(len(self._rigid))
+            self._joint_target = np.clip(target, self._lower, self._upper)
+        if command.bend_rad is not None:
+            self._bend_target = np.asarray(command.bend_rad, dtype=float).reshape(
+                len(b.tendon_links)).copy()
+
+    def step(self, n: int = 1) -> None:
+        """Advance n physics steps (stops early, and ``failure()`` says so, on divergence).
+
+        Servo targets move toward their commands at the rate limit once per control chunk
+        (``control_chunk_steps``, 5 ms by default: a 0.9 mrad staircase at 0.1755 rad/s); MuJoCo
+        steps in blocks between the sensor recording instants.
+        """
+        b, m, d = self.built, self.model, self.data
+        chunk = max(1, self.options.control_chunk_steps)
+        end = self._step + int(n)
+        while self._step < end and not self._diverged:
+            k_chunk = min(chunk, end - self._step)
+            span = k_chunk * self.dt
+            ctrl = d.ctrl
+            joints = ctrl[b.rigid_act]
+            limit = self._max_speed * span
+            ctrl[b.rigid_act] = joints + np.minimum(np.maximum(self._joint_target - joints,
+                                                               -limit), limit)
+            if b.vectoring:
+                gimbals = ctrl[b.gimbal_act]
+                limit = self._gimbal_speed * span
+                ctrl[b.gimbal_act] = gimbals + np.minimum(np.maximum(
+                    self._gimbal_target - gimbals, -limit), limit)
+            if b.tendon_links:
+                bends = ctrl[b.tendon_act]
+                limit = b.settings.tendon_speed_rad_s * span
+                ctrl[b.tendon_act] = bends + np.minimum(np.maximum(
+                    self._bend_target - bends, -limit), limit)
+            chunk_end = self._step + k_chunk
+            while self._step < chunk_end:
+                k = min(chunk_end, self._next_record) - self._step
+                if k > 0:
+                    mujoco.mj_step(m, d, k)
+                    self._step += k
+                if self._step == self._next_record:
+                    self._record()
+            if not np.isfinite(d.qacc).all() or np.abs(d.qvel).max() > 1e4:
+                self._diverged = True
+
+    def _record(self) -> None:
+        d, b = self.data, self.built
+        if self._t5_site >= 0:
+            t5p, t5r = d.site_xpos[self._t5_site], d.site_xmat[self._t5_site].reshape(3, 3)
+        else:
+            t5p, t5r = np.zeros(3), np.eye(3)
+        poses = (d.xpos[b.base_body], d.xmat[b.base_body].reshape(3, 3), t5p, t5r)
+        self._suite.record(self._step, self._imu_now(), poses)
+        self._next_record = self._suite.next_record_step(self._step)
+
+    def _imu_now(self) -> np.ndarray:
+        """Gyro = the base's angular velocity now (the free joint's, base frame); accelerometer =
+        MuJoCo's sensor, the specific force averaged over the last step (under ``discrete``
+        qacc is the step's velocity difference / h), i.e. what a physical IMU integrates."""
+        d, b = self.data, self.built
+        return np.concatenate([d.qvel[b.base_dof + 3:b.base_dof + 6],
+                               d.sensordata[b.accel_adr:b.accel_adr + 3]])
+
+    # -- outputs -----------------------------------------------------------------------------
+    def sensors(self, t: float | None = None) -> SensorReading:
+        """What the controller sees now (``t`` must be now: the plant does not rewind)."""
+        if t is not None and abs(t - self.time_s) > 0.5 * self.dt:
+            raise SimulationError(f"sensors({t}) asked at plant time {self.time_s}")
+        d, b = self.data, self.built
+        return self._suite.read(self._step, self._imu_now(), d.qpos[b.rigid_qpos],
+                                d.qpos[b.gimbal_qpos])
+
+    def psi_roll_rad(self) -> float:
+        """thrust5's roll relative to level, the paper's psi_roll (rad).
+
+        R is the world rotation of thrust5's body (the rigid unit carrying it: x along the unit,
+        the continuation of the flexible link; z up when level). Writing R = Rz(yaw) Ry(pitch)
+        Rx(roll), psi_roll = roll = atan2(R[2,1], R[2,2]): the rotation about the unit's own x
+        axis that tilts its y axis out of the horizontal plane. It combines the link's twist with
+        the out-of-plane bending seen about x and the base's own roll, as a motion-capture marker
+        on thrust5 would measure it. Zero yaw/pitch dependence; NaN if there is no thrust5.
+        """
+        if self._t5_body < 0:
+            return float("nan")
+        r = self.data.xmat[self._t5_body].reshape(3, 3)
+        return float(math.atan2(r[2, 1], r[2, 2]))
+
+    def loop_closure_error(self) -> tuple[float, float]:
+        """(position m, angle rad) between the two frames the loop weld joins; zeros if no loop."""
+        b = self.built
+        if b.loop_eq < 0:
+            return 0.0, 0.0
+        s1, s2 = b.loop_sites
+        d = self.data
+        dp = float(np.linalg.norm(d.site_xpos[s1] - d.site_xpos[s2]))
+        r = d.site_xmat[s1].reshape(3, 3).T @ d.site_xmat[s2].reshape(3, 3)
+        return dp, _rotation_angle(r)
+
+    def contact_forces(self) -> list[ContactForce]:
+        """Contacts between the robot and the world, with the force on the robot (world frame)."""
+        m, d, b = self.model, self.data, self.built
+        out = []
+        wrench = np.zeros(6)
+        for i in range(d.ncon):
+            c = d.contact[i]
+            g1, g2 = int(c.geom[0]), int(c.geom[1])
+            if b.robot_geom[g1] == b.robot_geom[g2]:
+                continue
+            mujoco.mj_contactForce(m, d, i, wrench)
+            frame = c.frame.reshape(3, 3)
+            force_on_2 = frame.T @ wrench[:3]  # contact force acts on geom2 along +normal
+            robot, other, force = (g2, g1, force_on_2) if b.robot_geom[g2] else (g1, g2,
+                                                                                 -force_on_2)
+            out.append(ContactForce(m.geom(robot).name, m.geom(other).name, c.pos.copy(), force))
+        return out
+
+    def true_state(self) -> TrueState:
+        d, b, m = self.data, self.built, self.model
+        base_rot = d.xmat[b.base_body].reshape(3, 3).copy()
+        base_pos = d.xpos[b.base_body].copy()
+        robot_bodies = m.body_rootid == b.base_body
+        masses = m.body_mass[robot_bodies]
+        com = (d.xipos[robot_bodies] * masses[:, None]).sum(axis=0) / masses.sum()
+        if self._t5_site >= 0:
+            p5 = d.site_xpos[self._t5_site].copy()
+            r5 = d.site_xmat[self._t5_site].reshape(3, 3).copy()
+        else:
+            p5, r5 = np.full(3, np.nan), np.full((3, 3), np.nan)
+        err_m, err_rad = self.loop_closure_error()
+        bend = np.array([b.chains[n].horizontal_sign * d.qpos[b.chains[n].qpos["horizontal"]].sum()
+                         for n in b.tendon_links])
+        return TrueState(
+            t_s=self.time_s,
+            base_position_m=base_pos,
+            base_rotation=base_rot,
+            base_velocity_m_s=d.qvel[b.base_dof:b.base_dof + 3].copy(),
+            base_angular_velocity_rad_s=d.qvel[b.base_dof + 3:b.base_dof + 6].copy(),
+            com_position_m=com,
+            joint_angles_rad=d.qpos[b.rigid_qpos].copy(),
+            joint_velocities_rad_s=d.qvel[b.rigid_dof].copy(),
+            gimbal_angles_rad=d.qpos[b.gimbal_qpos].copy(),
+            thrust_n=d.actuator_force[b.thruster_act].copy(),
+            bend_rad=bend,
+            thrust5_position_m=p5,
+            thrust5_rotation=r5,
+            thrust5_position_base_m=base_rot.T @ (p5 - base_pos),
+            u5_base=base_rot.T @ r5[:, 2],
+            psi_roll_rad=self.psi_roll_rad(),
+            loop_error_m=err_m,
+            loop_error_rad=err_rad,
+            qpos=d.qpos.copy(),
+            qvel=d.qvel.copy(),
+        )
+
+    def failure(self) -> str | None:
+        """Why the run counts as failed, or None: ``diverged``, ``tilt`` or ``ground_hit``.
+
+        ``ground_hit``: a robot geom other than a leg touches the ground plane (the base or
+        another link came down). ``tilt``: the base's z axis is more than ``tilt_limit_rad`` from
+        vertical.
+        """
+        d, b = self.data, self.built
+        if self._diverged or not np.all(np.isfinite(d.qpos)):
+            return "diverged"
+        if d.xmat[b.base_body][8] < math.cos(self.options.tilt_limit_rad):
+            return "tilt"
+        for i in range(d.ncon):
+            g1, g2 = int(d.contact[i].geom[0]), int(d.contact[i].geom[1])
+            other = g2 if g1 == b.ground_geom else g1 if g2 == b.ground_geom else -1
+            if other >= 0 and b.robot_geom[other] and not b.leg_geom[other]:
+                return "ground_hit"
+        return None

@@ -1,0 +1,237 @@
+"""What the controller may see: IMU, motion capture and encoders, with noise, rate and latency.
+
+Samples are taken on the physics step grid (a rate becomes a whole number of steps, a latency
+too). Each sample's noise is drawn from a generator seeded by (seed, sensor, step), so a run is
+reproducible for a seed whatever the reader does, and noise costs nothing between reads.
+
+- IMU (site ``imu``, base frame): gyro (rad/s) and accelerometer (specific force, m/s^2; under the
+  ``discrete`` integrator MuJoCo reports the step's finite-difference acceleration), white noise.
+- Motion capture: world poses of the base and of thrust5 (its rotor site: position at the rotor,
+  z along the thrust axis). A sample captured at t is delivered at t + latency. Position noise is
+  isotropic Gaussian; orientation noise is a body-frame rotation vector with Gaussian components.
+  ``mocap_glitch_rate_hz`` adds, on a random sample, a rotation of ``mocap_glitch_angle_rad`` about
+  a random axis to thrust5's orientation (marker swaps and occlusions of a small rigid body).
+- Encoders: rigid joint and gimbal angles quantised to ``encoder_counts_per_rev``, read now.
+
+Defaults come from the description's ``[sensors]`` table (loop-link / serial-link: mocap 100 Hz,
+10 ms latency, 0.5 mm / 0.002 rad; IMU 1 kHz, 0.005 rad/s, 0.05 m/s^2; 4096 counts/rev).
+"""
+
+from __future__ import annotations
+
+import math
+from collections import deque
+from dataclasses import dataclass, fields, replace
+
+import numpy as np
+
+from flexair.description import SensorSettings
+
+
+@dataclass(frozen=True)
+class SensorOptions:
+    mocap_rate_hz: float = 100.0
+    mocap_latency_s: float = 0.01
+    mocap_position_noise_m: float = 0.0005
+    mocap_angle_noise_rad: float = 0.002
+    thrust5_angle_noise_rad: float | None = None  # None: mocap_angle_noise_rad
+    mocap_glitch_rate_hz: float = 0.0
+    mocap_glitch_angle_rad: float = 0.05
+    imu_rate_hz: float = 1000.0
+    imu_latency_s: float = 0.0
+    gyro_noise_rad_s: float = 0.005
+    accel_noise_m_s2: float = 0.05
+    encoder_counts_per_rev: int = 4096
+
+    @classmethod
+    def from_settings(cls, settings: SensorSettings, **overrides: object) -> SensorOptions:
+        known = {f.name for f in fields(SensorSettings)}
+        base = cls(**{k: getattr(settings, k) for k in known if k in cls.__dataclass_fields__})
+        return replace(base, **overrides)
+
+    @classmethod
+    def noiseless(cls, **overrides: object) -> SensorOptions:
+        """No noise, no latency, mocap every 1 ms: the 'clean estimates' arm of a study."""
+        clean = cls(mocap_rate_hz=1000.0, mocap_latency_s=0.0, mocap_position_noise_m=0.0,
+                    mocap_angle_noise_rad=0.0, gyro_noise_rad_s=0.0, accel_noise_m_s2=0.0,
+                    encoder_counts_per_rev=1 << 24)
+        return replace(clean, **overrides)
+
+
+@dataclass(frozen=True)
+class SensorReading:
+    """One read of all sensors at time ``t_s``. Poses are world frame unless named ``_base``.
+
+    ``thrust5_position_base_m`` and ``u5_base`` are thrust5's rotor position and thrust axis in
+    the base frame (the CoG frame's orientation), both from the same mocap sample.
+    """
+
+    t_s: float
+    imu_time_s: float
+    gyro_rad_s: np.ndarray
+    accel_m_s2: np.ndarray
+    mocap_time_s: float  # capture time of the delivered sample (NaN before the first)
+    base_position_m: np.ndarray
+    base_rotation: np.ndarray
+    thrust5_position_m: np.ndarray
+    thrust5_rotation: np.ndarray
+    thrust5_position_base_m: np.ndarray
+    u5_base: np.ndarray
+    joint_angles_rad: np.ndarray
+    gimbal_angles_rad: np.ndarray
+
+
+def _rotvec_matrix(v: np.ndarray) -> np.ndarray:
+    """Rodrigues' formula: the rotation by |v| about v."""
+    x, y, z = float(v[0]), float(v[1]), float(v[2])
+    angle = math.sqrt(x * x + y * y + z * z)
+    if angle < 1e-12:
+        return np.eye(3)
+    x, y, z = x / angle, y / angle, z / angle
+    c, s = math.cos(angle), math.sin(angle)
+    t = 1.0 - c
+    return np.array([
+        [c + x * x * t, x * y * t - z * s, x * z * t + y * s],
+        [y * x * t + z * s, c + y * y * t, y * z * t - x * s],
+        [z * x * t - y * s, z * y * t + x * s, c + z * z * t],
+    ])
+
+
+class _CounterNoise:
+    """Random numbers as a pure function of (seed, stream, sample index), cheaply.
+
+    One PCG64 stream per sensor; sample k owns the 32 draws from position 32 k (jumped to with
+    ``advance``). Normals come from Box-Muller on those uniforms, so every sample uses a fixed
+    number of draws and samples never share one.
+    """
+
+    PER_SAMPLE = 32
+
+    def __init__(self, seed: int, stream: int) -> None:
+        self._bits = np.random.PCG64([seed, stream])
+        self._start = self._bits.state
+        self._gen = np.random.Generator(self._bits)
+
+    def draw(self, sample: int, n_normal: int, n_uniform: int = 0) -> tuple[np.ndarray,
+                                                                           np.ndarray]:
+        pairs = (n_normal + 1) // 2
+        if 2 * pairs + n_uniform > self.PER_SAMPLE:
+            raise ValueError("too many draws for one sample")
+        self._bits.state = self._start
+        self._bits.advance(self.PER_SAMPLE * sample)
+        u = self._gen.random(2 * pairs + n_uniform)
+        radius = np.sqrt(-2.0 * np.log1p(-u[:pairs]))  # 1 - u in (0, 1]
+        angle = 2.0 * np.pi * u[pairs:2 * pairs]
+        normal = np.concatenate([radius * np.cos(angle), radius * np.sin(angle)])[:n_normal]
+        return normal, u[2 * pairs:]
+
+
+def _steps(period_s: float, dt: float) -> int:
+    return max(1, int(round(period_s / dt)))
+
+
+class SensorSuite:
+    """Samples on the step grid; delivers at read time what had arrived by then.
+
+    Noise is counter based (``_CounterNoise``): the noise of the sample taken at step s is a pure
+    function of (seed, sensor, s), whatever the read pattern. Raw data is recorded only where a
+    read could need it later: mocap at every capture step (100 Hz by default), the IMU only if it
+    has latency or a rate below the physics rate (otherwise a read takes the current sample).
+    """
+
+    _IMU, _MOCAP = 1, 2
+
+    def __init__(self, options: SensorOptions, dt: float, seed: int) -> None:
+        self.o = options
+        self.dt = dt
+        self.seed = int(seed)
+        self.imu_every = _steps(1.0 / options.imu_rate_hz, dt)
+        self.imu_delay = int(round(options.imu_latency_s / dt))
+        self.mocap_every = _steps(1.0 / options.mocap_rate_hz, dt)
+        self.mocap_delay = int(round(options.mocap_latency_s / dt))
+        self.imu_recorded = self.imu_every > 1 or self.imu_delay > 0
+        self._imu_noise = _CounterNoise(self.seed, self._IMU)
+        self._mocap_noise = _CounterNoise(self.seed, self._MOCAP)
+        self.angle5 = (options.mocap_angle_noise_rad if options.thrust5_angle_noise_rad is None
+                       else options.thrust5_angle_noise_rad)
+        self.glitch_p = min(1.0, options.mocap_glitch_rate_hz / options.mocap_rate_hz)
+        self.imu: deque = deque(maxlen=self.imu_delay // self.imu_every + 2)
+        self.mocap: deque = deque(maxlen=self.mocap_delay // self.mocap_every + 2)
+        self._mocap_cache: tuple[int, tuple] = (-1, ())
+
+    def next_record_step(self, step: int) -> int:
+        """The first step after ``step`` at which ``record`` must be called."""
+        nxt = (step // self.mocap_every + 1) * self.mocap_every
+        if self.imu_recorded:
+            nxt = min(nxt, (step // self.imu_every + 1) * self.imu_every)
+        return nxt
+
+    def record(self, step: int, imu_data: np.ndarray, poses: tuple[np.ndarray, ...]) -> None:
+        """Store the raw samples due at ``step``: IMU data, (base pos, rot, t5 pos, rot)."""
+        if self.imu_recorded and step % self.imu_every == 0:
+            self.imu.append((step, imu_data.copy()))
+        if step % self.mocap_every == 0:
+            self.mocap.append((step, tuple(np.array(p) for p in poses)))
+
+    @staticmethod
+    def _latest(buffer: deque, step: int, delay: int):
+        for item in reversed(buffer):
+            if item[0] + delay <= step:
+                return item
+        return None
+
+    def _noisy_imu(self, sample_step: int, raw: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        noise, _ = self._imu_noise.draw(sample_step, 6)
+        return (raw[:3] + self.o.gyro_noise_rad_s * noise[:3],
+                raw[3:] + self.o.accel_noise_m_s2 * noise[3:])
+
+    def _noisy_mocap(self, sample_step: int, poses: tuple[np.ndarray, ...]):
+        o = self.o
+        noise, uniform = self._mocap_noise.draw(sample_step, 15, 1)
+        base_pos, base_rot, t5_pos, t5_rot = poses
+        pb = base_pos + o.mocap_position_noise_m * noise[0:3]
+        rb = base_rot @ _rotvec_matrix(o.mocap_angle_noise_rad * noise[3:6])
+        p5 = t5_pos + o.mocap_position_noise_m * noise[6:9]
+        r5 = t5_rot @ _rotvec_matrix(self.angle5 * noise[9:12])
+        if self.glitch_p > 0.0 and uniform[0] < self.glitch_p:
+            axis = noise[12:15]
+            r5 = r5 @ _rotvec_matrix(o.mocap_glitch_angle_rad * axis / math.sqrt(axis @ axis))
+        return pb, rb, p5, r5
+
+    def read(self, step: int, imu_now: np.ndarray, joints: np.ndarray,
+             gimbals: np.ndarray) -> SensorReading:
+        nan3 = np.full(3, np.nan)
+        if self.imu_recorded:
+            item = self._latest(self.imu, step, self.imu_delay)
+        else:
+            item = (step, imu_now)
+        if item is None:
+            imu_t, gyro, accel = np.nan, nan3, nan3
+        else:
+            imu_t = item[0] * self.dt
+            gyro, accel = self._noisy_imu(item[0], item[1])
+        mocap = self._latest(self.mocap, step, self.mocap_delay)
+        if mocap is None:
+            nan33 = np.full((3, 3), np.nan)
+            mt, pb, rb, p5, r5 = np.nan, nan3, nan33, nan3, nan33
+        else:
+            mt = mocap[0] * self.dt
+            if self._mocap_cache[0] != mocap[0]:
+                self._mocap_cache = (mocap[0], self._noisy_mocap(mocap[0], mocap[1]))
+            pb, rb, p5, r5 = self._mocap_cache[1]
+        quantum = 2.0 * np.pi / self.o.encoder_counts_per_rev
+        return SensorReading(
+            t_s=step * self.dt,
+            imu_time_s=imu_t,
+            gyro_rad_s=gyro,
+            accel_m_s2=accel,
+            mocap_time_s=mt,
+            base_position_m=pb,
+            base_rotation=rb,
+            thrust5_position_m=p5,
+            thrust5_rotation=r5,
+            thrust5_position_base_m=rb.T @ (p5 - pb),
+            u5_base=rb.T @ r5[:, 2],
+            joint_angles_rad=np.round(joints / quantum) * quantum,
+            gimbal_angles_rad=np.round(gimbals / quantum) * quantum,
+        )
