@@ -20,6 +20,13 @@ from flexair.description import ControlSettings
 GRAVITY = np.array([0.0, 0.0, 9.80665])
 
 
+def cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """3-vector cross product (np.cross costs ~10 us on tiny arrays; this runs every cycle)."""
+    a0, a1, a2 = a
+    b0, b1, b2 = b
+    return np.array([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0])
+
+
 def attitude_error(rotation: np.ndarray, desired: np.ndarray) -> np.ndarray:
     """e_R = 1/2 vee(R_d^T R - R^T R_d), body frame (Lee et al.'s geometric error)."""
     E = desired.T @ rotation - rotation.T @ desired
@@ -30,9 +37,9 @@ def desired_rotation(thrust_direction: np.ndarray, yaw_rad: float) -> np.ndarray
     """The rotation whose z axis is ``thrust_direction`` and whose heading is ``yaw_rad``."""
     z = thrust_direction / np.linalg.norm(thrust_direction)
     heading = np.array([np.cos(yaw_rad), np.sin(yaw_rad), 0.0])
-    y = np.cross(z, heading)
+    y = cross(z, heading)
     y /= np.linalg.norm(y)
-    return np.column_stack([np.cross(y, z), y, z])
+    return np.column_stack([cross(y, z), y, z])
 
 
 @dataclass
@@ -69,7 +76,7 @@ class PoseController:
         R = estimate.rotation
         omega = estimate.angular_velocity_rad_s
         cog_world = estimate.position_m + R @ mass.cog_base_m
-        cog_velocity = estimate.velocity_m_s + R @ np.cross(omega, mass.cog_base_m)
+        cog_velocity = estimate.velocity_m_s + R @ cross(omega, mass.cog_base_m)
         error = setpoint.position_m - cog_world
         error_rate = setpoint.velocity_m_s - cog_velocity
         acceleration = setpoint.acceleration_m_s2.copy()
@@ -97,5 +104,5 @@ class PoseController:
             e_R[2:], omega[2:], dt_s, hold_integral
         )
         inertia = mass.inertia_kg_m2
-        torque = inertia @ angular_acceleration + np.cross(omega, inertia @ omega)
+        torque = inertia @ angular_acceleration + cross(omega, inertia @ omega)
         return np.concatenate([force, torque])

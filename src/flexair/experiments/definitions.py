@@ -43,7 +43,15 @@ class Experiment:
     kind: str = "spectral"  # "spectral" (peak reduction) | "takeoff" (failure vs survival)
     # Sensitivity: the flexible links' vertical-bending and torsion stiffness scaled by these
     # factors (1.0 = the design's cross-section), both arms, first seed only.
-    stiffness_scan: tuple[float, ...] = (1.0, 0.6, 0.4, 0.25)
+    stiffness_scan: tuple[float, ...] = (1.0, 0.5, 0.35, 0.3, 0.25)
+
+    @property
+    def control_arm(self) -> Arm:
+        """The baseline with thrust5's pose from the joint-angle model instead of motion capture:
+        if it vibrates as much, the vibration does not come through the measured u5 and Q."""
+        base = self.arms[0]
+        return Arm(f"{base.label} (p5,u5 from model)", "control", base.controller,
+                   {**base.run, "thrust5_pose_source": "model"})
 
 
 LOW_Q_HZ = 20.0

@@ -189,6 +189,7 @@ def _scan_section(report: Report, name: str, exp: dict) -> None:
         if baseline not in arms or proposed not in arms:
             continue
         b, p = arms[baseline], arms[proposed]
+        control = next((a for label, a in arms.items() if label not in (baseline, proposed)), {})
         rows.append([
             f"{row['stiffness_scale']:g}",
             f"{b['status']}{' (' + b['reason'] + ')' if b['reason'] else ''}",
@@ -198,20 +199,62 @@ def _scan_section(report: Report, name: str, exp: dict) -> None:
             _fmt(b["psi_roll_peak"]), _fmt(p["psi_roll_peak"]),
             _fmt(row.get("psi_roll_reduction_percent")),
             _fmt(b["psi_roll_frequency_hz"], 2),
+            _fmt(control.get("psi_roll_peak")),
         ])
     report.paragraph(
         "**Stiffness scan** (first seed): the flexible links' vertical-bending and torsion "
         "stiffness scaled from the leaf-spring design's cross-section values (scale 1) toward a "
         "more compliant link. The self-excited vibration of the paper is a stability-boundary "
-        "effect; the scan shows at which compliance each arm crosses it.")
+        "effect; the scan shows at which compliance each arm crosses it. The last column is a "
+        "control: the baseline flown with thrust5's p5 and u5 from the joint-angle model, so "
+        "the measured pose cannot feed back into Q; where it vibrates as much as the baseline, "
+        "the vibration is not the paper's Q-feedback loop.")
     report.table(["scale", f"{baseline}", f"{proposed}", "lambda5 base (N)",
                   "lambda5 prop (N)", "-%", "psi_roll base (rad)", "psi_roll prop (rad)", "-%",
-                  "f base (Hz)"], rows, caption=f"{name}: stiffness scan")
+                  "f base (Hz)", "psi_roll base, p5/u5 from model (rad)"], rows,
+                 caption=f"{name}: stiffness scan")
+    report.paragraph(_scan_findings(scan, baseline, proposed))
     figure = _scan_figure(name, scan, baseline, proposed)
     if figure is not None:
         report.figure(figure, f"{name}-stiffness-scan",
                       "Dominant peak of psi_roll and lambda5 against the stiffness scale, "
                       "both arms (log scale).")
+
+
+VIBRATING_RAD = 0.01  # psi_roll peak above which an arm counts as vibrating in the findings
+
+
+def _scan_findings(scan: list[dict], baseline: str, proposed: str) -> str:
+    """What the scan shows, in words computed from its numbers (threshold stated)."""
+    vibrating, suppressed, via_q = [], [], []
+    for row in scan:
+        arms = row["arms"]
+        b = arms.get(baseline, {}).get("psi_roll_peak")
+        p = arms.get(proposed, {}).get("psi_roll_peak")
+        control = next((a.get("psi_roll_peak") for label, a in arms.items()
+                        if label not in (baseline, proposed)), None)
+        scale = f"{row['stiffness_scale']:g}"
+        if b is not None and b >= VIBRATING_RAD:
+            vibrating.append(scale)
+            if p is not None and p <= 0.5 * b:
+                suppressed.append(scale)
+            if control is not None and control < 0.5 * b:
+                via_q.append(scale)
+    if not vibrating:
+        return (f"Findings: the baseline's psi_roll peak stays below {VIBRATING_RAD} rad at "
+                "every scale scanned: no self-excited vibration to suppress in this range.")
+    text = (f"Findings: the baseline vibrates (psi_roll peak >= {VIBRATING_RAD} rad) at scale "
+            f"{', '.join(vibrating)}; the proposed arm halves the peak at "
+            f"{', '.join(suppressed) or 'none of them'}. ")
+    if via_q:
+        text += (f"At {', '.join(via_q)} the model-p5 control is calm, so there the vibration "
+                 "runs through the measured u5 and Q, as the paper's explanation has it.")
+    else:
+        text += ("The model-p5 control vibrates as much wherever the baseline does, so in this "
+                 "simulation the vibration does not run through the measured u5 and Q: it is an "
+                 "interaction of the pose controller with the link's out-of-plane mode, which "
+                 "neither of the paper's methods targets.")
+    return text
 
 
 def _scan_figure(name: str, scan: list[dict], baseline: str, proposed: str):

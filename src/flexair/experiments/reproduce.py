@@ -30,7 +30,7 @@ QUICK_SEEDS = 1
 def _job(args: tuple) -> dict:
     name, arm_index, seed, duration, out_dir, scale, keep_series = args
     experiment = EXPERIMENTS[name]
-    arm = experiment.arms[arm_index]
+    arm = experiment.control_arm if arm_index < 0 else experiment.arms[arm_index]
     try:
         return run_arm(experiment, arm, seed, duration, out_dir, keep_series=keep_series,
                        stiffness_scale=scale)
@@ -81,6 +81,9 @@ def reproduce(
                 run_dir = out_dir / "runs" / name / arm.label / f"stiffness{scale:g}"
                 jobs.append((name, arm_index, seed_list[0], duration, str(run_dir), scale,
                              False))
+        for scale in (experiment.stiffness_scan if scan else ()):
+            run_dir = out_dir / "runs" / name / "control-model-p5" / f"stiffness{scale:g}"
+            jobs.append((name, -1, seed_list[0], duration, str(run_dir), scale, False))
     workers = workers or max(1, min(len(jobs), os.cpu_count() or 1))
     started = time.perf_counter()
     results: list[dict] = []
@@ -120,7 +123,7 @@ def summarise(names: list[str], results: list[dict], *, quick: bool, seeds: list
     for name in names:
         experiment = EXPERIMENTS[name]
         mine = [r for r in results if r["experiment"] == name]
-        main = [r for r in mine if r.get("stiffness_scale", 1.0) == 1.0]
+        main = [r for r in mine if r.get("stiffness_scale", 1.0) == 1.0 and r["role"] != "control"]
         experiments[name] = summarise_experiment(experiment, main)
         experiments[name]["stiffness_scan"] = summarise_scan(experiment, mine, seeds[0])
     return {
@@ -198,7 +201,7 @@ def summarise_scan(experiment: Experiment, runs: list[dict], seed: int) -> list[
         at = [r for r in runs if r["seed"] == seed and r.get("stiffness_scale", 1.0) == scale]
         by_arm = {r["arm"]: r for r in at}
         row = {"stiffness_scale": scale, "arms": {}}
-        for arm in experiment.arms:
+        for arm in (*experiment.arms, experiment.control_arm):
             r = by_arm.get(arm.label)
             if r is None:
                 continue

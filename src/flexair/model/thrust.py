@@ -140,8 +140,9 @@ def thrust_commands(layout: ThrustLayout, lambda_full: np.ndarray) -> tuple[np.n
             phi[i] = np.arctan2(y, z)
         else:
             total[i] = lambda_full[cols[0]]
-    total = np.clip(np.nan_to_num(total), layout.total_min_n, layout.total_max_n)
-    return total, np.nan_to_num(phi)
+    total = np.clip(np.where(np.isfinite(total), total, 0.0), layout.total_min_n,
+                    layout.total_max_n)
+    return total, np.where(np.isfinite(phi), phi, 0.0)
 
 
 def virtual_thrusts(layout: ThrustLayout, total: np.ndarray, phi: np.ndarray) -> np.ndarray:

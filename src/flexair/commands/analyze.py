@@ -1,0 +1,69 @@
+"""``flexair analyze LOG [--window T0 T1] [--band F0 F1] [--json]``: the paper's FFT peaks."""
+
+from __future__ import annotations
+
+import argparse
+import json
+
+from flexair.io.flight import DEFAULT_BAND_HZ, analyse_flight, load_flight
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    parser = subparsers.add_parser(
+        "analyze", help="FFT peaks of lambda5 and psi_roll of a flight (run folder or MCAP)",
+        description="Analyse a flight as the paper does (Sec. VI-B): the Hann-windowed amplitude "
+        "spectrum of thrust5's command lambda5 and its roll psi_roll over a time window, and the "
+        "dominant peak in a frequency band. LOG is a run folder (flexair sim) or an MCAP file, "
+        "flexair's or a real flight's with the channel /flexair/thrust5 (fields lambda5, "
+        "psi_roll; see flexair.io.mcap_log).")
+    parser.add_argument("log", metavar="LOG", help="run folder (log.npz + run.json) or .mcap")
+    parser.add_argument("--window", nargs=2, type=float, metavar=("T0", "T1"), default=None,
+                        help="analysis window in s (default: the scenario's analysis window, "
+                        "else settle time to the end; a flight without scenario: all of it)")
+    parser.add_argument("--band", nargs=2, type=float, metavar=("F0", "F1"),
+                        default=list(DEFAULT_BAND_HZ),
+                        help="band searched for the peak, Hz (default: %(default)s)")
+    parser.add_argument("--json", action="store_true", help="print JSON")
+    parser.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    log = load_flight(args.log)
+    window = tuple(args.window) if args.window else None
+    result = analyse_flight(log, window=window, band=tuple(args.band))
+    if args.json:
+        print(json.dumps(result, indent=2))
+    else:
+        print(format_analysis(result))
+    return 0
+
+
+def _value(value, unit: str, fmt: str = ".4g") -> str:
+    return "-" if value is None else f"{value:{fmt}} {unit}".strip()
+
+
+def format_analysis(result: dict) -> str:
+    t0, t1 = result["window_s"]
+    f0, f1 = result["band_hz"]
+    lines = [
+        f"flight {result.get('robot') or '?'}: {result['samples']} samples at "
+        f"{result['rate_hz']:.4g} Hz" + (" (resampled to a uniform clock)"
+                                         if result["resampled"] else ""),
+        f"  window {t0:.3g}-{t1:.3g} s, band {f0:.3g}-{f1:.3g} Hz",
+    ]
+    from flexair.experiments.execute import MIN_WINDOW_S
+
+    units = {"lambda5": "N", "psi_roll": "rad"}
+    for name, r in result["signals"].items():
+        if r.get("note"):
+            lines.append(f"  {name:<8} {r['note']} (needs >= {MIN_WINDOW_S:g} s of flight in "
+                         "the window)")
+            continue
+        lines.append(
+            f"  {name:<8} peak {_value(r['peak_frequency_hz'], 'Hz', '.3f')}  amplitude "
+            f"{_value(r['peak_amplitude'], units[name])}  rms {_value(r['rms'], units[name])}  "
+            f"growth {_value(r['growth_ratio'], 'x', '.3g')}")
+    return "\n".join(lines)
+
+
+__all__ = ["register", "run", "format_analysis"]

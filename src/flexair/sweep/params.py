@@ -1,0 +1,180 @@
+"""The parameters a sweep may vary, by dotted path, each with its own check.
+
+A path names *where* a value goes (the controller's settings, the run's settings, the robot
+description, the seed) so that one table of handlers serves axes and fixed values alike, and a
+typo or an out-of-range value is caught when the spec is read, not half-way through a sweep.
+
+Paths::
+
+    controller.objective                 "thrust" | "thrust-difference"
+    controller.q_rate_hz                 > 0, or 0 / "every-cycle" for Q every control cycle
+    controller.rate_hz                   > 0
+    controller.solver                    one of flexair.allocation.SOLVERS
+    controller.weight_y, .weight_z       > 0
+    controller.restoring_eps             >= 0
+    run.thrust5_pose_source              "mocap" | "model"
+    robot.spring_scale.horizontal|vertical|torsion     > 0 (via with_spring_scale)
+    robot.thrusters.<name|*>.<field>     time_constant_s, thrust_max_n, thrust_min_n, ...
+    robot.sensors.<field>                mocap_latency_s, mocap_rate_hz, gyro_noise_rad_s, ...
+    seed                                 integer >= 0
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any
+
+from flexair.allocation import SOLVERS
+from flexair.description import Description
+
+EVERY_CYCLE = "every-cycle"
+
+
+class ParameterError(ValueError):
+    """A path or value a sweep cannot use; the message says why, the caller adds where."""
+
+
+Check = Callable[[Any], Any]
+
+
+def _number(value: Any) -> float:
+    if isinstance(value, bool) or not isinstance(value, int | float):
+        raise ParameterError(f"expected a number, got {value!r}")
+    if not math.isfinite(value):
+        raise ParameterError(f"expected a finite number, got {value!r}")
+    return float(value)
+
+
+def positive(value: Any) -> float:
+    number = _number(value)
+    if number <= 0:
+        raise ParameterError(f"must be > 0, got {value!r}")
+    return number
+
+
+def non_negative(value: Any) -> float:
+    number = _number(value)
+    if number < 0:
+        raise ParameterError(f"must be >= 0, got {value!r}")
+    return number
+
+
+def finite(value: Any) -> float:
+    return _number(value)
+
+
+def positive_int(value: Any) -> int:
+    if isinstance(value, bool) or not isinstance(value, int) or value <= 0:
+        raise ParameterError(f"expected a positive integer, got {value!r}")
+    return value
+
+
+def seed_value(value: Any) -> int:
+    if isinstance(value, bool) or not isinstance(value, int) or value < 0:
+        raise ParameterError(f"expected an integer >= 0, got {value!r}")
+    return value
+
+
+def choice(*options: str) -> Check:
+    def check(value: Any) -> str:
+        if value not in options:
+            raise ParameterError(f"expected one of {', '.join(options)}, got {value!r}")
+        return value
+
+    return check
+
+
+def q_rate(value: Any) -> float | None:
+    """The Q rate; ``0`` or ``"every-cycle"`` mean Q every control cycle (``None``)."""
+    if value == EVERY_CYCLE or (not isinstance(value, bool | str) and value == 0):
+        return None
+    if isinstance(value, str):
+        raise ParameterError(f"expected a rate in Hz, 0 or {EVERY_CYCLE!r}, got {value!r}")
+    return positive(value)
+
+
+CONTROLLER: dict[str, Check] = {
+    "objective": choice("thrust", "thrust-difference"),
+    "q_rate_hz": q_rate,
+    "rate_hz": positive,
+    "solver": choice(*SOLVERS),
+    "weight_y": positive,
+    "weight_z": positive,
+    "restoring_eps": non_negative,
+}
+RUN: dict[str, Check] = {"thrust5_pose_source": choice("mocap", "model")}
+SPRING: dict[str, Check] = {"horizontal": positive, "vertical": positive, "torsion": positive}
+THRUSTER: dict[str, Check] = {
+    "time_constant_s": positive,
+    "thrust_max_n": positive,
+    "thrust_min_n": non_negative,
+    "gimbal_limit_rad": non_negative,
+    "gimbal_speed_rad_s": positive,
+    "sigma_m": finite,
+}
+SENSORS: dict[str, Check] = {
+    "mocap_rate_hz": positive,
+    "mocap_latency_s": non_negative,
+    "mocap_position_noise_m": non_negative,
+    "mocap_angle_noise_rad": non_negative,
+    "imu_rate_hz": positive,
+    "gyro_noise_rad_s": non_negative,
+    "accel_noise_m_s2": non_negative,
+    "encoder_counts_per_rev": positive_int,
+}
+
+
+@dataclass(frozen=True)
+class Parameter:
+    """Where a path's value goes: ``kind`` is controller, run, spring, thruster, sensors or
+    seed; ``field`` the attribute; ``thruster`` the thruster's name (``*`` for all)."""
+
+    path: str
+    kind: str
+    field: str
+    check: Check
+    thruster: str | None = None
+
+    def normalise(self, value: Any) -> Any:
+        """The value as the simulation takes it (raises ParameterError)."""
+        return self.check(value)
+
+
+def _pick(table: dict[str, Check], name: str, what: str) -> Check:
+    if name not in table:
+        raise ParameterError(f"unknown {what} {name!r} (choose from {', '.join(table)})")
+    return table[name]
+
+
+def parameter(path: str, description: Description) -> Parameter:
+    """The handler of ``path`` for this robot (thruster names are checked against it)."""
+    if not isinstance(path, str) or not path:
+        raise ParameterError("a parameter path must be a non-empty string")
+    parts = path.split(".")
+    head = parts[0]
+    if path == "seed":
+        return Parameter(path, "seed", "seed", seed_value)
+    if head == "controller" and len(parts) == 2:
+        return Parameter(path, "controller", parts[1], _pick(CONTROLLER, parts[1], "setting"))
+    if head == "run" and len(parts) == 2:
+        return Parameter(path, "run", parts[1], _pick(RUN, parts[1], "run setting"))
+    if head == "robot" and len(parts) >= 2:
+        section = parts[1]
+        if section == "spring_scale" and len(parts) == 3:
+            return Parameter(path, "spring", parts[2], _pick(SPRING, parts[2], "spring scale"))
+        if section == "sensors" and len(parts) == 3:
+            return Parameter(path, "sensors", parts[2], _pick(SENSORS, parts[2], "sensor field"))
+        if section == "thrusters" and len(parts) == 4:
+            name, field = parts[2], parts[3]
+            names = [t.name for t in description.thrusters]
+            if name != "*" and name not in names:
+                raise ParameterError(f"no thruster named {name!r} on {description.name} "
+                                     f"(thrusters: {', '.join(names)}, or * for all)")
+            return Parameter(path, "thruster", field, _pick(THRUSTER, field, "thruster field"),
+                             thruster=name)
+    raise ParameterError(
+        "unknown parameter (use controller.<setting>, run.thrust5_pose_source, "
+        "robot.spring_scale.<horizontal|vertical|torsion>, robot.thrusters.<name>.<field>, "
+        "robot.sensors.<field> or seed)")

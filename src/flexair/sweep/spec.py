@@ -1,0 +1,434 @@
+"""Sweep specification files (TOML), read strictly: every mistake is one line naming the field.
+
+A spec starts from one of the paper's experiments (``experiment`` + ``arm``: its robot, scenario,
+band and the arm's settings) or from a robot and one of its scenarios (``robot`` + ``scenario``),
+and varies parameters given by dotted path (see ``flexair.sweep.params``)::
+
+    name = "q-rate"                       # optional, default: the file's stem
+    title = "Q update rate vs roll peak"  # optional
+    experiment = "loop-objective"         # or: robot = "loop-link" (or a TOML path)
+    arm = "thrust-min"                    #     scenario = "morph"
+    duration_s = 30.0                     # optional, default: the scenario's
+    analysis_window_s = [15.0, 30.0]      # optional, default: the scenario's (follows duration)
+    band_hz = [1.0, 8.0]                  # optional, default: the experiment's, else 1-8 Hz
+    metrics = ["psi_roll.peak_amplitude", "max_tilt", "status"]
+
+    [axes]                                # the grid: every combination is one point
+    controller.q_rate_hz = [2, 5, 10, 20, 50, 100, 200]
+    controller.objective = ["thrust", "thrust-difference"]
+    seed = { start = 0, count = 3 }       # 0, 1, 2
+
+    [fixed]                               # the same for every point
+    run.thrust5_pose_source = "mocap"
+
+    [plot]                                # optional, for --plot
+    x = "controller.q_rate_hz"            # line plot over x; add y = "..." for a heat map
+    group = "controller.objective"        # one line per value
+    metrics = ["psi_roll.peak_amplitude"]
+    log_x = true
+
+An axis is a list of values or a range: ``{start, stop, step}`` (stop included when a step lands
+on it), ``{start, stop, num}`` (evenly spaced, both ends included; ``scale = "log"`` for
+geometric spacing) or ``{start, count}`` (``count`` values from start, ``step`` default 1).
+Dotted paths may be written bare (TOML nests them) or quoted (``"controller.weight_y" = ...``).
+"""
+
+from __future__ import annotations
+
+import math
+import tomllib
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from flexair.description import builtin_robot_names, load_robot
+from flexair.description.schema import Description
+from flexair.errors import DescriptionError, FlexairError
+from flexair.experiments.definitions import EXPERIMENTS
+from flexair.sim.scenario import Scenario, builtin_scenarios
+from flexair.sweep.metrics import DEFAULT_METRICS, METRICS
+from flexair.sweep.params import Parameter, ParameterError, parameter
+
+BUILTIN_DIR = Path(__file__).parent / "builtin"
+DEFAULT_BAND_HZ = (1.0, 8.0)  # the paper's band of the links' first modes
+MAX_POINTS = 100_000
+TOP_LEVEL = {"name", "title", "experiment", "arm", "robot", "scenario", "duration_s",
+             "analysis_window_s", "band_hz", "metrics", "axes", "fixed", "plot"}
+RANGE_KEYS = {"start", "stop", "step", "num", "scale", "count"}
+PLOT_KEYS = {"x", "y", "group", "metrics", "log_x", "log_y"}
+NON_NUMERIC_METRICS = {"status", "reason"}
+
+
+@dataclass(frozen=True)
+class Axis:
+    path: str
+    values: tuple[Any, ...]  # as written in the spec (what the CSV shows)
+    normalised: tuple[Any, ...]  # as the simulation takes them
+    parameter: Parameter
+
+
+@dataclass(frozen=True)
+class PlotSpec:
+    x: str | None = None
+    y: str | None = None
+    group: str | None = None
+    metrics: tuple[str, ...] = ()
+    log_x: bool | None = None  # None: decided from the values' spread
+    log_y: bool = False
+
+
+@dataclass(frozen=True)
+class SweepSpec:
+    """A validated sweep: the base it starts from, its axes, fixed values and metrics."""
+
+    name: str
+    title: str
+    source: str
+    robot_text: str
+    robot_source: str
+    robot_name: str
+    scenario: Scenario  # already cut to duration_s, with the analysis window applied
+    band_hz: tuple[float, float]
+    base_controller: dict  # the experiment arm's controller overrides ({} for robot + scenario)
+    base_run: dict
+    axes: tuple[Axis, ...]
+    fixed: tuple[tuple[str, Any, Parameter], ...]  # (path, normalised value, parameter)
+    metrics: tuple[str, ...]
+    plot: PlotSpec = field(default_factory=PlotSpec)
+    experiment: str | None = None
+    arm: str | None = None
+
+    @property
+    def n_points(self) -> int:
+        return math.prod(len(axis.values) for axis in self.axes)
+
+    def axis(self, path: str) -> Axis:
+        for axis in self.axes:
+            if axis.path == path:
+                return axis
+        raise KeyError(path)
+
+
+def builtin_sweep_names() -> list[str]:
+    return sorted(p.stem for p in BUILTIN_DIR.glob("*.toml"))
+
+
+def resolve_spec_path(spec: str | Path) -> Path:
+    """A built-in sweep name (``q-rate``) or a path to a spec file."""
+    if isinstance(spec, str) and spec in builtin_sweep_names():
+        return BUILTIN_DIR / f"{spec}.toml"
+    path = Path(spec)
+    if not path.is_file():
+        raise FlexairError(f"{spec}: no such sweep spec file (built-in sweeps: "
+                           f"{', '.join(builtin_sweep_names())})")
+    return path
+
+
+def load_spec(spec: str | Path) -> SweepSpec:
+    """Load and validate a built-in sweep by name or a spec file by path."""
+    path = resolve_spec_path(spec)
+    return parse_spec(path.read_text(encoding="utf-8"), source=str(path))
+
+
+def parse_spec(text: str, source: str = "<string>") -> SweepSpec:
+    """Validate a spec's text; relative robot paths are taken from the spec file's folder."""
+    label = Path(source).name
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as error:
+        raise DescriptionError(f"{label}: not valid TOML: {error}") from None
+    return _Reader(label, Path(source).parent).spec(data, source)
+
+
+class _Reader:
+    def __init__(self, label: str, folder: Path) -> None:
+        self.label = label
+        self.folder = folder
+
+    def fail(self, where: str, problem: str) -> DescriptionError:
+        return DescriptionError(f"{self.label}: {where}: {problem}")
+
+    # -- primitives ----------------------------------------------------------------------------
+    def string(self, data: dict, key: str, default: str | None = None) -> str | None:
+        value = data.get(key, default)
+        if value is not None and (not isinstance(value, str) or not value):
+            raise self.fail(key, f"expected a non-empty string, got {value!r}")
+        return value
+
+    def number(self, value: Any, where: str, positive: bool = False) -> float:
+        if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(
+                value):
+            raise self.fail(where, f"expected a finite number, got {value!r}")
+        if positive and value <= 0:
+            raise self.fail(where, f"must be > 0, got {value!r}")
+        return float(value)
+
+    def pair(self, data: dict, key: str) -> tuple[float, float] | None:
+        value = data.get(key)
+        if value is None:
+            return None
+        if not isinstance(value, list) or len(value) != 2:
+            raise self.fail(key, f"expected [low, high], got {value!r}")
+        low, high = (self.number(v, f"{key}[{i}]") for i, v in enumerate(value))
+        if not 0 <= low < high:
+            raise self.fail(key, f"expected 0 <= low < high, got {value!r}")
+        return low, high
+
+    # -- the spec ------------------------------------------------------------------------------
+    def spec(self, data: dict, source: str) -> SweepSpec:
+        unknown = sorted(set(data) - TOP_LEVEL)
+        if unknown:
+            raise self.fail(unknown[0], f"unknown key (allowed: {', '.join(sorted(TOP_LEVEL))})")
+        name = self.string(data, "name", Path(source).stem)
+        title = self.string(data, "title", name)
+        base = self.base(data)
+        description, scenario, band, controller, run, experiment, arm = base
+        duration = data.get("duration_s")
+        if duration is not None:
+            scenario = scenario.with_duration(self.number(duration, "duration_s", positive=True))
+        window = self.pair(data, "analysis_window_s")
+        if window is not None:
+            if window[1] > scenario.duration_s + 1e-9:
+                raise self.fail("analysis_window_s", f"ends after the run "
+                                f"({window[1]:g} s > duration {scenario.duration_s:g} s)")
+            from dataclasses import replace
+
+            scenario = replace(scenario, analysis_window_s=window)
+        band = self.pair(data, "band_hz") or band
+        metrics = self.metrics(data.get("metrics", list(DEFAULT_METRICS)), "metrics")
+        axes = self.axes(data.get("axes"), description)
+        fixed = self.fixed(data.get("fixed", {}), description, {a.path for a in axes})
+        spec = SweepSpec(
+            name=name, title=title, source=source, robot_text=description.text,
+            robot_source=Path(description.source).name, robot_name=description.name,
+            scenario=scenario, band_hz=band, base_controller=controller, base_run=run,
+            axes=axes, fixed=fixed, metrics=metrics, experiment=experiment, arm=arm)
+        if spec.n_points > MAX_POINTS:
+            raise self.fail("axes", f"{spec.n_points} points (more than {MAX_POINTS}); "
+                            "split the sweep")
+        plot = self.plot(data.get("plot", {}), spec)
+        from dataclasses import replace
+
+        return replace(spec, plot=plot)
+
+    def base(self, data: dict) -> tuple:
+        experiment_name = self.string(data, "experiment")
+        robot = self.string(data, "robot")
+        if experiment_name and robot:
+            raise self.fail("robot", "give either experiment (+ arm) or robot (+ scenario)")
+        if experiment_name:
+            if "scenario" in data:
+                raise self.fail("scenario", "an experiment brings its own scenario")
+            if experiment_name not in EXPERIMENTS:
+                raise self.fail("experiment", f"unknown experiment {experiment_name!r} "
+                                f"(experiments: {', '.join(EXPERIMENTS)})")
+            experiment = EXPERIMENTS[experiment_name]
+            labels = [a.label for a in experiment.arms]
+            arm_label = self.string(data, "arm")
+            if arm_label is None:
+                raise self.fail("arm", f"missing (arms of {experiment_name}: "
+                                f"{', '.join(labels)})")
+            if arm_label not in labels:
+                raise self.fail("arm", f"unknown arm {arm_label!r} (arms of {experiment_name}:"
+                                f" {', '.join(labels)})")
+            arm = experiment.arms[labels.index(arm_label)]
+            description = self.robot(experiment.robot)
+            return (description, experiment.scenario, tuple(experiment.band_hz),
+                    dict(arm.controller), dict(arm.run), experiment_name, arm_label)
+        if robot:
+            if "arm" in data:
+                raise self.fail("arm", "arm goes with experiment, not with robot")
+            description = self.robot(robot)
+            scenarios = builtin_scenarios(description.name)
+            scenario_name = self.string(data, "scenario")
+            if scenario_name is None:
+                raise self.fail("scenario", f"missing (scenarios of {description.name}: "
+                                f"{', '.join(scenarios)})")
+            if scenario_name not in scenarios:
+                raise self.fail("scenario", f"unknown scenario {scenario_name!r} (scenarios of "
+                                f"{description.name}: {', '.join(scenarios)})")
+            return (description, scenarios[scenario_name], DEFAULT_BAND_HZ, {}, {}, None, None)
+        raise self.fail("experiment", "missing: give experiment + arm or robot + scenario")
+
+    def robot(self, robot: str) -> Description:
+        if robot in builtin_robot_names():
+            return load_robot(robot)
+        path = Path(robot)
+        if not path.is_absolute():
+            path = self.folder / path
+        if not path.is_file():
+            raise self.fail("robot", f"no robot file {robot!r} (built-in robots: "
+                            f"{', '.join(builtin_robot_names())})")
+        return load_robot(path)
+
+    def metrics(self, value: Any, where: str, allowed: set[str] | None = None
+                ) -> tuple[str, ...]:
+        allowed = allowed if allowed is not None else set(METRICS)
+        if not isinstance(value, list) or not value:
+            raise self.fail(where, f"expected a non-empty list of metric names, got {value!r}")
+        seen: list[str] = []
+        for i, name in enumerate(value):
+            if not isinstance(name, str) or name not in allowed:
+                raise self.fail(f"{where}[{i}]", f"unknown metric {name!r} (metrics: "
+                                f"{', '.join(sorted(allowed))})")
+            if name in seen:
+                raise self.fail(f"{where}[{i}]", f"{name!r} is listed twice")
+            seen.append(name)
+        return tuple(seen)
+
+    def flatten(self, table: Any, where: str) -> dict[str, Any]:
+        """``{"controller": {"q_rate_hz": [...]}}`` -> ``{"controller.q_rate_hz": [...]}``;
+        a table with ``start`` is a range, not a level of the path."""
+        if not isinstance(table, dict):
+            raise self.fail(where, f"expected a table, got {table!r}")
+        flat: dict[str, Any] = {}
+        for key, value in table.items():
+            if isinstance(value, dict) and "start" not in value:
+                for sub, item in self.flatten(value, f"{where}.{key}").items():
+                    flat[f"{key}.{sub}"] = item
+            else:
+                flat[key] = value
+        return flat
+
+    def axes(self, table: Any, description: Description) -> tuple[Axis, ...]:
+        if table is None:
+            raise self.fail("axes", "missing: a sweep needs at least one axis")
+        flat = self.flatten(table, "axes")
+        if not flat:
+            raise self.fail("axes", "empty: a sweep needs at least one axis")
+        axes = []
+        for path, raw in flat.items():
+            where = f"axes.{path}"
+            handler = self.parameter(path, where, description)
+            values = self.values(raw, where)
+            normalised = []
+            for i, value in enumerate(values):
+                try:
+                    normalised.append(handler.normalise(value))
+                except ParameterError as error:
+                    raise self.fail(f"{where}[{i}]", str(error)) from None
+            for i, value in enumerate(normalised):
+                if value in normalised[:i]:
+                    raise self.fail(f"{where}[{i}]", f"{values[i]!r} repeats an earlier value")
+            axes.append(Axis(path, tuple(values), tuple(normalised), handler))
+        return tuple(axes)
+
+    def parameter(self, path: str, where: str, description: Description) -> Parameter:
+        try:
+            return parameter(path, description)
+        except ParameterError as error:
+            raise self.fail(where, str(error)) from None
+
+    def values(self, raw: Any, where: str) -> list[Any]:
+        if isinstance(raw, list):
+            if not raw:
+                raise self.fail(where, "empty list of values")
+            return raw
+        if isinstance(raw, dict):
+            return self.range(raw, where)
+        raise self.fail(where, f"expected a list of values or a range table, got {raw!r}")
+
+    def range(self, table: dict, where: str) -> list[Any]:
+        unknown = sorted(set(table) - RANGE_KEYS)
+        if unknown:
+            raise self.fail(f"{where}.{unknown[0]}", "unknown range key (use start with stop "
+                            "and step, stop and num, or count)")
+        start = self.number(table["start"], f"{where}.start")
+        integral = all(isinstance(table.get(k, 1), int) for k in ("start", "stop", "step"))
+        if "count" in table:
+            if "stop" in table or "num" in table:
+                raise self.fail(f"{where}.count", "give count or stop, not both")
+            count = table["count"]
+            if isinstance(count, bool) or not isinstance(count, int) or count < 1:
+                raise self.fail(f"{where}.count", f"expected a positive integer, got {count!r}")
+            step = self.number(table.get("step", 1), f"{where}.step")
+            values = [start + i * step for i in range(count)]
+        elif "stop" not in table:
+            raise self.fail(where, "a range needs stop (with step or num) or count")
+        else:
+            stop = self.number(table["stop"], f"{where}.stop")
+            if ("step" in table) == ("num" in table):
+                raise self.fail(where, "a range with stop needs exactly one of step or num")
+            if "num" in table:
+                num = table["num"]
+                if isinstance(num, bool) or not isinstance(num, int) or num < 1:
+                    raise self.fail(f"{where}.num", f"expected a positive integer, got {num!r}")
+                scale = table.get("scale", "linear")
+                if scale not in ("linear", "log"):
+                    raise self.fail(f"{where}.scale", f"expected linear or log, got {scale!r}")
+                if scale == "log" and not (start > 0 and stop > 0):
+                    raise self.fail(f"{where}.scale", "a log range needs start and stop > 0")
+                if num == 1:
+                    values = [start]
+                elif scale == "log":
+                    ratio = stop / start
+                    values = [start * ratio ** (i / (num - 1)) for i in range(num)]
+                else:
+                    values = [start + (stop - start) * i / (num - 1) for i in range(num)]
+                integral = False
+            else:
+                if "scale" in table:
+                    raise self.fail(f"{where}.scale", "scale goes with num, not step")
+                step = self.number(table["step"], f"{where}.step")
+                if step == 0 or (stop - start) * step < 0:
+                    raise self.fail(f"{where}.step", f"step {step:g} never reaches stop "
+                                    f"{stop:g} from start {start:g}")
+                count = int(math.floor((stop - start) / step + 1e-9)) + 1
+                values = [start + i * step for i in range(count)]
+        if len(values) > MAX_POINTS:
+            raise self.fail(where, f"{len(values)} values (more than {MAX_POINTS})")
+        if integral:
+            return [int(round(v)) for v in values]
+        return [round(v, 12) for v in values]
+
+    def fixed(self, table: Any, description: Description, axis_paths: set[str]
+              ) -> tuple[tuple[str, Any, Parameter], ...]:
+        flat = self.flatten(table, "fixed")
+        fixed = []
+        for path, value in flat.items():
+            where = f"fixed.{path}"
+            if path in axis_paths:
+                raise self.fail(where, "is also an axis")
+            handler = self.parameter(path, where, description)
+            if isinstance(value, list | dict):
+                raise self.fail(where, "a fixed value is one value (put lists under [axes])")
+            try:
+                fixed.append((path, handler.normalise(value), handler))
+            except ParameterError as error:
+                raise self.fail(where, str(error)) from None
+        return tuple(fixed)
+
+    def plot(self, table: Any, spec: SweepSpec) -> PlotSpec:
+        if not isinstance(table, dict):
+            raise self.fail("plot", f"expected a table, got {table!r}")
+        unknown = sorted(set(table) - PLOT_KEYS)
+        if unknown:
+            raise self.fail(f"plot.{unknown[0]}", f"unknown key (allowed: "
+                            f"{', '.join(sorted(PLOT_KEYS))})")
+        paths = [a.path for a in spec.axes if a.path != "seed"]
+        chosen = {}
+        for key in ("x", "y", "group"):
+            value = table.get(key)
+            if value is not None and value not in paths:
+                raise self.fail(f"plot.{key}", f"{value!r} is not an axis of this sweep (axes: "
+                                f"{', '.join(paths) or 'only seed'})")
+            chosen[key] = value
+        if chosen["y"] and chosen["group"]:
+            raise self.fail("plot.group", "a heat map (y) has no groups")
+        used = [v for v in chosen.values() if v]
+        if len(set(used)) != len(used):
+            raise self.fail("plot", "x, y and group must be different axes")
+        if (chosen["y"] or chosen["group"]) and not chosen["x"]:
+            raise self.fail("plot.x", "missing (y and group need x)")
+        numeric = [m for m in spec.metrics if m not in NON_NUMERIC_METRICS]
+        metrics = ()
+        if "metrics" in table:
+            metrics = self.metrics(table["metrics"], "plot.metrics", set(numeric))
+        flags = {}
+        for key in ("log_x", "log_y"):
+            value = table.get(key)
+            if value is not None and not isinstance(value, bool):
+                raise self.fail(f"plot.{key}", f"expected true or false, got {value!r}")
+            flags[key] = value
+        return PlotSpec(x=chosen["x"], y=chosen["y"], group=chosen["group"], metrics=metrics,
+                        log_x=flags["log_x"], log_y=bool(flags["log_y"]))
