@@ -58,7 +58,45 @@ def add_leaf_spring(actions: argparse._SubParsersAction) -> None:
     parser.set_defaults(func=run_leaf_spring)
 
 
-ACTIONS = (add_leaf_spring,)
+def add_compare(actions: argparse._SubParsersAction) -> None:
+    parser = actions.add_parser(
+        "compare", help="fly the loop-link robot with each design and compare them",
+        description="Take off, hover and morph the loop-link robot with the flat, folded and "
+        "composite leaf springs; report sag, twist, axis tilt and vertical oscillation.")
+    parser.add_argument("--out", default=None, metavar="DIR",
+                        help="output folder (default flexair-out/designs)")
+    parser.add_argument("--duration", type=float, default=None, metavar="S",
+                        help="flight length (default 24 s)")
+    parser.add_argument("--seed", type=int, default=0)
+    parser.set_defaults(func=run_compare)
+
+
+def run_compare(args: argparse.Namespace) -> int:
+    from pathlib import Path
+
+    from tqdm import tqdm
+
+    from flexair.commands.common import output_dir
+    from flexair.experiments.design_compare import DESIGNS, compare_designs
+
+    out = output_dir(args.out, Path("flexair-out") / "designs", overwrite=args.out is None)
+    with tqdm(total=len(DESIGNS), desc="design flights", unit="flight") as bar:
+        summary = compare_designs(out, seed=args.seed, duration_s=args.duration,
+                                  progress=lambda _: bar.update())
+    keys = ("sag_mm", "twist_hover_deg", "tilt_hover_deg", "tilt_morphed_deg",
+            "vertical_oscillation_mm")
+    print(f"{'design':<10} {'flight':<22} " + " ".join(f"{k:>24}" for k in keys))
+    for f in summary["designs"]:
+        flight = f["status"] + (f" ({f['reason']})" if f["reason"] else "")
+        print(f"{f['design']:<10} {flight:<22} "
+              + " ".join(f"{_cell(f[k]):>24}" for k in keys))
+    for claim, (ok, text) in summary["paper_ordering"].items():
+        print(f"{'yes' if ok else 'NO ':>4}  {claim}: {text}")
+    print(f"report: {summary['paths']['html']}")
+    return 0
+
+
+ACTIONS = (add_leaf_spring, add_compare)
 
 
 def _positive_length(text: str) -> float:

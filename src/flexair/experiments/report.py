@@ -263,11 +263,17 @@ def _scan_figure(name: str, scan: list[dict], baseline: str, proposed: str):
     scales = [row["stiffness_scale"] for row in scan]
     figure, axes = new_figure(1, 2, figsize=(10.0, 4.0))
     for ax, signal, unit in ((axes[0, 0], "lambda5", "N"), (axes[0, 1], "psi_roll", "rad")):
-        for label, color in ((baseline, "#1f77b4"), (proposed, "#ff7f0e")):
+        controls = [next((label for label in row["arms"] if label not in (baseline, proposed)),
+                         None) for row in scan]
+        control = next((c for c in controls if c), None)
+        for label, color, style in ((baseline, "#1f77b4", "o-"), (proposed, "#ff7f0e", "o-"),
+                                    (control, "#7f7f7f", "s--")):
+            if label is None:
+                continue
             values = [row["arms"].get(label, {}).get(f"{signal}_peak") for row in scan]
             points = [(x, v) for x, v in zip(scales, values, strict=True) if v and v > 0]
             if points:
-                ax.plot(*zip(*points, strict=True), "o-", color=color, label=label)
+                ax.plot(*zip(*points, strict=True), style, color=color, label=label)
         ax.set_xscale("log")
         ax.set_yscale("log")
         ax.set_xlabel("stiffness scale (vertical bending and torsion)")
