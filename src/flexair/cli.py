@@ -20,6 +20,9 @@ COMMAND_MODULES = (
     "flexair.commands.reproduce",
     "flexair.commands.design",
     "flexair.commands.bench",
+    "flexair.commands.export",
+    "flexair.commands.analyze",
+    "flexair.commands.animate",
 )
 
 

@@ -36,6 +36,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--overwrite", action="store_true",
                         help="replace an existing output folder")
     parser.add_argument("--json", action="store_true", help="print the summary as JSON")
+    parser.add_argument("--no-animation", action="store_true",
+                        help="skip the animation (the MCAP log is always written)")
     parser.set_defaults(func=main)
 
 
@@ -59,7 +61,7 @@ def main(args: argparse.Namespace) -> int:
         overrides["q_rate_hz"] = None if args.q_rate == 0 else args.q_rate
     controller = ControllerSettings.from_description(description, **overrides)
     settings = RunSettings(controller=controller, seed=args.seed,
-                           thrust5_pose_source=args.thrust5_pose)
+                           thrust5_pose_source=args.thrust5_pose, log_qpos=True)
     out = output_dir(args.out, Path("flexair-out") / "sim" / f"{description.name}-{scenario.name}",
                      args.overwrite)
     with tqdm(total=scenario.duration_s, unit="sim-s", disable=args.json,
@@ -70,6 +72,15 @@ def main(args: argparse.Namespace) -> int:
         result = run(description, scenario, settings, out_dir=out, progress=progress)
         bar.update(max(0.0, result.duration_s - bar.n))
     summary = result.summary()
+    from flexair.io.mcap_log import write_mcap
+
+    summary["mcap"] = str(write_mcap(result.log, out / "log.mcap"))
+    if not args.no_animation:
+        from flexair.viz.animate import animate_flight
+
+        animation = animate_flight(result.log, out / "flight.gif")
+        summary["animation"] = str(out / "flight.gif")
+        summary["renderer"] = animation.renderer
     if args.json:
         print(json.dumps(summary, indent=2))
     else:

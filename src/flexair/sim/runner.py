@@ -41,6 +41,7 @@ class RunSettings:
     thrust5_pose_source: str = "mocap"  # "mocap" (the paper's evaluation) | "model"
     plant: PlantOptions = field(default_factory=PlantOptions)
     estimator: EstimatorSettings = field(default_factory=EstimatorSettings)
+    log_qpos: bool = False  # log MuJoCo's full state each cycle (exact replays; large logs)
 
 
 @dataclass
@@ -171,6 +172,8 @@ def run(
             truth = plant.true_state()
             _log_cycle(log, t, setpoint, estimate, truth, command, controller, reading,
                        joint_target)
+            if settings.log_qpos:
+                log.append(qpos=truth.qpos)
             plant.step(steps_per_cycle)
             failure = plant.failure()
             airborne = airborne or truth.com_position_m[2] > ground_cog_z + AIRBORNE_M

@@ -35,6 +35,9 @@ def render(job: dict) -> np.ndarray:
     width, height = int(job["width"]), int(job["height"])
     model.vis.global_.offwidth = max(model.vis.global_.offwidth, width)
     model.vis.global_.offheight = max(model.vis.global_.offheight, height)
+    model.vis.headlight.ambient[:] = (0.45, 0.45, 0.45)  # the plant's model has no lights
+    model.vis.headlight.diffuse[:] = (0.65, 0.65, 0.65)
+    model.vis.headlight.specular[:] = (0.1, 0.1, 0.1)
     data = mujoco.MjData(model)
     renderer = mujoco.Renderer(model, height=height, width=width)
     camera = mujoco.MjvCamera()
@@ -57,7 +60,7 @@ def render(job: dict) -> np.ndarray:
                 axis = data.site_xmat[site].reshape(3, 3)[:, 2]
                 rgba = THRUST5_RGBA if n == flexible else ARROW_RGBA
                 _add_arrow(renderer.scene, start, start + axis * job["thrust"][i, n] * scale,
-                           rgba, 0.012)
+                           rgba, 0.015)
             images[i] = renderer.render()
     finally:
         renderer.close()

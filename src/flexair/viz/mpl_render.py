@@ -58,7 +58,7 @@ class MatplotlibScene:
         ax.set_zlabel("z (m)", fontsize=6, labelpad=-8)
         ax.tick_params(labelsize=5, pad=-3)
         self.ground = float(max(center[2] - half, -0.05))
-        self.label = self.figure.text(0.02, 0.95, "", fontsize=7, family="monospace")
+        self.label = self.figure.text(0.02, 0.98, "", fontsize=7, family="monospace", va="top")
         self.artists: list = []
 
     def draw(self, frame: Frame) -> None:

@@ -28,7 +28,7 @@ from flexair.sim.log import FlightLog
 from flexair.viz.scene import THRUST_SCALE_M_PER_N, Frame, SceneBuilder, commanded_bends
 
 BACKENDS = ("egl", "osmesa")
-CHILD_TIMEOUT_S = 300.0
+CHILD_TIMEOUT_S = 120.0
 
 
 class RendererUnavailable(FlexairError):
@@ -100,7 +100,7 @@ def _job(description: Description, log: FlightLog, scene: SceneBuilder, frames: 
         "site_ids": np.asarray(built.thruster_site, dtype=int),
         "flexible_index": int(built.flexible_thruster),
         "thrust_scale": THRUST_SCALE_M_PER_N,
-        "distance": 2.6 * extent + 0.8,
+        "distance": 2.2 * extent + 0.5,
         "azimuth": 135.0,
         "elevation": -28.0,
         "width": width,

@@ -1,0 +1,123 @@
+"""MCAP logs: read by the mcap library as documented, and read back into identical columns."""
+
+import json
+
+import numpy as np
+import pytest
+
+from flexair.io.flight import analyse_flight, load_flight
+from flexair.io.mcap_log import (
+    CHANNELS,
+    POSE,
+    THRUST5,
+    quaternion_to_rotation,
+    read_mcap,
+    rotation_to_quaternion,
+    write_mcap,
+)
+from flexair.sim.log import FlightLog
+
+mcap_reader = pytest.importorskip("mcap.reader")
+
+
+def _summary(path):
+    with path.open("rb") as stream:
+        reader = mcap_reader.make_reader(stream)
+        summary = reader.get_summary()
+        counts = {summary.channels[c].topic: n
+                  for c, n in summary.statistics.channel_message_counts.items()}
+        stream.seek(0)
+        attachments = {a.name: a for a in mcap_reader.make_reader(stream).iter_attachments()}
+        stream.seek(0)
+        metadata = {m.name: m.metadata for m in mcap_reader.make_reader(stream).iter_metadata()}
+    return summary, counts, attachments, metadata
+
+
+def _assert_same_columns(original: FlightLog, back: FlightLog) -> None:
+    a, b = original.arrays(), back.arrays()
+    assert set(a) == set(b)
+    for name in a:
+        assert a[name].shape == b[name].shape, name
+        assert np.array_equal(a[name], b[name], equal_nan=True), name
+
+
+def test_channels_counts_and_context_seen_by_the_mcap_library(tmp_path, synthetic_log):
+    path = write_mcap(synthetic_log, tmp_path / "flight.mcap")
+    summary, counts, attachments, metadata = _summary(path)
+    expected = set(CHANNELS) | {POSE, "/flexair/extra"}
+    assert set(counts) == expected
+    assert all(n == len(synthetic_log) for n in counts.values())
+    assert {c.message_encoding for c in summary.channels.values()} == {"json"}
+    assert {s.encoding for s in summary.schemas.values()} == {"jsonschema"}
+    assert "foxglove.PoseInFrame" in {s.name for s in summary.schemas.values()}
+    assert attachments["robot.toml"].data.decode() == synthetic_log.meta["description_text"]
+    assert json.loads(attachments["run.json"].data)["scenario"]["name"] == "synthetic"
+    assert metadata["flexair"]["flexible_thruster"] == "thrust5"
+    with path.open("rb") as stream:
+        first = next(mcap_reader.make_reader(stream).iter_messages(topics=[THRUST5]))
+    message = json.loads(first[2].data)
+    assert {"timestamp", "t", "lambda5", "psi_roll"} <= set(message)
+    assert message["lambda5"] == pytest.approx(6.0)
+
+
+def test_round_trip_is_exact_for_synthetic_and_real_runs(tmp_path, synthetic_log, hover_run, cli):
+    back = read_mcap(write_mcap(synthetic_log, tmp_path / "synthetic.mcap"))
+    _assert_same_columns(synthetic_log, back)
+    assert back.meta["thrusters"] == synthetic_log.meta["thrusters"]
+    real = FlightLog.load(hover_run)
+    assert cli(["export", str(hover_run), "--mcap", str(tmp_path / "real.mcap")]) == 0
+    _, counts, _, _ = _summary(tmp_path / "real.mcap")
+    assert set(counts) == set(CHANNELS) | {POSE} and set(counts.values()) == {len(real)}
+    back = load_flight(tmp_path / "real.mcap")
+    _assert_same_columns(real, back)
+    assert back.meta["description_text"] == real.meta["description_text"]
+
+
+def test_an_mcap_from_another_source_with_the_documented_channels(tmp_path):
+    """A 'real flight': only /flexair/thrust5, epoch timestamps with jitter, no 't' field."""
+    from mcap.writer import Writer
+
+    rate, seconds, peak = 250.0, 10.0, 2.5
+    rng = np.random.default_rng(1)
+    t = np.arange(int(rate * seconds)) / rate + rng.uniform(0, 0.3e-3, int(rate * seconds))
+    epoch = 1_700_000_000_000_000_000
+    path = tmp_path / "real-flight.mcap"
+    with path.open("wb") as stream:
+        writer = Writer(stream)
+        writer.start()
+        schema = writer.register_schema("custom", "jsonschema", b'{"type":"object"}')
+        channel = writer.register_channel(THRUST5, "json", schema)
+        for ti in t:
+            body = {"lambda5": 5.0 + 0.8 * np.sin(2 * np.pi * peak * ti),
+                    "psi_roll": 0.03 * np.sin(2 * np.pi * peak * ti)}
+            ns = epoch + int(ti * 1e9)
+            writer.add_message(channel, ns, json.dumps(body).encode(), ns)
+        writer.finish()
+    result = analyse_flight(load_flight(path))
+    assert result["resampled"] is True
+    assert result["rate_hz"] == pytest.approx(rate, rel=0.01)
+    for name, amplitude in (("lambda5", 0.8), ("psi_roll", 0.03)):
+        signal = result["signals"][name]
+        assert signal["peak_frequency_hz"] == pytest.approx(peak, abs=0.15)
+        assert signal["peak_amplitude"] == pytest.approx(amplitude, rel=0.25)
+
+
+def test_quaternions_round_trip():
+    rng = np.random.default_rng(0)
+    for _ in range(50):
+        q = rng.normal(size=4)
+        rotation = quaternion_to_rotation(*q)
+        back = quaternion_to_rotation(*rotation_to_quaternion(rotation))
+        np.testing.assert_allclose(back, rotation, atol=1e-12)
+    for angle in (np.pi, -np.pi / 2):  # trace <= 0 branches
+        c, s = np.cos(angle), np.sin(angle)
+        rotation = np.array([[1, 0, 0], [0, c, -s], [0, s, c]])
+        np.testing.assert_allclose(quaternion_to_rotation(*rotation_to_quaternion(rotation)),
+                                   rotation, atol=1e-12)
+
+
+def test_not_an_mcap_is_a_one_line_error(tmp_path, capsys, cli):
+    bad = tmp_path / "bad.mcap"
+    bad.write_bytes(b"not an mcap at all")
+    assert cli(["analyze", str(bad)]) == 2
+    assert "not a readable MCAP" in capsys.readouterr().err
