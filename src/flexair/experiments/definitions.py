@@ -44,6 +44,7 @@ class Experiment:
     # Sensitivity: the flexible links' vertical-bending and torsion stiffness scaled by these
     # factors (1.0 = the design's cross-section), both arms, first seed only.
     stiffness_scan: tuple[float, ...] = (1.0, 0.5, 0.35, 0.3, 0.25)
+    morphed_joints: dict = field(default_factory=dict)  # the shape the mechanism note uses
 
     @property
     def control_arm(self) -> Arm:
@@ -93,6 +94,7 @@ EXPERIMENTS: dict[str, Experiment] = {
     for e in (
         Experiment(
             name="loop-objective",
+            morphed_joints={"q1": 1.5, "q3": 1.5},
             title="Loop-link in-air morphing: thrust minimisation vs "
                   "thrust-difference minimisation",
             robot="loop-link",
@@ -113,6 +115,7 @@ EXPERIMENTS: dict[str, Experiment] = {
         ),
         Experiment(
             name="serial-objective",
+            morphed_joints={"q4": 0.5, "q5": 0.5},
             title="Serial-link in-air morphing (q4 + q5 = 1.0 rad): thrust minimisation vs "
                   "thrust-difference minimisation",
             robot="serial-link",
@@ -133,6 +136,7 @@ EXPERIMENTS: dict[str, Experiment] = {
         ),
         Experiment(
             name="loop-q-rate",
+            morphed_joints={"q1": 1.5, "q3": 1.5},
             title="Loop-link in-air morphing: Q every cycle (200 Hz) vs Q at 20 Hz "
                   "(thrust-difference minimisation in both)",
             robot="loop-link",
@@ -153,6 +157,7 @@ EXPERIMENTS: dict[str, Experiment] = {
         ),
         Experiment(
             name="serial-takeoff-q-rate",
+            morphed_joints={"q4": 0.5, "q5": 0.5},
             title="Serial-link takeoff with the flexible link bent: Q every cycle vs Q at 20 Hz",
             robot="serial-link",
             scenario=SERIAL_TAKEOFF,

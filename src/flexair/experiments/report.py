@@ -144,6 +144,9 @@ def write_report(summary: dict, results: list[dict], out_dir: Path) -> dict:
                           "their amplitude spectra, baseline blue, proposed orange.")
         _scan_section(report, name, exp)
         report.paragraph(MECHANISM.get(name, ""))
+        mechanism = exp.get("mechanism") or {}
+        if mechanism.get("text"):
+            report.paragraph(mechanism["text"])
     paths = report.write(out_dir)
     return {key: str(path) for key, path in paths.items()}
 

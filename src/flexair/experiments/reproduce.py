@@ -189,7 +189,18 @@ def summarise_experiment(experiment: Experiment, runs: list[dict]) -> dict:
         "reduction_percent": reductions,
         "verdict": verdict,
         "verdict_explanation": explanation,
+        "mechanism": _mechanism(experiment),
     }
+
+
+def _mechanism(experiment: Experiment) -> dict | None:
+    from flexair.experiments.mechanism import sensitivity_text, twist_sensitivity
+
+    try:
+        result = twist_sensitivity(experiment.robot, experiment.morphed_joints)
+    except FlexairError as error:
+        return {"error": str(error)}
+    return {**result, "text": sensitivity_text(result)}
 
 
 def summarise_scan(experiment: Experiment, runs: list[dict], seed: int) -> list[dict]:

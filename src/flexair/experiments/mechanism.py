@@ -1,0 +1,71 @@
+"""The mechanism in numbers: how each objective answers a twist of thrust5's measured axis.
+
+With p5 and u5 from motion capture, a twist of the flexible link by delta about its axis tilts
+u5 and changes Q. At the hover wrench, the minimum-thrust solution then jumps to the new
+minimiser: a redistribution among all thrusters (d lambda / d delta, N/rad) that the wrench did
+not ask for. The thrust-difference solution, started from the old solution, moves only by the
+W-smallest change that restores the wrench. The ratio of the two is the factor by which the
+thrust-difference objective weakens the loop lambda5 -> twist -> u5 -> Q -> lambda5.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from flexair.allocation import AllocationStructure, Allocator, Objective
+from flexair.description import load_robot
+from flexair.model import MeasuredThrusterPose, ModelState, RobotModel
+from flexair.model.wrench_space import hover_wrench
+
+TWIST_RAD = 0.01
+
+
+def twist_sensitivity(robot: str, joint_angles: dict[str, float]) -> dict:
+    description = load_robot(robot)
+    model = RobotModel(description)
+    state = ModelState(model)
+    angles = {**description.initial_joint_angles(), **joint_angles}
+    state.update(angles)
+    name = description.flexible_thruster
+    pose = state.thruster_pose_base(name)
+    unit = next(t.link for t in description.thrusters if t.name == name)
+    link_axis = state.poses.rotation[model.kinematics.link_base_body[unit]][:, 0]
+    layout = model.layout
+    structure = AllocationStructure(weights=layout.weights, lower=layout.lower_n,
+                                    upper=layout.upper_n, rows=model.controllable_rows)
+    wrench = hover_wrench(model.total_mass_kg)
+    minimum = Allocator(structure, objective=Objective.THRUST)
+    minimum.update(state.Q)
+    before = minimum.solve(wrench).lambda_full.copy()
+    axis = pose.axis
+    twisted = (np.cos(TWIST_RAD) * axis + np.sin(TWIST_RAD) * np.cross(link_axis, axis))
+    state.update(angles, {name: MeasuredThrusterPose(pose.position_m, twisted)})
+    minimum.update(state.Q)
+    after_min = minimum.solve(wrench).lambda_full
+    difference = Allocator(structure, objective=Objective.THRUST_DIFFERENCE)
+    difference.update(state.Q)
+    after_diff = difference.solve(wrench, prev=before).lambda_full
+    index = layout.column_labels().index(name)
+    d_min = (after_min - before) / TWIST_RAD
+    d_diff = (after_diff - before) / TWIST_RAD
+    return {
+        "robot": robot,
+        "joint_angles": angles,
+        "lambda5_n": float(before[index]),
+        "thrust_min": {"dlambda5_n_per_rad": float(d_min[index]),
+                       "max_dlambda_n_per_rad": float(np.max(np.abs(d_min)))},
+        "thrust_difference": {"dlambda5_n_per_rad": float(d_diff[index]),
+                              "max_dlambda_n_per_rad": float(np.max(np.abs(d_diff)))},
+        "lambda5_ratio": float(abs(d_min[index]) / max(abs(d_diff[index]), 1e-12)),
+    }
+
+
+def sensitivity_text(result: dict) -> str:
+    m, d = result["thrust_min"], result["thrust_difference"]
+    return (f"From the model ({result['robot']}, the experiment's morphed shape, hover wrench): "
+            f"a {TWIST_RAD:g} rad twist of the measured u5 makes the minimum-thrust solution move "
+            f"lambda5 by {m['dlambda5_n_per_rad']:+.2f} N/rad and the largest thrust by "
+            f"{m['max_dlambda_n_per_rad']:.2f} N/rad; the thrust-difference solution moves "
+            f"lambda5 by {d['dlambda5_n_per_rad']:+.2f} N/rad and the largest thrust by "
+            f"{d['max_dlambda_n_per_rad']:.2f} N/rad: the thrust-difference objective feeds "
+            f"a twist back into thrust5 {result['lambda5_ratio']:.1f}x less.")
