@@ -189,6 +189,9 @@ def run(
         raise
     except FlexairError as error:
         status, reason = "failed", f"error: {error}"
+    except Exception as error:  # a bug: record it in the saved log, then let it surface
+        status, reason = "failed", f"exception: {error!r}"
+        raise
     finally:
         wall = time.perf_counter() - wall_start
         result = _finish(log, scenario, status, reason, t, wall)

@@ -1,0 +1,67 @@
+"""The run loop: deterministic for a seed, and a failed run still leaves its log."""
+
+import hashlib
+
+import numpy as np
+import pytest
+
+from flexair.control import ControllerSettings
+from flexair.description import load_robot
+from flexair.sim import runner as runner_module
+from flexair.sim.log import FlightLog
+from flexair.sim.runner import RunSettings, run
+from flexair.sim.scenario import builtin_scenarios
+
+
+def _digest(log: FlightLog) -> str:
+    h = hashlib.sha256()
+    for name, values in sorted(log.arrays().items()):
+        h.update(name.encode())
+        h.update(np.ascontiguousarray(values).tobytes())
+    return h.hexdigest()
+
+
+@pytest.fixture(scope="module")
+def serial():
+    return load_robot("serial-link")
+
+
+def test_the_same_seed_gives_a_bit_identical_log(serial):
+    scenario = builtin_scenarios("serial-link")["hover"].with_duration(2.0)
+    settings = RunSettings(ControllerSettings.from_description(serial), seed=3)
+    first = run(serial, scenario, settings)
+    second = run(serial, scenario, settings)
+    assert _digest(first.log) == _digest(second.log)
+    other = run(serial, scenario, RunSettings(settings.controller, seed=4))
+    assert _digest(other.log) != _digest(first.log)  # the seed does reach the sensors
+
+
+def test_a_run_that_raises_still_writes_its_log(serial, tmp_path, monkeypatch):
+    scenario = builtin_scenarios("serial-link")["hover"].with_duration(3.0)
+    calls = {"n": 0}
+    original = runner_module._log_cycle
+
+    def failing_log(log, *args):
+        calls["n"] += 1
+        if calls["n"] == 150:
+            raise RuntimeError("controller exploded")
+        original(log, *args)
+
+    monkeypatch.setattr(runner_module, "_log_cycle", failing_log)
+    with pytest.raises(RuntimeError, match="exploded"):
+        run(serial, scenario, RunSettings(ControllerSettings.from_description(serial)),
+            out_dir=tmp_path)
+    log = FlightLog.load(tmp_path)
+    assert len(log) == 149
+    assert log.meta["robot"] == "serial-link"
+    assert log.meta["result"]["status"] == "failed"
+    assert "exploded" in log.meta["result"]["reason"]
+
+
+def test_hover_takes_off_and_holds_the_point(serial):
+    scenario = builtin_scenarios("serial-link")["hover"].with_duration(8.0)
+    result = run(serial, scenario, RunSettings(ControllerSettings.from_description(serial)))
+    assert result.status == "ok"
+    cog = result.log.array("cog_true")
+    assert cog[-1, 2] == pytest.approx(scenario.hover_height_m, abs=0.1)
+    assert result.max_tilt_rad < 0.2
