@@ -29,7 +29,7 @@ def test_every_experiment_states_its_criterion_and_the_paper_figures():
 @pytest.mark.slow
 def test_a_shortened_experiment_writes_results_and_report(tmp_path):
     summary = reproduce(tmp_path, only=["loop-objective"], quick=True, seeds=1, workers=1,
-                        progress=False, duration_s=10.0, scan=False)
+                        progress=False, duration_s=10.0, scan=False, animations=True)
     results = json.loads((tmp_path / "results.json").read_text())
     experiment = results["experiments"]["loop-objective"]
     assert set(experiment["arms"]) == {"thrust-min", "thrust-difference-min"}
@@ -44,3 +44,5 @@ def test_a_shortened_experiment_writes_results_and_report(tmp_path):
     assert (tmp_path / "report.md").exists()
     assert (tmp_path / "runs" / "loop-objective" / "thrust-min" / "seed0" / "log.npz").exists()
     assert summary["paths"]["html"].endswith("report.html")
+    gifs = list((tmp_path / "animations").glob("*.gif"))
+    assert len(gifs) == 2  # both arms of the first seed

@@ -142,6 +142,7 @@ def write_report(summary: dict, results: list[dict], out_dir: Path) -> dict:
             report.figure(figure, f"{name}-seed0",
                           "Seed 0: lambda5 and psi_roll over time (analysis window shaded) and "
                           "their amplitude spectra, baseline blue, proposed orange.")
+        _animation_section(report, name, summary.get("animations", {}).get(name, {}))
         _scan_section(report, name, exp)
         report.paragraph(MECHANISM.get(name, ""))
         mechanism = exp.get("mechanism") or {}
@@ -179,6 +180,17 @@ def _comparison_figure(name: str, exp: dict, results: list[dict]):
                                      fmax_hz=10.0)
     except ValueError:
         return None
+
+
+def _animation_section(report: Report, name: str, animations: dict) -> None:
+    for arm, animation in animations.items():
+        if "stills" not in animation:
+            continue
+        stills = animation["stills"]
+        if stills:
+            report.figure(stills[len(stills) // 2], f"{name}-{arm}-still",
+                          f"{arm}, seed 0, mid-flight ({animation['renderer']}); animation: "
+                          f"{animation['gif']}")
 
 
 def _scan_section(report: Report, name: str, exp: dict) -> None:

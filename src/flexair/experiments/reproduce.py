@@ -51,11 +51,13 @@ def reproduce(
     progress: bool = True,
     duration_s: float | None = None,
     scan: bool = True,
+    animations: bool = True,
 ) -> dict:
     """Run the experiments and write results.json, report.html, report.md and figures.
 
     ``duration_s`` overrides every scenario's length (tests use it to run a few seconds);
-    ``scan`` adds each experiment's stiffness scan (both arms, the first seed).
+    ``scan`` adds each experiment's stiffness scan (both arms, the first seed); ``animations``
+    renders the first seed's flights (GIF + stills, for the report).
     """
     names = list(only) if only else list(EXPERIMENTS)
     unknown = [n for n in names if n not in EXPERIMENTS]
@@ -104,9 +106,35 @@ def reproduce(
         elapsed = time.perf_counter() - started
         summary = summarise(names, results, quick=quick, seeds=seed_list, elapsed_s=elapsed)
         (out_dir / "results.json").write_text(json.dumps(jsonable(summary), indent=2) + "\n")
+    if animations:
+        summary["animations"] = _animate(names, results, out_dir, progress)
     summary["paths"] = write_report(summary, results, out_dir)
     (out_dir / "results.json").write_text(json.dumps(jsonable(summary), indent=2) + "\n")
     return summary
+
+
+def _animate(names: list[str], results: list[dict], out_dir: Path, progress: bool) -> dict:
+    """GIF and stills of each experiment's first-seed flights (both arms)."""
+    from flexair.sim.log import FlightLog
+    from flexair.viz.animate import animate_flight
+
+    first = [r for r in results if r.get("series") and r.get("log_dir") and r["role"] != "control"
+             and r["experiment"] in names]
+    out: dict = {}
+    for run in tqdm(first, desc="animations", unit="run", disable=not progress):
+        target = out_dir / "animations" / f"{run['experiment']}-{run['arm']}.gif"
+        try:
+            animation = animate_flight(FlightLog.load(run["log_dir"]), target, max_frames=40,
+                                       stills=3, width=400, height=300)
+        except (FlexairError, OSError, ValueError) as error:
+            out.setdefault(run["experiment"], {})[run["arm"]] = {"error": str(error)}
+            continue
+        out.setdefault(run["experiment"], {})[run["arm"]] = {
+            "gif": str(animation.path.relative_to(out_dir)),
+            "stills": [str(p) for p in animation.stills],
+            "renderer": animation.renderer,
+        }
+    return out
 
 
 def _spread(values: list[float | None]) -> dict:
