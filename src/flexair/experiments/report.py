@@ -241,34 +241,47 @@ VIBRATING_RAD = 0.01  # psi_roll peak above which an arm counts as vibrating in 
 
 def _scan_findings(scan: list[dict], baseline: str, proposed: str) -> str:
     """What the scan shows, in words computed from its numbers (threshold stated)."""
-    vibrating, suppressed, via_q = [], [], []
+    vibrating, suppressed = [], []
+    control_calm, control_vibrates, control_failed = [], [], []
     for row in scan:
         arms = row["arms"]
         b = arms.get(baseline, {}).get("psi_roll_peak")
         p = arms.get(proposed, {}).get("psi_roll_peak")
-        control = next((a.get("psi_roll_peak") for label, a in arms.items()
-                        if label not in (baseline, proposed)), None)
+        control = next((a for label, a in arms.items() if label not in (baseline, proposed)),
+                       None)
         scale = f"{row['stiffness_scale']:g}"
-        if b is not None and b >= VIBRATING_RAD:
-            vibrating.append(scale)
-            if p is not None and p <= 0.5 * b:
-                suppressed.append(scale)
-            if control is not None and control < 0.5 * b:
-                via_q.append(scale)
+        if b is None or b < VIBRATING_RAD:
+            continue
+        vibrating.append(scale)
+        if p is not None and p <= 0.5 * b:
+            suppressed.append(scale)
+        if control is None:
+            continue
+        if control.get("status") != "ok":
+            control_failed.append(f"{scale} ({control.get('reason') or 'failed'})")
+        elif control.get("psi_roll_peak") is not None and control["psi_roll_peak"] < 0.5 * b:
+            control_calm.append(scale)
+        else:
+            control_vibrates.append(scale)
     if not vibrating:
         return (f"Findings: the baseline's psi_roll peak stays below {VIBRATING_RAD} rad at "
                 "every scale scanned: no self-excited vibration to suppress in this range.")
     text = (f"Findings: the baseline vibrates (psi_roll peak >= {VIBRATING_RAD} rad) at scale "
             f"{', '.join(vibrating)}; the proposed arm halves the peak at "
-            f"{', '.join(suppressed) or 'none of them'}. ")
-    if via_q:
-        text += (f"At {', '.join(via_q)} the model-p5 control is calm, so there the vibration "
-                 "runs through the measured u5 and Q, as the paper's explanation has it.")
-    else:
-        text += ("The model-p5 control vibrates as much wherever the baseline does, so in this "
-                 "simulation the vibration does not run through the measured u5 and Q: it is an "
-                 "interaction of the pose controller with the link's out-of-plane mode, which "
-                 "neither of the paper's methods targets.")
+            f"{', '.join(suppressed) or 'none of them'}.")
+    if control_calm:
+        text += (f" At {', '.join(control_calm)} the model-p5 control is calm: there the "
+                 "vibration runs through the measured u5 and Q, as the paper's explanation has "
+                 "it.")
+    if control_vibrates:
+        text += (f" At {', '.join(control_vibrates)} the model-p5 control vibrates as much: "
+                 "there the vibration does not need the measured u5 (an interaction of the pose "
+                 "controller with the link's out-of-plane mode, which neither of the paper's "
+                 "methods targets).")
+    if control_failed:
+        text += (f" At {', '.join(control_failed)} the model-p5 control crashed, so it cannot "
+                 "separate the mechanisms there (the prototype studies saw the same: with p5, "
+                 "u5 from the joint-angle model the robot fell to another instability).")
     return text
 
 
