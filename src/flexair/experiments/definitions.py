@@ -45,6 +45,8 @@ class Experiment:
     # factors (1.0 = the design's cross-section), both arms, first seed only.
     stiffness_scan: tuple[float, ...] = (1.0, 0.5, 0.35, 0.3, 0.25)
     morphed_joints: dict = field(default_factory=dict)  # the shape the mechanism note uses
+    # Extra arms flown at the first seed to test the explanation (e.g. the same operating point)
+    controls: tuple[Arm, ...] = ()
 
     @property
     def control_arm(self) -> Arm:
@@ -94,6 +96,10 @@ EXPERIMENTS: dict[str, Experiment] = {
     for e in (
         Experiment(
             name="loop-objective",
+            controls=(Arm("thrust-difference-min, restoring eps 1e-3 (lambda5 operating point "
+                          "matched to the baseline's)", "control",
+                          {"objective": "thrust-difference", "q_rate_hz": LOW_Q_HZ,
+                           "restoring_eps": 1e-3}),),
             morphed_joints={"q1": 1.5, "q3": 1.5},
             title="Loop-link in-air morphing: thrust minimisation vs "
                   "thrust-difference minimisation",
@@ -115,6 +121,10 @@ EXPERIMENTS: dict[str, Experiment] = {
         ),
         Experiment(
             name="serial-objective",
+            controls=(Arm("thrust-difference-min, restoring eps 1e-3 (lambda5 operating point "
+                          "matched to the baseline's)", "control",
+                          {"objective": "thrust-difference", "q_rate_hz": LOW_Q_HZ,
+                           "restoring_eps": 1e-3}),),
             morphed_joints={"q4": 0.5, "q5": 0.5},
             title="Serial-link in-air morphing (q4 + q5 = 1.0 rad): thrust minimisation vs "
                   "thrust-difference minimisation",

@@ -142,6 +142,7 @@ def write_report(summary: dict, results: list[dict], out_dir: Path) -> dict:
             report.figure(figure, f"{name}-seed0",
                           "Seed 0: lambda5 and psi_roll over time (analysis window shaded) and "
                           "their amplitude spectra, baseline blue, proposed orange.")
+        _controls_section(report, exp)
         _animation_section(report, name, summary.get("animations", {}).get(name, {}))
         _scan_section(report, name, exp)
         report.paragraph(MECHANISM.get(name, ""))
@@ -180,6 +181,21 @@ def _comparison_figure(name: str, exp: dict, results: list[dict]):
                                      fmax_hz=10.0)
     except ValueError:
         return None
+
+
+def _controls_section(report: Report, exp: dict) -> None:
+    rows = [[c["arm"], c["status"], _fmt(c["lambda5_mean"]), _fmt(c["baseline_lambda5_mean"]),
+             _fmt(c["lambda5_peak"]), _fmt(c["lambda5_reduction_percent"]),
+             _fmt(c["psi_roll_peak"]), _fmt(c["psi_roll_reduction_percent"])]
+            for c in exp.get("controls", [])]
+    if rows:
+        report.table(["control arm (seed 0)", "flight", "lambda5 mean (N)",
+                      "baseline lambda5 mean (N)", "lambda5 peak (N)", "-% vs baseline",
+                      "psi_roll peak (rad)", "-% vs baseline"], rows,
+                     caption="The thrust-difference objective drifts in its null space (no "
+                     "restoring term) and can fly at a lower lambda5 than the baseline, which by "
+                     "itself lowers the loop's gain; this control pulls it back to the "
+                     "baseline's operating point.")
 
 
 def _animation_section(report: Report, name: str, animations: dict) -> None:

@@ -30,7 +30,12 @@ QUICK_SEEDS = 1
 def _job(args: tuple) -> dict:
     name, arm_index, seed, duration, out_dir, scale, keep_series = args
     experiment = EXPERIMENTS[name]
-    arm = experiment.control_arm if arm_index < 0 else experiment.arms[arm_index]
+    if arm_index >= 0:
+        arm = experiment.arms[arm_index]
+    elif arm_index == -1:
+        arm = experiment.control_arm
+    else:
+        arm = experiment.controls[-2 - arm_index]
     try:
         return run_arm(experiment, arm, seed, duration, out_dir, keep_series=keep_series,
                        stiffness_scale=scale)
@@ -86,6 +91,9 @@ def reproduce(
         for scale in (experiment.stiffness_scan if scan else ()):
             run_dir = out_dir / "runs" / name / "control-model-p5" / f"stiffness{scale:g}"
             jobs.append((name, -1, seed_list[0], duration, str(run_dir), scale, False))
+        for k, _ in enumerate(experiment.controls):
+            run_dir = out_dir / "runs" / name / f"control{k}" / f"seed{seed_list[0]}"
+            jobs.append((name, -2 - k, seed_list[0], duration, str(run_dir), 1.0, False))
     workers = workers or max(1, min(len(jobs), os.cpu_count() or 1))
     started = time.perf_counter()
     results: list[dict] = []
@@ -154,6 +162,7 @@ def summarise(names: list[str], results: list[dict], *, quick: bool, seeds: list
         main = [r for r in mine if r.get("stiffness_scale", 1.0) == 1.0 and r["role"] != "control"]
         experiments[name] = summarise_experiment(experiment, main)
         experiments[name]["stiffness_scan"] = summarise_scan(experiment, mine, seeds[0])
+        experiments[name]["controls"] = summarise_controls(experiment, mine, seeds[0])
     return {
         "quick": quick,
         "seeds": seeds,
@@ -229,6 +238,29 @@ def _mechanism(experiment: Experiment) -> dict | None:
     except FlexairError as error:
         return {"error": str(error)}
     return {**result, "text": sensitivity_text(result)}
+
+
+def summarise_controls(experiment: Experiment, runs: list[dict], seed: int) -> list[dict]:
+    """The control arms at the first seed, beside that seed's baseline."""
+    baseline = next((r for r in runs if r["arm"] == experiment.arms[0].label
+                     and r["seed"] == seed and r.get("stiffness_scale", 1.0) == 1.0), None)
+    rows = []
+    for arm in experiment.controls:
+        r = next((r for r in runs if r["arm"] == arm.label), None)
+        if r is None:
+            continue
+        row = {"arm": arm.label, "status": r["status"], "reason": r["reason"],
+               "lambda5_mean": r["diagnostics"].get("lambda5_mean")}
+        for s in SIGNALS:
+            peak = r["signals"].get(s, {}).get("peak_amplitude")
+            base = baseline["signals"].get(s, {}).get("peak_amplitude") if baseline else None
+            row[f"{s}_peak"] = peak
+            row[f"{s}_reduction_percent"] = (100.0 * (1 - peak / base)
+                                             if base and peak is not None else None)
+        row["baseline_lambda5_mean"] = (baseline["diagnostics"].get("lambda5_mean")
+                                        if baseline else None)
+        rows.append(row)
+    return rows
 
 
 def summarise_scan(experiment: Experiment, runs: list[dict], seed: int) -> list[dict]:

@@ -25,9 +25,9 @@ from flexair.description import Description, rpy_matrix
 from flexair.errors import LoopClosureError
 from flexair.model.kinematics import KinematicModel, Poses, ancestors, forward_kinematics
 
-POSITION_TOLERANCE_M = 1e-8
-ANGLE_TOLERANCE_RAD = 1e-8
-STATIONARITY_TOLERANCE = 1e-8  # N m: |K v - J^T mu|
+POSITION_TOLERANCE_M = 1e-7  # 0.1 um: far inside the 0.1 mm the model promises
+ANGLE_TOLERANCE_RAD = 1e-7
+STATIONARITY_TOLERANCE = 1e-6  # N m: |K v - J^T mu|, the energy's residual gradient
 MAX_ITERATIONS = 30
 CONTINUATION_STEPS = (4, 16)
 
