@@ -23,6 +23,7 @@ COMMAND_MODULES = (
     "flexair.commands.export",
     "flexair.commands.analyze",
     "flexair.commands.animate",
+    "flexair.commands.sweep",
 )
 
 

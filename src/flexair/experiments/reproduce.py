@@ -25,6 +25,7 @@ from flexair.experiments.report import write_report
 
 DEFAULT_SEEDS = 5
 QUICK_SEEDS = 1
+QUICK_SCAN = (1.0, 0.3)  # --quick: the design's stiffness and one compliant point
 
 
 def _job(args: tuple) -> dict:
@@ -77,18 +78,19 @@ def reproduce(
     for name in names:
         experiment = EXPERIMENTS[name]
         duration = duration_s or (experiment.quick_duration_s if quick else None)
+        scales = (QUICK_SCAN if quick else experiment.stiffness_scan) if scan else ()
         for arm_index, arm in enumerate(experiment.arms):
             for seed in seed_list:
                 run_dir = out_dir / "runs" / name / arm.label / f"seed{seed}"
                 jobs.append((name, arm_index, seed, duration, str(run_dir), 1.0,
                              seed == seed_list[0]))
-            for scale in (experiment.stiffness_scan if scan else ()):
+            for scale in scales:
                 if scale == 1.0:
                     continue  # the main runs' first seed is the scan's 1.0 point
                 run_dir = out_dir / "runs" / name / arm.label / f"stiffness{scale:g}"
                 jobs.append((name, arm_index, seed_list[0], duration, str(run_dir), scale,
                              False))
-        for scale in (experiment.stiffness_scan if scan else ()):
+        for scale in scales:
             run_dir = out_dir / "runs" / name / "control-model-p5" / f"stiffness{scale:g}"
             jobs.append((name, -1, seed_list[0], duration, str(run_dir), scale, False))
         for k, _ in enumerate(experiment.controls):

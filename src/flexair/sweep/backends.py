@@ -15,7 +15,7 @@ from __future__ import annotations
 import logging
 import os
 from collections import deque
-from collections.abc import Iterator, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
 from typing import Any, Protocol
@@ -51,10 +51,12 @@ class LocalBackend:
 
     name = "local"
 
-    def __init__(self, workers: int | None = None) -> None:
+    def __init__(self, workers: int | None = None,
+                 function: Callable[[Point], dict[str, Any]] = evaluate_point) -> None:
         if workers is not None and workers < 1:
             raise FlexairError("--workers must be at least 1")
         self.workers = workers or max(1, os.cpu_count() or 1)
+        self.function = function  # a module-level function (it is pickled to the workers)
 
     def run(self, points: Sequence[Point]) -> Iterator[tuple[Point, dict[str, Any]]]:
         queue = deque(points)
@@ -78,7 +80,7 @@ class LocalBackend:
                 while queue and not broken and len(inflight) < workers:
                     point = queue.popleft()
                     try:
-                        inflight[pool.submit(evaluate_point, point)] = point
+                        inflight[pool.submit(self.function, point)] = point
                     except BrokenProcessPool:
                         queue.appendleft(point)
                         broken = True
@@ -137,6 +139,8 @@ class RayBackend:
         ray = self.ray
         if ray.is_initialized():
             return False
+        if self.address:
+            check_reachable(self.address)
         options: dict[str, Any] = {"include_dashboard": False, "log_to_driver": False,
                                    "logging_level": logging.WARNING}
         if self.ship_code:
@@ -147,7 +151,8 @@ class RayBackend:
             if self.address:
                 ray.init(address=self.address, **options)
             else:
-                ray.init(num_cpus=self.workers or None, **options)
+                # "local": always a new instance, never a cluster a stale file points at
+                ray.init(address="local", num_cpus=self.workers or None, **options)
         except Exception as error:  # noqa: BLE001 - ConnectionError, RuntimeError, ...
             where = self.address or "a local Ray instance"
             raise FlexairError(f"ray: cannot connect to {where}: {one_line(error)}") from None
@@ -156,12 +161,12 @@ class RayBackend:
     def run(self, points: Sequence[Point]) -> Iterator[tuple[Point, dict[str, Any]]]:
         ray = self.ray
         started = self._connect()
+        inflight: dict[Any, Point] = {}
         try:
             if not self.workers:
                 self.workers = max(1, int(ray.cluster_resources().get("CPU", 1)))
             task = ray.remote(num_cpus=1)(evaluate_point)
             queue = deque(points)
-            inflight: dict[Any, Point] = {}
             while queue or inflight:
                 while queue and len(inflight) < self.workers:
                     point = queue.popleft()
@@ -184,6 +189,23 @@ class RayBackend:
         finally:
             if started:
                 ray.shutdown()
+
+
+def check_reachable(address: str, timeout_s: float = 5.0) -> None:
+    """Fail in seconds, not minutes, when a ``HOST:PORT`` (or ``ray://HOST:PORT``) address does
+    not answer: ``ray.init`` waits a long time for a head node that is not there."""
+    import socket
+
+    text = address.removeprefix("ray://")
+    host, sep, port = text.rpartition(":")
+    if not sep or not port.isdigit():
+        return  # "auto", "local" or a form Ray resolves itself
+    try:
+        with socket.create_connection((host.strip("[]"), int(port)), timeout=timeout_s):
+            pass
+    except OSError as error:
+        raise FlexairError(f"ray: nothing answers at {address} ({one_line(error)}); is the "
+                           "head node started (ray start --head) and the port open?") from None
 
 
 def make_backend(name: str, workers: int | None = None, address: str | None = None,

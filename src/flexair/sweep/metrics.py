@@ -16,9 +16,15 @@ from flexair.sim.runner import RunResult
 from flexair.sim.scenario import Scenario
 
 SPECTRAL = ("peak_amplitude", "peak_frequency_hz", "rms", "growth_ratio")
+_SPECTRAL_TEXT = {
+    "peak_amplitude": "amplitude of the dominant FFT peak in the band",
+    "peak_frequency_hz": "frequency of the dominant FFT peak in the band (Hz)",
+    "rms": "RMS about the mean over the window (empty when too short for a spectrum)",
+    "growth_ratio": "oscillation amplitude at the window's end over its start",
+}
 
 METRICS: dict[str, str] = {
-    **{f"{signal}.{name}": f"{signal}: {name} of the FFT over the analysis window"
+    **{f"{signal}.{name}": f"{signal}: {_SPECTRAL_TEXT[name]}"
        for signal in SIGNALS for name in SPECTRAL},
     **{f"{signal}.std": f"{signal}: standard deviation over the analysis window (any length)"
        for signal in SIGNALS},

@@ -102,6 +102,13 @@ def _same(row_value: Any, axis_value: Any) -> bool:
     return cell(row_value) == cell(axis_value) or row_value == axis_value
 
 
+def _pooled(spec: SweepSpec, choice: dict) -> str:
+    """What each plotted value pools: seeds, and any axis the figure does not show."""
+    shown = {choice["x"], choice["y"], choice["group"]}
+    hidden = [a.path.split(".")[-1] for a in spec.axes if a.path not in shown | {"seed"}]
+    return " and ".join(["seeds", *hidden]) if hidden else "seeds"
+
+
 def _positions(values: tuple[Any, ...]) -> tuple[list[float], list[str] | None]:
     if _numeric(values):
         return [float(v) for v in values], None
@@ -125,6 +132,10 @@ def _lines(ax: Any, spec: SweepSpec, rows: list[dict], metric: str, choice: dict
                 lows.append(min(found))
                 highs.append(max(found))
         label = f"{choice['group'].split('.')[-1]} = {group}" if group is not None else None
+        if labels:  # categories: no line between them, the spread as an error bar
+            spread = [np.subtract(medians, lows), np.subtract(highs, medians)]
+            ax.errorbar(xs, medians, yerr=spread, fmt="o", capsize=4, label=label)
+            continue
         (line,) = ax.plot(xs, medians, marker="o", label=label)
         ax.fill_between(xs, lows, highs, alpha=0.2, color=line.get_color(), linewidth=0)
     if labels:
@@ -134,7 +145,7 @@ def _lines(ax: Any, spec: SweepSpec, rows: list[dict], metric: str, choice: dict
     if choice["log_y"]:
         ax.set_yscale("log")
     ax.set_xlabel(x_axis.path)
-    ax.set_ylabel(f"{metric} (median, band: min-max over seeds)")
+    ax.set_ylabel(f"{metric}\n(median, band: min-max over {_pooled(spec, choice)})")
     ax.grid(True, alpha=0.3)
     if choice["group"]:
         ax.legend(fontsize=8)
@@ -156,11 +167,15 @@ def _heat_map(fig: Any, ax: Any, spec: SweepSpec, rows: list[dict], metric: str,
                 grid[i, j] = float(np.median(found))
     cmap = matplotlib.colormaps["viridis"].with_extremes(bad="lightgrey")
     image = ax.imshow(np.ma.masked_invalid(grid), origin="lower", aspect="auto", cmap=cmap)
-    fig.colorbar(image, ax=ax, label=f"{metric} (median over seeds)")
+    fig.colorbar(image, ax=ax, label=f"{metric} (median over {_pooled(spec, choice)})")
+    middle = float(np.nanmean(grid)) if np.isfinite(grid).any() else 0.0
     for i in range(grid.shape[0]):
         for j in range(grid.shape[1]):
-            text = f"{grid[i, j]:.3g}" if np.isfinite(grid[i, j]) else "-"
-            ax.text(j, i, text, ha="center", va="center", fontsize=7, color="white")
+            value = grid[i, j]
+            text = f"{value:.3g}" if np.isfinite(value) else "-"
+            dark = np.isfinite(value) and value < middle  # light text on viridis' dark end
+            ax.text(j, i, text, ha="center", va="center", fontsize=7,
+                    color="white" if dark else "black")
     ax.set_xticks(range(len(x_axis.values)), [str(v) for v in x_axis.values])
     ax.set_yticks(range(len(y_axis.values)), [str(v) for v in y_axis.values])
     ax.set_xlabel(x_axis.path)

@@ -4,7 +4,7 @@ The recipe carries the robot file's *text* (not a path) and the scenario itself,
 another machine of a Ray cluster needs nothing but flexair installed. The key is a hash of the
 fully built settings (robot after the sweep's edits, scenario, run and controller settings,
 analysis band), so a resumed sweep skips exactly the points whose settings it already flew,
-and a change of any default (or of the robot file) makes them new points.
+and a change of any default (or of a value in the robot file) makes them new points.
 """
 
 from __future__ import annotations
@@ -82,14 +82,23 @@ def _plain(value: Any) -> Any:
         return [_plain(v) for v in value]
     if value is None or isinstance(value, bool | int | float | str):
         return value
-    return repr(value)  # callables and other objects: their identity is not a setting
+    if callable(value):  # a hook: its name, never its address (which changes every process)
+        return f"{getattr(value, '__module__', '')}.{getattr(value, '__qualname__', value)}"
+    return repr(value)
 
 
 def settings_key(recipe: Recipe) -> str:
-    """Hash of the point's full settings (the robot's file path excluded, its text included)."""
+    """Hash of the point's full settings.
+
+    The robot enters as its parsed, edited description (every field the simulator and the
+    controller read), not as file text or path: a comment edited in the robot file, or the
+    same sweep run from another folder or machine, keeps the keys. Any setting that differs,
+    including a default that changed in flexair or a setting flexair gained, makes new keys.
+    """
     description, scenario, settings = build(recipe)
     robot = _plain(description)
     robot.pop("source", None)
+    robot.pop("text", None)
     document = {"robot": robot, "scenario": _plain(scenario), "run": _plain(settings),
                 "band_hz": list(recipe.band_hz)}
     text = json.dumps(document, sort_keys=True, separators=(",", ":"), allow_nan=True)

@@ -78,8 +78,7 @@ class ResultsTable:
         """Rows already written, by key; repairs a row cut short by a kill."""
         if not self.path.exists() or self.path.stat().st_size == 0:
             return {}
-        text = self.path.read_text(encoding="utf-8", newline="")
-        lines = text.splitlines(keepends=True)
+        lines = self._lines()
         rows = list(csv.reader(lines))
         if not rows:
             return {}
@@ -99,9 +98,14 @@ class ResultsTable:
             self._rewrite("".join(complete_lines))
         return done
 
+    def _lines(self) -> list[str]:
+        with self.path.open(encoding="utf-8", newline="") as handle:
+            return handle.read().splitlines(keepends=True)
+
     def _rewrite(self, text: str) -> None:
         partial = self.path.with_suffix(".csv.tmp")
-        partial.write_text(text, encoding="utf-8", newline="")
+        with partial.open("w", encoding="utf-8", newline="") as handle:
+            handle.write(text)
         os.replace(partial, self.path)
 
     def drop(self, keys: Iterable[str]) -> None:
@@ -109,7 +113,7 @@ class ResultsTable:
         keys = set(keys)
         if not keys or not self.path.exists():
             return
-        lines = self.path.read_text(encoding="utf-8", newline="").splitlines(keepends=True)
+        lines = self._lines()
         key_column = self.header.index("key")
         kept = [lines[0]] + [line for line, row in zip(lines[1:], csv.reader(lines[1:]),
                                                          strict=False)

@@ -37,7 +37,7 @@ from __future__ import annotations
 
 import math
 import tomllib
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
@@ -179,7 +179,7 @@ class _Reader:
         unknown = sorted(set(data) - TOP_LEVEL)
         if unknown:
             raise self.fail(unknown[0], f"unknown key (allowed: {', '.join(sorted(TOP_LEVEL))})")
-        name = self.string(data, "name", Path(source).stem)
+        name = self.string(data, "name", Path(source).stem if source != "<string>" else "sweep")
         title = self.string(data, "title", name)
         base = self.base(data)
         description, scenario, band, controller, run, experiment, arm = base
@@ -191,8 +191,6 @@ class _Reader:
             if window[1] > scenario.duration_s + 1e-9:
                 raise self.fail("analysis_window_s", f"ends after the run "
                                 f"({window[1]:g} s > duration {scenario.duration_s:g} s)")
-            from dataclasses import replace
-
             scenario = replace(scenario, analysis_window_s=window)
         band = self.pair(data, "band_hz") or band
         metrics = self.metrics(data.get("metrics", list(DEFAULT_METRICS)), "metrics")
@@ -206,10 +204,7 @@ class _Reader:
         if spec.n_points > MAX_POINTS:
             raise self.fail("axes", f"{spec.n_points} points (more than {MAX_POINTS}); "
                             "split the sweep")
-        plot = self.plot(data.get("plot", {}), spec)
-        from dataclasses import replace
-
-        return replace(spec, plot=plot)
+        return replace(spec, plot=self.plot(data.get("plot", {}), spec))
 
     def base(self, data: dict) -> tuple:
         experiment_name = self.string(data, "experiment")

@@ -1,0 +1,201 @@
+"""Paper Sec. VI-D: the loop-link robot without thrust5 is near thrust saturation and crashed
+during an upward acceleration; with thrust5 it flies.
+
+Both robots (the description with and without thrust5; the unit's mass stays on the link) start
+hovering at 1 m, hold 3 s, then the CoG setpoint rises 1 m along a smoothstep in ``rise_s``
+seconds with velocity and acceleration feed-forward (peak 6 / rise_s^2 m/s^2: 6 m/s^2 for 1 s).
+
+Criteria, fixed before running:
+- **crash**: the plant's failure test (base tilt > 1 rad, a non-leg geom on the ground,
+  divergence) or CoG height more than ``CRASH_DROP_M`` below its start (it fell);
+- **loss of control** (weaker): the CoG more than ``LOSS_M`` from the setpoint (3-D);
+- saturation: the allocator's status flag (``alloc_status`` = 1) per control cycle.
+Verdict: *reproduced* if the robot without thrust5 crashes and the one with it neither crashes
+nor loses control; *partial* if the one without thrust5 only loses control (saturates, drifts,
+recovers) while the other does not; *not-reproduced* otherwise.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from flexair.control import ControllerSettings
+from flexair.description import load_robot
+from flexair.experiments.manipulation.common import (
+    NOT_REPRODUCED,
+    PARTIAL,
+    REPRODUCED,
+    fmt,
+    margins,
+    out_path,
+    status_cell,
+)
+from flexair.experiments.manipulation.flight import (
+    FlightPlan,
+    fly,
+    vertical_profile,
+    without_thruster,
+)
+from flexair.report import Report
+from flexair.report.figures import BASELINE_COLOR, PROPOSED_COLOR, new_figure
+
+CRASH_DROP_M = 0.5
+LOSS_M = 0.5
+HOVER_S = 3.0
+RISE_M = 1.0
+PAPER_OUTCOME = ("without thrust5 the loop-link robot is near thrust saturation even at hover "
+                 "and crashed during an upward acceleration; with thrust5 it flew")
+
+
+def _fly_case(description, rise_s: float, hold_s: float, seed: int) -> dict:
+    plan = FlightPlan(HOVER_S + rise_s + hold_s, vertical_profile(((HOVER_S, rise_s, RISE_M),)))
+    start_z: list[float] = []
+
+    def hook(t, plant) -> dict:
+        z = float(plant.true_state().com_position_m[2])
+        if not start_z:
+            start_z.append(z)
+        return {"abort": "fell"} if z < start_z[0] - CRASH_DROP_M else {}
+
+    result = fly(description, plan, ControllerSettings.from_description(description), seed=seed,
+                 hook=hook)
+    log = result.log
+    t = log.array("t")
+    error = log.array("cog_true") - log.array("setpoint")
+    after = t >= HOVER_S
+    status = log.array("alloc_status")
+    deviation = np.linalg.norm(error, axis=1)
+    thrust = log.array("thrust_cmd")
+    upper = np.array([19.99 if n == "thrust5" else 22.99 for n in log.meta["thrusters"]])
+    return {
+        "robot": description.name,
+        "status": result.status,
+        "reason": result.reason,
+        "crashed": result.status != "ok",
+        "lost_control": bool(deviation.max() > LOSS_M) if len(t) else True,
+        "flown_s": result.duration_s,
+        "peak_feedforward_m_s2": 6.0 * RISE_M / rise_s**2,
+        "saturated_fraction_hover": float(np.mean(status[~after] == 1)) if (~after).any() else None,
+        "saturated_fraction_rise": float(np.mean(status[after] == 1)) if after.any() else None,
+        "saturated_cycles": int(np.sum(status == 1)),
+        "max_deviation_m": float(deviation.max()) if len(t) else None,
+        "max_height_error_m": float(np.abs(error[:, 2]).max()) if len(t) else None,
+        "max_horizontal_error_m": float(np.linalg.norm(error[:, :2], axis=1).max())
+        if len(t) else None,
+        "max_tilt_rad": float(log.array("tilt_true").max()) if len(t) else None,
+        "max_thrust_n": thrust.max(axis=0).tolist() if len(t) else [],
+        "cycles_at_thrust_limit": int(np.sum(np.any(thrust >= upper, axis=1))),
+        "series": {"t": t.tolist(), "z_error": error[:, 2].tolist(),
+                   "xy_error": np.linalg.norm(error[:, :2], axis=1).tolist(),
+                   "tilt": log.array("tilt_true").tolist(), "saturated": (status == 1).tolist(),
+                   "thrust": thrust.tolist()},
+    }
+
+
+def verdict(with_t5: dict, without_t5: dict) -> tuple[str, str]:
+    """The stated criterion applied to the two runs of the main manoeuvre."""
+    ok_with = not with_t5["crashed"] and not with_t5["lost_control"]
+    if without_t5["crashed"] and ok_with:
+        return REPRODUCED, (f"without thrust5 the robot crashed ({without_t5['reason']}) at "
+                            f"{without_t5['flown_s']:.2f} s; with thrust5 it flew")
+    if without_t5["lost_control"] and ok_with:
+        return PARTIAL, (
+            "without thrust5 the allocator saturated "
+            f"({100 * without_t5['saturated_fraction_rise']:.0f} % of cycles after the step) and "
+            f"the CoG left the setpoint by {without_t5['max_deviation_m']:.2f} m, but the robot "
+            "recovered: no crash; with thrust5 it tracked the manoeuvre")
+    if not ok_with:
+        return NOT_REPRODUCED, "the robot with thrust5 also crashed or lost control"
+    return NOT_REPRODUCED, ("without thrust5 the robot neither crashed nor lost control: the "
+                            "simulated rotors have enough reserve for this manoeuvre")
+
+
+def run_without_thrust5(out_dir: str | Path, quick: bool = False, seed: int = 0) -> dict:
+    """Fly the upward acceleration with and without thrust5; margins from the model."""
+    out_path(out_dir, "without-thrust5")
+    full = load_robot("loop-link")
+    reduced = without_thruster(full, "thrust5")
+    hold_s = 2.0 if quick else 5.0
+    cases = {"with thrust5": _fly_case(full, 1.0, hold_s, seed),
+             "without thrust5": _fly_case(reduced, 1.0, hold_s, seed)}
+    sweep = []
+    for rise_s in (() if quick else (2.0, 1.5, 1.2, 0.8)):
+        for label, description in (("with thrust5", full), ("without thrust5", reduced)):
+            case = _fly_case(description, rise_s, 3.0, seed)
+            sweep.append({"arm": label, "rise_s": rise_s,
+                          **{k: v for k, v in case.items() if k != "series"}})
+    grade, reason = verdict(cases["with thrust5"], cases["without thrust5"])
+    return {
+        "name": "without-thrust5",
+        "status": "ok",
+        "criterion": __doc__.split("Criteria, fixed before running:")[1].strip(),
+        "paper_outcome": PAPER_OUTCOME,
+        "simulation_outcome": reason,
+        "verdict": grade,
+        "reason": reason,
+        "margins": {"with thrust5": margins(full), "without thrust5": margins(reduced)},
+        "cases": cases,
+        "sweep": sweep,
+        "quick": quick,
+    }
+
+
+def report_without_thrust5(report: Report, result: dict) -> None:
+    report.heading("Flight without thrust5 (paper Sec. VI-D)", 2)
+    report.paragraph(f"Paper: {result['paper_outcome']}.")
+    report.paragraph("Criterion: " + " ".join(result["criterion"].split()))
+    report.status(status_cell(result["verdict"]).state, result["verdict"], result["reason"])
+    rows = []
+    for label, m in result["margins"].items():
+        mm = m["margins"] or {}
+        rows.append([label, m["mass_kg"], mm.get("fz+"), m["upward_acceleration_reserve_m_s2"],
+                     m["min_torque_n_m"], mm.get("ty+"), m["hover_max_thrust_ratio"]])
+    report.table(["robot", "mass (kg)", "fz+ margin (N)", "upward reserve (m/s^2)",
+                  "min torque margin (N m)", "ty+ margin (N m)", "hover max thrust ratio"], rows,
+                 caption="Wrench-space margins at hover (model, hover shape)")
+    rows = []
+    for label, c in result["cases"].items():
+        rows.append([label, c["status"] + (f" ({c['reason']})" if c["reason"] else ""),
+                     c["peak_feedforward_m_s2"], c["saturated_fraction_rise"],
+                     c["max_height_error_m"], c["max_horizontal_error_m"], c["max_tilt_rad"],
+                     " / ".join(fmt(v, 3) for v in c["max_thrust_n"])])
+    for s in result["sweep"]:
+        rows.append([f"{s['arm']}, rise {s['rise_s']:g} s",
+                     s["status"] + (f" ({s['reason']})" if s["reason"] else ""),
+                     s["peak_feedforward_m_s2"], s["saturated_fraction_rise"],
+                     s["max_height_error_m"], s["max_horizontal_error_m"], s["max_tilt_rad"],
+                     " / ".join(fmt(v, 3) for v in s["max_thrust_n"])])
+    report.table(["flight", "status", "peak feed-forward (m/s^2)", "saturated fraction after step",
+                  "max height error (m)", "max horizontal error (m)", "max tilt (rad)",
+                  "max thrust per rotor (N)"], rows,
+                 caption="Hover, then +1 m CoG step (smoothstep); main row: 1 s rise")
+    report.figure(_figure(result), "without-thrust5",
+                  "Tracking error, tilt and allocator saturation (shaded) after the 1 m step")
+
+
+def _figure(result: dict):
+    figure, axes = new_figure(3, 1, figsize=(9.0, 7.0))
+    for (label, case), color in zip(result["cases"].items(), (PROPOSED_COLOR, BASELINE_COLOR),
+                                    strict=True):
+        s = case["series"]
+        t = np.array(s["t"])
+        axes[0, 0].plot(t, s["z_error"], color=color, label=label)
+        axes[1, 0].plot(t, s["xy_error"], color=color, label=label)
+        axes[2, 0].plot(t, s["tilt"], color=color, label=label)
+        saturated = np.array(s["saturated"], dtype=bool)
+        if saturated.any():
+            axes[2, 0].fill_between(t, 0, 1, where=saturated, color=color, alpha=0.15,
+                                    transform=axes[2, 0].get_xaxis_transform(),
+                                    label=f"{label}: saturated")
+    axes[0, 0].set_ylabel("CoG z error (m)")
+    axes[1, 0].set_ylabel("CoG xy error (m)")
+    axes[2, 0].set_ylabel("tilt (rad)")
+    axes[2, 0].set_xlabel("time (s)")
+    for ax in axes[:, 0]:
+        ax.axvline(HOVER_S, color="0.5", lw=0.8, ls="--")
+        ax.grid(alpha=0.3)
+    axes[0, 0].legend(loc="best", fontsize=8)
+    axes[2, 0].legend(loc="best", fontsize=8)
+    return figure

@@ -1,0 +1,62 @@
+"""The grid: every combination once, settings applied where they belong, keys that mean it."""
+
+from __future__ import annotations
+
+import pickle
+
+import pytest
+
+from flexair.sweep import build, expand, parse_spec
+
+BASE = 'experiment = "loop-objective"\narm = "thrust-min"\nduration_s = 3.0\n'
+
+
+def test_points_apply_every_kind_of_parameter():
+    spec = parse_spec(BASE + """
+[axes]
+controller.q_rate_hz = [0, 50]
+robot.spring_scale.vertical = [1.0, 2.0]
+[fixed]
+controller.weight_y = 3
+controller.restoring_eps = 0.01
+run.thrust5_pose_source = "model"
+robot.spring_scale.torsion = 0.5
+robot.thrusters.thrust5.time_constant_s = 0.05
+robot.thrusters."*".thrust_max_n = 20.0
+robot.sensors.mocap_latency_s = 0.02
+seed = 7
+""")
+    points = expand(spec)
+    assert [dict(p.values) for p in points] == [
+        {"controller.q_rate_hz": q, "robot.spring_scale.vertical": v}
+        for q in (0, 50) for v in (1.0, 2.0)]
+    description, scenario, settings = build(points[3].recipe)
+    base, _, _ = build(points[0].recipe)
+    assert settings.controller.q_rate_hz == 50.0
+    assert build(points[0].recipe)[2].controller.q_rate_hz is None  # 0: every cycle
+    assert settings.controller.objective == "thrust"  # from the experiment's arm
+    assert settings.controller.weight_y == 3.0 and settings.controller.restoring_eps == 0.01
+    assert settings.thrust5_pose_source == "model" and settings.seed == 7
+    assert scenario.duration_s == 3.0
+    flex, flex_base = description.flexible_links[0], base.flexible_links[0]
+    assert flex.spring.ei_vertical_n_m2 == pytest.approx(2 * flex_base.spring.ei_vertical_n_m2)
+    assert flex.spring.gj_n_m2 == pytest.approx(flex_base.spring.gj_n_m2)  # both x0.5
+    assert description.thruster("thrust5").time_constant_s == 0.05
+    assert description.thruster("rotor1").time_constant_s == 0.025
+    assert {t.thrust_max_n for t in description.thrusters} == {20.0}
+    assert description.sensors.mocap_latency_s == 0.02
+    assert pickle.loads(pickle.dumps(points[3])) == points[3]  # ships to a pool or Ray
+
+
+def test_keys_follow_the_settings_not_the_spelling():
+    one = expand(parse_spec(BASE + "[axes]\ncontroller.weight_y = [1, 10]\nseed = [0, 1]\n"))
+    two = expand(parse_spec(BASE + '[axes]\n"controller.weight_y" = [1.0, 10.0]\n'
+                            "seed = {start = 0, count = 2}\n"))
+    assert [p.key for p in one] == [p.key for p in two]
+    assert len({p.key for p in one}) == 4
+    longer = expand(parse_spec(BASE.replace("3.0", "4.0") + "[axes]\ncontroller.weight_y = [1]\n"))
+    assert longer[0].key != one[0].key  # a different duration is a different point
+    # the arm's own value, written again as a fixed value, is the same point
+    same = expand(parse_spec(BASE + '[axes]\ncontroller.weight_y = [1]\n'
+                             '[fixed]\ncontroller.objective = "thrust"\n'))
+    assert same[0].key == one[0].key
