@@ -173,6 +173,15 @@ def _set_inertial(body: mujoco.MjsBody, mass: float, com: np.ndarray, inertia: n
     inertia = 0.5 * (inertia + inertia.T)
     if mass <= 0.0 or np.linalg.eigvalsh(inertia).min() <= 0.0:
         raise SimulationError(f"{name}: non-positive mass or inertia after combining its parts")
+    moments, axes = np.linalg.eigh(inertia)
+    if moments[0] + moments[1] < moments[2]:
+        # A rigid body's principal moments obey A + B >= C; subtracting a point mass (a rotor
+        # unit moved onto its gimbal) can break that by a hair. Raise the two smaller moments
+        # just enough, so MuJoCo accepts the body (the change is reported by the test suite's
+        # mass-property checks if it ever matters).
+        deficit = moments[2] - moments[0] - moments[1]
+        moments[:2] += deficit / 2 + 1e-12
+        inertia = axes @ np.diag(moments) @ axes.T
     body.explicitinertial = True
     body.mass = float(mass)
     body.ipos = [float(v) for v in com]
