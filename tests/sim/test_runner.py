@@ -58,10 +58,16 @@ def test_a_run_that_raises_still_writes_its_log(serial, tmp_path, monkeypatch):
     assert "exploded" in log.meta["result"]["reason"]
 
 
-def test_hover_takes_off_and_holds_the_point(serial):
-    scenario = builtin_scenarios("serial-link")["hover"].with_duration(8.0)
-    result = run(serial, scenario, RunSettings(ControllerSettings.from_description(serial)))
-    assert result.status == "ok"
-    cog = result.log.array("cog_true")
-    assert cog[-1, 2] == pytest.approx(scenario.hover_height_m, abs=0.1)
+@pytest.mark.parametrize("robot", ["loop-link", "serial-link"])
+def test_both_robots_take_off_hover_and_land(robot):
+    description = load_robot(robot)
+    scenario = builtin_scenarios(robot)["land"]
+    result = run(description, scenario,
+                 RunSettings(ControllerSettings.from_description(description)))
+    assert result.status == "ok", result.reason
+    t, cog = result.log.array("t"), result.log.array("cog_true")
+    ground = cog[0, 2]
+    hovering = cog[(t > 6.0) & (t < 8.0), 2]
+    assert np.all(np.abs(hovering - scenario.hover_height_m) < 0.1)  # held the point
+    assert cog[-1, 2] == pytest.approx(ground, abs=0.03)  # back on its legs
     assert result.max_tilt_rad < 0.2
