@@ -18,6 +18,7 @@ from flexair.control.types import Setpoint, StateEstimate
 from flexair.description import ControlSettings
 
 GRAVITY = np.array([0.0, 0.0, 9.80665])
+POSITION_INTEGRATION_BAND_M = 0.15  # the position integral runs only this close to the setpoint
 
 
 def cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -80,8 +81,13 @@ class PoseController:
         error = setpoint.position_m - cog_world
         error_rate = setpoint.velocity_m_s - cog_velocity
         acceleration = setpoint.acceleration_m_s2.copy()
-        acceleration[:2] += self.position_xy.update(error[:2], error_rate[:2], dt_s, hold_integral)
-        acceleration[2:] += self.position_z.update(error[2:], error_rate[2:], dt_s, hold_integral)
+        # Anti-windup: integrate the position error only near the setpoint, so a takeoff ramp the
+        # robot lags behind (or time spent on the ground) does not wind the integral up.
+        far = bool(np.any(np.abs(error) > POSITION_INTEGRATION_BAND_M))
+        acceleration[:2] += self.position_xy.update(error[:2], error_rate[:2], dt_s,
+                                                    hold_integral or far)
+        acceleration[2:] += self.position_z.update(error[2:], error_rate[2:], dt_s,
+                                                   hold_integral or far)
         force_world = mass.mass_kg * (acceleration + GRAVITY)
 
         if self.fully_actuated:
