@@ -17,12 +17,6 @@ from flexair.allocation.diagnostics import (
     min_norm_operator,
     nullspace_component,
 )
-from flexair.allocation.thrust import (
-    ThrusterCommands,
-    column_count,
-    from_thruster_commands,
-    to_thruster_commands,
-)
 from flexair.allocation.types import (
     DEFAULT_PRIORITY,
     WRENCH_ROWS,
@@ -30,6 +24,12 @@ from flexair.allocation.types import (
     AllocationStatus,
     AllocationStructure,
     Objective,
+)
+from flexair.model.thrust_conversion import (
+    ThrusterCommands,
+    column_count,
+    from_thruster_commands,
+    to_thruster_commands,
 )
 
 __all__ = [

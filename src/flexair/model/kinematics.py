@@ -15,6 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from flexair.description import Description, FlexibleLink, RigidLink, rpy_matrix
+from flexair.model.mass import combine_parts
 
 
 @dataclass(frozen=True)
@@ -106,13 +107,7 @@ def compile_kinematics(description: Description) -> KinematicModel:
             (m.mass_kg, np.array(m.position_m), np.zeros((3, 3)))
             for m in point_masses.get(link.name, [])
         ]
-        mass = sum(p[0] for p in parts)
-        com = sum(p[0] * p[1] for p in parts) / mass
-        inertia = np.zeros((3, 3))
-        for m, c, i in parts:
-            d = c - com
-            inertia += i + m * (d @ d * np.eye(3) - np.outer(d, d))
-        return mass, com, inertia
+        return combine_parts(parts)
 
     def add_link(
         name: str,

@@ -14,6 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from flexair.description import Description
+from flexair.model.thrust_conversion import from_thruster_commands, to_thruster_commands
 
 WRENCH_ROWS = ("fx", "fy", "fz", "tx", "ty", "tz")
 
@@ -125,33 +126,20 @@ def allocation_matrix(
     return Q
 
 
-def thrust_commands(layout: ThrustLayout, lambda_full: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def thrust_commands(layout: ThrustLayout, lambda_full: np.ndarray
+                    ) -> tuple[np.ndarray, np.ndarray]:
     """Eqs. (1)-(2): per physical thruster the total thrust and the gimbal angle phi.
 
     phi is 0 for a fixed thruster. The total of a vectoring thruster is clipped to its bounds
-    (the QP bounds the two components as a box, whose corners exceed thrust_max).
+    (the QP bounds the two components as a box, whose corners exceed thrust_max); NaN never
+    leaves this function (it becomes the lower bound).
     """
-    total = np.empty(layout.n_thrusters)
-    phi = np.zeros(layout.n_thrusters)
-    for i, cols in enumerate(layout.columns):
-        if len(cols) == 2:
-            z, y = lambda_full[cols[0]], lambda_full[cols[1]]
-            total[i] = np.hypot(z, y)
-            phi[i] = np.arctan2(y, z)
-        else:
-            total[i] = lambda_full[cols[0]]
-    total = np.clip(np.where(np.isfinite(total), total, 0.0), layout.total_min_n,
-                    layout.total_max_n)
-    return total, np.where(np.isfinite(phi), phi, 0.0)
+    finite = np.where(np.isfinite(lambda_full), lambda_full, 0.0)
+    commands = to_thruster_commands(finite, layout.vectoring, layout.total_max_n)
+    total = np.clip(commands.lambda_total, layout.total_min_n, layout.total_max_n)
+    return total, commands.phi
 
 
 def virtual_thrusts(layout: ThrustLayout, total: np.ndarray, phi: np.ndarray) -> np.ndarray:
     """The inverse of ``thrust_commands``: lambda_full from totals and gimbal angles."""
-    lambda_full = np.empty(layout.n_columns)
-    for i, cols in enumerate(layout.columns):
-        if len(cols) == 2:
-            lambda_full[cols[0]] = total[i] * np.cos(phi[i])
-            lambda_full[cols[1]] = total[i] * np.sin(phi[i])
-        else:
-            lambda_full[cols[0]] = total[i]
-    return lambda_full
+    return from_thruster_commands(total, phi, layout.vectoring)

@@ -39,6 +39,7 @@ import numpy as np
 
 from flexair.description import Description, FlexibleLink, Joint, RigidLink, rpy_matrix
 from flexair.errors import DescriptionError, SimulationError
+from flexair.model.mass import combine_parts
 from flexair.sim.flexchain import FlexChain, FlexChainSpec, add_flex_chain
 from flexair.sim.physics import PhysicsOptions, apply_physics_options
 from flexair.sim.world import (
@@ -154,18 +155,6 @@ class BuiltModel:
             if self.model.body_rootid[b] == self.base_body:
                 robot[b] = True
         return float(self.model.body_mass[robot].sum())
-
-
-def _combine(parts: Sequence[tuple[float, np.ndarray, np.ndarray]]) -> tuple[float, np.ndarray,
-                                                                             np.ndarray]:
-    """Mass, CoM and inertia (about the CoM) of rigidly joined parts; negative masses subtract."""
-    mass = sum(p[0] for p in parts)
-    com = sum(p[0] * p[1] for p in parts) / mass
-    inertia = np.zeros((3, 3))
-    for m, c, i in parts:
-        d = c - com
-        inertia += i + m * (d @ d * np.eye(3) - np.outer(d, d))
-    return mass, com, inertia
 
 
 def _set_inertial(body: mujoco.MjsBody, mass: float, com: np.ndarray, inertia: np.ndarray,
@@ -356,7 +345,7 @@ class _Builder:
 
     def add_rigid(self, link: RigidLink, body: mujoco.MjsBody, half: str = "") -> None:
         """The link's body; ``half`` "A"/"B" builds one half of a cut loop link."""
-        mass, com, inertia = _combine(self.rigid_parts(link))
+        mass, com, inertia = combine_parts(self.rigid_parts(link))
         start, end = 0.0, link.length_m
         if half:
             mass, inertia = mass / 2.0, inertia / 2.0  # same CoM: the halves add up exactly

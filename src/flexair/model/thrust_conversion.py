@@ -1,4 +1,7 @@
-"""Between the allocator's virtual thrusts and what the motors and gimbals are commanded (eq. 1-3).
+"""Between the virtual thrusts and what the motors and gimbals are commanded (eq. 1-3).
+
+The one implementation of eqs. (1)-(2); ``flexair.model.thrust`` applies it to a robot's layout
+and ``flexair.allocation`` re-exports it for users of the allocator alone.
 
 A vectoring thruster is allocated as two virtual thrusters, vertical (z) then horizontal (y),
 adjacent in ``lambda_full``; fixed thrusters follow with one column each (paper eq. 3). The QP
