@@ -71,3 +71,27 @@ def test_both_robots_take_off_hover_and_land(robot):
     assert np.all(np.abs(hovering - scenario.hover_height_m) < 0.1)  # held the point
     assert cog[-1, 2] == pytest.approx(ground, abs=0.03)  # back on its legs
     assert result.max_tilt_rad < 0.2
+
+
+def test_hooks_can_swap_the_controller_and_stop_the_run(serial):
+    from flexair.control import Controller
+    from flexair.sim.runner import RunHooks
+
+    scenario = builtin_scenarios("serial-link")["hover"].with_duration(2.0)
+    settings = RunSettings(ControllerSettings.from_description(serial))
+    swapped = {}
+
+    def before(ctx):
+        if ctx.t >= 0.5 and "at" not in swapped:
+            ctx.controller = Controller(serial, settings.controller)
+            swapped["at"] = ctx.t
+
+    def after(ctx):
+        if ctx.t >= 1.0:
+            ctx.stop_reason = "stopped by hook"
+
+    result = run(serial, scenario, settings, hooks=RunHooks(before_cycle=before,
+                                                            after_cycle=after))
+    assert swapped["at"] == pytest.approx(0.5, abs=0.006)
+    assert result.status == "failed" and result.reason == "stopped by hook"
+    assert result.log.array("t")[-1] == pytest.approx(1.0, abs=0.006)

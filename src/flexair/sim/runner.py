@@ -69,6 +69,31 @@ class RunResult:
         }
 
 
+@dataclass
+class CycleContext:
+    """What a hook sees each control cycle; it may replace ``controller`` (e.g. re-plan after a
+    detected fault) or set ``stop_reason`` to end the run as failed."""
+
+    t: float
+    plant: Plant
+    controller: Controller
+    log: FlightLog
+    setpoint: Setpoint
+    joint_target: np.ndarray
+    truth: object | None = None
+    stop_reason: str | None = None
+
+
+@dataclass
+class RunHooks:
+    """Extension points of the one run loop, so scenarios with faults, objects or contact
+    measurements reuse it instead of copying it."""
+
+    wrap_plant: Callable[[Plant], Plant] | None = None  # e.g. inject actuator or sensor faults
+    before_cycle: Callable[[CycleContext], None] | None = None  # before sensors are read
+    after_cycle: Callable[[CycleContext], None] | None = None  # after the physics step
+
+
 def _tilt(rotation: np.ndarray) -> float:
     return float(np.arccos(np.clip(rotation[2, 2], -1.0, 1.0)))
 
@@ -79,8 +104,10 @@ def run(
     settings: RunSettings,
     out_dir: str | Path | None = None,
     progress: Callable[[float], None] | None = None,
+    hooks: RunHooks | None = None,
 ) -> RunResult:
     """Fly ``scenario``; ``progress`` is called with simulated seconds as the run goes."""
+    hooks = hooks or RunHooks()
     if settings.thrust5_pose_source not in ("mocap", "model"):
         raise FlexairError("thrust5_pose_source must be 'mocap' or 'model'")
     plant_options = settings.plant
@@ -89,6 +116,8 @@ def run(
 
         plant_options = replace(plant_options, objects=tuple(scenario.objects))
     plant = Plant(description, seed=settings.seed, options=plant_options)
+    if hooks.wrap_plant is not None:
+        plant = hooks.wrap_plant(plant)
     controller = Controller(description, settings.controller)
     estimator = Estimator(settings.estimator)
     model = controller.model
@@ -128,6 +157,7 @@ def run(
     })
     status, reason = "ok", ""
     n_cycles = int(round(scenario.duration_s / control_period))
+    context = CycleContext(0.0, plant, controller, log, setpoint, joint_target)
     wall_start = time.perf_counter()
     t = 0.0
     airborne = not scenario.start_on_ground
@@ -145,6 +175,10 @@ def run(
                 bend_target[list(built.tendon_links).index(bend.link)] = bend.total_rad
                 commanded_virtual.update(model.bend_shares(bend.link, bend.total_rad))
 
+            context.t = t
+            if hooks.before_cycle is not None:
+                hooks.before_cycle(context)
+                controller = context.controller
             reading = plant.sensors(t)
             estimate = estimator.update(t, reading.gyro_rad_s, reading.accel_m_s2,
                                         reading.mocap_time_s, reading.base_position_m,
@@ -175,6 +209,12 @@ def run(
             if settings.log_qpos:
                 log.append(qpos=truth.qpos)
             plant.step(steps_per_cycle)
+            if hooks.after_cycle is not None:
+                context.truth = truth
+                hooks.after_cycle(context)
+                if context.stop_reason:
+                    status, reason = "failed", context.stop_reason
+                    break
             failure = plant.failure()
             airborne = airborne or truth.com_position_m[2] > ground_cog_z + AIRBORNE_M
             # resting on the ground before takeoff is not a crash; touching it after is
