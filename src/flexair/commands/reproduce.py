@@ -7,6 +7,7 @@ import time
 from pathlib import Path
 
 from flexair.commands.common import output_dir
+from flexair.errors import FlexairError
 from flexair.experiments import EXPERIMENTS, reproduce
 
 
@@ -18,7 +19,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         + ", ".join(EXPERIMENTS))
     parser.add_argument("--quick", action="store_true",
                         help="shorter runs, one seed (every experiment still runs)")
-    parser.add_argument("--only", nargs="+", metavar="NAME", help="run only these experiments")
+    parser.add_argument("--only", nargs="+", metavar="NAME",
+                        help="run only these experiments (vibration or manipulation)")
     parser.add_argument("--seed", type=int, default=0, help="first seed")
     parser.add_argument("--seeds", type=int, default=None,
                         help="seeds per arm (default 5, or 1 with --quick)")
@@ -34,13 +36,36 @@ def main(args: argparse.Namespace) -> int:
     default = Path("flexair-out") / "reproduce"
     overwrite = args.overwrite or args.out is None  # the default folder is always the latest run
     out = output_dir(args.out, default, overwrite)
+    from flexair.experiments.manipulation import MANIPULATION, reproduce_manipulation
+
+    names = args.only or [*EXPERIMENTS, *MANIPULATION]
+    unknown = [n for n in names if n not in EXPERIMENTS and n not in MANIPULATION]
+    if unknown:
+        raise FlexairError(f"unknown experiment {unknown[0]!r} (experiments: "
+                           f"{', '.join([*EXPERIMENTS, *MANIPULATION])})")
+    vibration = [n for n in names if n in EXPERIMENTS]
+    manipulation = [n for n in names if n in MANIPULATION]
     started = time.perf_counter()
-    summary = reproduce(out, only=args.only, quick=args.quick, seeds=args.seeds,
-                        first_seed=args.seed, workers=args.workers)
+    manipulation_summary = None
+    if manipulation:
+        print(f"manipulation experiments: {', '.join(manipulation)}")
+        manipulation_summary = reproduce_manipulation(manipulation, out / "manipulation",
+                                                      quick=args.quick)
+    summary = None
+    if vibration:
+        summary = reproduce(out, only=vibration, quick=args.quick, seeds=args.seeds,
+                            first_seed=args.seed, workers=args.workers,
+                            manipulation=manipulation_summary)
     elapsed = time.perf_counter() - started
     print()
-    for name, experiment in summary["experiments"].items():
+    for name, experiment in (summary or {}).get("experiments", {}).items():
         print(f"{name:>24}: {experiment['verdict']:<15} {experiment['verdict_explanation']}")
-    print(f"\nfinished in {elapsed:.0f} s; report: {summary['paths']['html']}")
-    print(f"results: {out / 'results.json'}")
+    for name, result in (manipulation_summary or {}).get("experiments", {}).items():
+        print(f"{name:>24}: {result.get('verdict', '-'):<15} {result.get('reason', '')}")
+    print(f"\nfinished in {elapsed:.0f} s")
+    if summary:
+        print(f"report: {summary['paths']['html']}")
+        print(f"results: {out / 'results.json'}")
+    if manipulation_summary:
+        print(f"manipulation report: {manipulation_summary['paths']['html']}")
     return 0

@@ -149,8 +149,28 @@ def write_report(summary: dict, results: list[dict], out_dir: Path) -> dict:
         mechanism = exp.get("mechanism") or {}
         if mechanism.get("text"):
             report.paragraph(mechanism["text"])
+    _manipulation_section(report, summary.get("manipulation"), out_dir)
     paths = report.write(out_dir)
     return {key: str(path) for key, path in paths.items()}
+
+
+def _manipulation_section(report: Report, manipulation: dict | None, out_dir: Path) -> None:
+    if not manipulation:
+        return
+    report.heading("Manipulation experiments (paper Sec. VI-C to VI-F)", 2)
+    rows = [[name, result.get("paper_outcome", "-"),
+             result.get("simulation_outcome") or result.get("reason", "-"),
+             _status_cell(result.get("verdict", "not-run"))]
+            for name, result in manipulation.get("experiments", {}).items()]
+    report.table(["experiment", "paper", "simulation", "verdict"], rows,
+                 caption="Each under the criterion stated in its section of the manipulation "
+                 "report")
+    html = Path(manipulation["paths"]["html"])
+    try:
+        link = html.relative_to(out_dir)
+    except ValueError:
+        link = html
+    report.paragraph(f"Details, figures and measurements: `{link}`.")
 
 
 def _comparison_figure(name: str, exp: dict, results: list[dict]):

@@ -58,6 +58,7 @@ def reproduce(
     duration_s: float | None = None,
     scan: bool = True,
     animations: bool = True,
+    manipulation: dict | None = None,
 ) -> dict:
     """Run the experiments and write results.json, report.html, report.md and figures.
 
@@ -118,6 +119,8 @@ def reproduce(
         (out_dir / "results.json").write_text(json.dumps(jsonable(summary), indent=2) + "\n")
     if animations:
         summary["animations"] = _animate(names, results, out_dir, progress)
+    if manipulation is not None:
+        summary["manipulation"] = manipulation
     summary["paths"] = write_report(summary, results, out_dir)
     (out_dir / "results.json").write_text(json.dumps(jsonable(summary), indent=2) + "\n")
     return summary

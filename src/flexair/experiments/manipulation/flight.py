@@ -44,6 +44,7 @@ class FlightPlan:
     start_height_m: float = 1.0
     objects: tuple[WorldObject, ...] = ()
     initial_joints: dict = field(default_factory=dict)
+    model_switch_s: float | None = None  # from then on the controller uses ``model_after``
 
 
 @dataclass
@@ -99,8 +100,13 @@ def with_payload(description: Description, link: str, position_m: tuple[float, f
 
 def fly(plant_description: Description, plan: FlightPlan, settings: ControllerSettings,
         *, model_description: Description | None = None, seed: int = 0,
-        hook: Hook | None = None, plant_options: PlantOptions | None = None) -> FlightResult:
+        hook: Hook | None = None, plant_options: PlantOptions | None = None,
+        model_after: Description | None = None) -> FlightResult:
     """Fly ``plan``: the plant is ``plant_description``, the controller's model the other.
+
+    With ``plan.model_switch_s`` and ``model_after`` the controller is rebuilt on that model at
+    that time (e.g. a grasped object's known mass added once the grasp is closed); the pose
+    controller, with its integrators, carries over. Both models must have the same thrusters.
 
     Failure: ``plant.failure()`` (divergence, base tilt > 1 rad, a non-leg geom on the ground
     after takeoff) or the hook's ``abort``. Thrust5's pose comes from motion capture as in
@@ -138,8 +144,16 @@ def fly(plant_description: Description, plan: FlightPlan, settings: ControllerSe
     wall = time.perf_counter()
     n_cycles = int(round(plan.duration_s / period))
     t = 0.0
+    switch_at = plan.model_switch_s if model_after is not None else None
     for _ in range(n_cycles):
         t = plant.time_s
+        if switch_at is not None and t >= switch_at - 1e-9:
+            switched = Controller(model_after, settings)
+            if switched.model.layout.names != model.layout.names:
+                raise FlexairError("model_after must have the same thrusters")
+            switched.pose = controller.pose
+            controller, model, switch_at = switched, switched.model, None
+            log.meta["model_switched_at_s"] = t
         while pending and pending[0][0] <= t + 1e-9:
             for name, value in pending.pop(0)[1].items():
                 joint_target[rigid_names.index(name)] = value

@@ -5,6 +5,11 @@ The robot rests on the ground around the object(s); it takes off to a low hover 
 object and the flexible link conforms to it, then lifts and holds. The object's mass is added to
 the controller's model beforehand (a point mass at the object's expected position in the base
 frame), as in the paper; the plant carries the real object as a free body held by contact only.
+One deviation, for a reason: the mass enters the model once the grasp is closed,
+``MASS_KNOWN_BEFORE_LIFT_S`` before the lift, not at takeoff. With it from takeoff the robot
+hovers with the object's weight as surplus thrust until the height integrator has absorbed it,
+which lifts the link plane over the top of the object before the grasp closes (seen with
+0.68 kg); the paper's robot hovered higher above its objects.
 
 Measured: success (every object's bottom above ``LIFT_OK_M`` at the end of the hold and the
 robot still flying), contacts between robot and object (count of contact points and of distinct
@@ -19,6 +24,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
+import mujoco
 import numpy as np
 
 from flexair.control import ControllerSettings
@@ -35,19 +41,22 @@ from flexair.experiments.manipulation.flight import (
     fly,
     vertical_profile,
     with_payload,
+    without_thruster,
 )
 from flexair.report import Report
 from flexair.report.figures import new_figure
-from flexair.sim.world import WorldObject
+from flexair.sim.plant import PlantOptions
+from flexair.sim.world import WORLD_CONTACT, WorldObject
 
 LIFT_OK_M = 0.2  # object bottom above the ground at the end of the hold
 SLIP_OK_M = 0.05
 HOVER_RISE_M = 0.04
 TAKEOFF_S = (0.5, 2.0)
 CLOSE_AT_S = 3.0
-CLOSE_TO_RAD = 2.0  # commanded q1 = q3; the object stops the joints before
+CLOSE_TO_RAD = 1.5  # commanded q1 = q3 (the paper's morphing angle)
 LIFT_M = 0.5
 LIFT_DURATION_S = 3.0
+MASS_KNOWN_BEFORE_LIFT_S = 1.0  # the object's mass enters the model this long before the lift
 
 
 @dataclass(frozen=True)
@@ -57,15 +66,67 @@ class GraspCase:
     objects: tuple[WorldObject, ...]
     paper_outcome: str
     close_s: float = 6.0  # from CLOSE_AT_S to the lift
-    close_to_rad: float = CLOSE_TO_RAD
+    close_joints: tuple[tuple[str, float], ...] = (("q1", CLOSE_TO_RAD), ("q3", CLOSE_TO_RAD))
+    # extra box geoms rigidly attached to an object's body, to build compound shapes (an L):
+    # (object name, half sizes, offset from the object's centre, mass kg)
+    extra_boxes: tuple[tuple[str, tuple[float, float, float], tuple[float, float, float],
+                             float], ...] = ()
 
 
-def box_case() -> GraspCase:
-    """A 0.6 x 0.4 x 0.2 m, 0.3 kg box (a light carton) inside the O."""
-    box = WorldObject("box", "box", (0.30, 0.20, 0.10), (0.05, 0.40, 0.10), mass_kg=0.3,
+def box_case(mass_kg: float = 0.3) -> GraspCase:
+    """A 0.88 x 0.35 x 0.30 m, 0.3 kg carton inside the O (ground frame = base frame at rest).
+
+    Sized to the loop: closing q1 = q3 from 1.0 to 1.5 rad moves the rigid side about 0.13 m
+    inward while the flexible side gives about 0.09 m outward (q2's servo is back-driven, see
+    the report), so the box spans the O with 1 cm (flexible side) and 4.5 cm (rigid side) gaps.
+    """
+    box = WorldObject("box", "box", (0.44, 0.175, 0.15), (0.14, 0.425, 0.15), mass_kg=mass_kg,
                       rgba=(0.8, 0.6, 0.3, 1.0))
     return GraspCase("grasp-box", "Grasping a rectangular box", (box,),
                      "a rectangular box was grasped and held (Fig. hold_various_objects (d))")
+
+
+def multi_case() -> GraspCase:
+    """Three boxes of different sizes, 388 g in total, in a row across the O (2 mm apart)."""
+    boxes = (
+        WorldObject("box_a", "box", (0.14, 0.12, 0.13), (-0.16, 0.43, 0.13), mass_kg=0.13,
+                    rgba=(0.8, 0.5, 0.3, 1.0)),
+        WorldObject("box_b", "box", (0.139, 0.16, 0.15), (0.121, 0.42, 0.15), mass_kg=0.15,
+                    rgba=(0.5, 0.7, 0.3, 1.0)),
+        WorldObject("box_c", "box", (0.159, 0.10, 0.14), (0.421, 0.41, 0.14), mass_kg=0.108,
+                    rgba=(0.3, 0.5, 0.8, 1.0)),
+    )
+    # q1 = q3 commanded to 2.0 rad: the joints stall against the boxes (at 1.5 rad, the grasp
+    # case's command, the row of boxes is touched but not squeezed enough to lift)
+    return GraspCase("multi-object", "Multi-object grasping (three boxes, 388 g)", boxes,
+                     "three boxes of different sizes (388 g) grasped together and lifted",
+                     close_joints=(("q1", 2.0), ("q3", 2.0)))
+
+
+def l_case() -> GraspCase:
+    """An L of two boxes (one rigid body, 0.35 kg): a bar across the O and a leg off its end."""
+    bar = WorldObject("lshape", "box", (0.44, 0.10, 0.15), (0.14, 0.35, 0.15), mass_kg=0.25,
+                      rgba=(0.6, 0.4, 0.7, 1.0))
+    leg = ("lshape", (0.10, 0.09, 0.15), (0.20, 0.19, 0.0), 0.10)
+    return GraspCase("grasp-l-shape", "Grasping an L-shaped object", (bar,),
+                     "L-shaped objects were grasped and held (Fig. hold_various_objects (b)(c))",
+                     close_joints=(("q1", 2.0), ("q3", 2.0)),  # stalls against the L at ~1.66
+                     extra_boxes=(leg,))
+
+
+def _extra_geoms_hook(case: GraspCase):
+    """A spec hook adding the case's extra boxes to their objects' bodies (or None)."""
+    if not case.extra_boxes:
+        return None
+
+    def hook(spec) -> None:
+        for k, (name, half, offset, mass) in enumerate(case.extra_boxes):
+            spec.body(name).add_geom(name=f"{name}_geom{k + 2}", type=mujoco.mjtGeom.mjGEOM_BOX,
+                                     size=list(half), pos=list(offset), mass=float(mass),
+                                     friction=[0.8, 0.005, 0.0001], rgba=[0.6, 0.4, 0.7, 1.0],
+                                     **WORLD_CONTACT)
+
+    return hook
 
 
 def _bottoms(plant, names: Sequence[str]) -> np.ndarray:
@@ -78,14 +139,20 @@ def _bottoms(plant, names: Sequence[str]) -> np.ndarray:
     return np.array(out)
 
 
-def run_grasp(case: GraspCase, out_dir: str | Path, quick: bool = False, seed: int = 0) -> dict:
+def run_grasp(case: GraspCase, out_dir: str | Path, quick: bool = False, seed: int = 0,
+              remove_thrusters: tuple[str, ...] = ()) -> dict:
     """Fly the grasp-and-lift of ``case``; returns measurements and the verdict."""
     out_path(out_dir, case.name)
     full = load_robot("loop-link")
+    for name in remove_thrusters:
+        full = without_thruster(full, name)
     names = [o.name for o in case.objects]
-    total = float(sum(o.mass_kg or 0.0 for o in case.objects))
-    com = np.sum([np.array(o.position_m) * (o.mass_kg or 0.0) for o in case.objects],
-                 axis=0) / max(total, 1e-9)
+    parts = [(np.array(o.position_m), o.mass_kg or 0.0) for o in case.objects]
+    by_name = {o.name: o for o in case.objects}
+    parts += [(np.array(by_name[n].position_m) + np.array(off), mass)
+              for n, _, off, mass in case.extra_boxes]
+    total = float(sum(mass for _, mass in parts))
+    com = np.sum([p * mass for p, mass in parts], axis=0) / max(total, 1e-9)
     model = with_payload(full, full.base_link, (com[0], com[1], com[2] - 0.12), total,
                          name=case.name)
     hold_s = 2.0 if quick else 5.0
@@ -93,9 +160,9 @@ def run_grasp(case: GraspCase, out_dir: str | Path, quick: bool = False, seed: i
     duration = lift_at + LIFT_DURATION_S + hold_s
     plan = FlightPlan(duration, vertical_profile(((TAKEOFF_S[0], TAKEOFF_S[1], HOVER_RISE_M),
                                                   (lift_at, LIFT_DURATION_S, LIFT_M))),
-                      joint_moves=((CLOSE_AT_S, {"q1": case.close_to_rad,
-                                                  "q3": case.close_to_rad}),),
-                      start_on_ground=True, objects=case.objects)
+                      joint_moves=((CLOSE_AT_S, dict(case.close_joints)),),
+                      start_on_ground=True, objects=case.objects,
+                      model_switch_s=lift_at - MASS_KNOWN_BEFORE_LIFT_S)
     body_ids: list[int] = []
 
     def hook(t: float, plant) -> dict:
@@ -106,7 +173,7 @@ def run_grasp(case: GraspCase, out_dir: str | Path, quick: bool = False, seed: i
         rot = d.xmat[base].reshape(3, 3)
         rel = np.array([rot.T @ (d.xpos[b] - d.xpos[base]) for b in body_ids])
         contacts = [c for c in plant.contact_forces()
-                    if c.other_geom.removesuffix("_geom") in names]
+                    if c.other_geom.split("_geom")[0] in names]
         points = np.array([c.position_m for c in contacts]) if contacts else np.zeros((0, 3))
         spread = (float(np.max(np.linalg.norm(points[:, None] - points[None], axis=2)))
                   if len(points) > 1 else 0.0)
@@ -117,8 +184,9 @@ def run_grasp(case: GraspCase, out_dir: str | Path, quick: bool = False, seed: i
                 "n_flex_contact_geoms": sum(g.startswith(("flex", "thrust5")) for g in geoms),
                 "contact_spread_m": spread, "contact_force_n": force}
 
-    result = fly(full, plan, ControllerSettings.from_description(model),
-                 model_description=model, seed=seed, hook=hook)
+    result = fly(full, plan, ControllerSettings.from_description(model), seed=seed, hook=hook,
+                 plant_options=PlantOptions(spec_hook=_extra_geoms_hook(case)),
+                 model_after=model)
     log = result.log
     t = log.array("t")
     rel = log.array("object_rel_base").reshape(len(t), len(names), 3)
@@ -151,6 +219,11 @@ def run_grasp(case: GraspCase, out_dir: str | Path, quick: bool = False, seed: i
         if during.any() else None,
         "contact_force_hold_n": float(np.median(log.array("contact_force_n")[during]))
         if during.any() else None,
+        "object_rise_m": float(np.mean(bottom[-1] - bottom[0])) if len(t) else None,
+        "object_bottom_max_m": float(bottom.min(axis=1).max()) if len(t) else None,
+        "robot_base_rise_m": float(log.array("position_true")[-1, 2]
+                                   - log.array("position_true")[grasped][-1, 2])
+        if grasped.any() else None,
         "joints_at_grasp_rad": log.array("joints_measured")[grasped][-1].tolist()
         if grasped.any() else None,
         "max_tilt_rad": float(log.array("tilt_true").max()) if len(t) else None,
@@ -178,7 +251,11 @@ def grasp_verdict(m: dict) -> tuple[str, str]:
     if m["robot_status"] != "ok":
         return NOT_REPRODUCED, f"the robot failed ({m['robot_reason']}) at {m['flown_s']:.1f} s"
     if not m["lifted_and_held"]:
-        return NOT_REPRODUCED, "the object was not lifted (it stayed on the ground or fell)"
+        highest = m.get("object_bottom_max_m")
+        if highest is not None and highest > LIFT_OK_M:
+            return NOT_REPRODUCED, (f"the object was lifted (bottom up to {highest:.2f} m) but "
+                                    "dropped out of the grasp before the end of the hold")
+        return NOT_REPRODUCED, "the object was not lifted (it stayed on the ground)"
     if m["slip_m"] is None or m["slip_m"] > SLIP_OK_M:
         return PARTIAL, f"lifted, but the object slipped {m['slip_m']:.3f} m in the grasp"
     return REPRODUCED, (f"lifted and held; slip {m['slip_m'] * 1000:.1f} mm, "
@@ -189,6 +266,14 @@ def grasp_verdict(m: dict) -> tuple[str, str]:
 
 def run_grasp_box(out_dir: str | Path, quick: bool = False) -> dict:
     return run_grasp(box_case(), out_dir, quick)
+
+
+def run_multi_object(out_dir: str | Path, quick: bool = False) -> dict:
+    return run_grasp(multi_case(), out_dir, quick)
+
+
+def run_grasp_l_shape(out_dir: str | Path, quick: bool = False) -> dict:
+    return run_grasp(l_case(), out_dir, quick)
 
 
 def report_grasp(report: Report, result: dict) -> None:

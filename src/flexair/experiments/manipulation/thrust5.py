@@ -7,8 +7,8 @@ seconds with velocity and acceleration feed-forward (peak 6 / rise_s^2 m/s^2: 6 
 
 Criteria, fixed before running:
 - **crash**: the plant's failure test (base tilt > 1 rad, a non-leg geom on the ground,
-  divergence) or CoG height more than ``CRASH_DROP_M`` below its start (it fell);
-- **loss of control** (weaker): the CoG more than ``LOSS_M`` from the setpoint (3-D);
+  divergence) or CoG height more than 0.5 m (``CRASH_DROP_M``) below its start (it fell);
+- **loss of control** (weaker): the CoG more than 0.5 m (``LOSS_M``) from the setpoint (3-D);
 - saturation: the allocator's status flag (``alloc_status`` = 1) per control cycle.
 Verdict: *reproduced* if the robot without thrust5 crashes and the one with it neither crashes
 nor loses control; *partial* if the one without thrust5 only loses control (saturates, drifts,
@@ -127,6 +127,15 @@ def run_without_thrust5(out_dir: str | Path, quick: bool = False, seed: int = 0)
             sweep.append({"arm": label, "rise_s": rise_s,
                           **{k: v for k, v in case.items() if k != "series"}})
     grade, reason = verdict(cases["with thrust5"], cases["without thrust5"])
+    crashes = [s for s in sweep if s["arm"] == "without thrust5" and s["crashed"]]
+    if crashes:
+        hard = min(crashes, key=lambda s: s["peak_feedforward_m_s2"])
+        twin = [s for s in sweep if s["arm"] == "with thrust5" and s["rise_s"] == hard["rise_s"]]
+        reason += (f". Beyond the stated manoeuvre (not used for the verdict): a faster rise "
+                   f"({hard['rise_s']:g} s, peak {hard['peak_feedforward_m_s2']:.1f} m/s^2) "
+                   f"crashed without thrust5 ({hard['reason']})"
+                   + (f", while with thrust5 it {'flew' if not twin[0]['crashed'] else 'crashed'}"
+                      if twin else ""))
     return {
         "name": "without-thrust5",
         "status": "ok",

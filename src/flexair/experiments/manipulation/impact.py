@@ -1,0 +1,187 @@
+"""Paper Sec. VI-F: a 2.5 kg pendulum weight hits the flying robot at about 1.71 m/s, once on a
+rigid link, once on the flexible link. On the real robot the struck rigid link's belt-driven
+joint skipped 23.6 deg; the flexible link absorbed the blow and the robot kept flying.
+
+Model of the blow: the weight is a 2.5 kg sphere (radius 5 cm, steel) at the bottom of its
+swing, where a pendulum moves horizontally; it is released 0.1 s before contact with 1.71 m/s
+toward the loop's centre and its weight compensated (MuJoCo gravcomp), so during the ~0.1 s
+approach and the contact it moves as the pendulum's bob would. The string is not modelled.
+
+Belt-slip criterion, stated before the run: the belt of a rigid joint skips when the joint's
+servo has to deliver more than ``BELT_SLIP_N_M`` (the description's joint torque limit,
+itself CHOSEN); the plant's servo is force limited to the same value, so a blow that needs more
+back-drives the joint, and the peak deflection from its target is the simulated "skip".
+Torque demand = the servo's stiffness x (target - angle), its proportional term (damping
+left out), i.e. what an unlimited servo would push; at hover it is about 2 N m (loop preload).
+Flight is stable when the plant reports no failure and the base tilt stays below 0.5 rad.
+Verdict: *reproduced* if the rigid-link blow exceeds the slip torque and the flexible-link blow
+does not, with stable flight after the flexible-link blow; *partial* if both are stable and
+the flexible blow loads the joints clearly less (peak torque < 0.7 x the rigid one) without the
+rigid blow crossing the limit; *not-reproduced* otherwise.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from flexair.control import ControllerSettings
+from flexair.description import load_robot
+from flexair.experiments.manipulation.common import (
+    NOT_REPRODUCED,
+    PARTIAL,
+    REPRODUCED,
+    status_cell,
+)
+from flexair.experiments.manipulation.flight import FlightPlan, fly, vertical_profile
+from flexair.report import Report
+from flexair.report.figures import BASELINE_COLOR, PROPOSED_COLOR, new_figure
+from flexair.sim.plant import PlantOptions
+from flexair.sim.world import WorldObject
+
+MASS_KG = 2.5
+SPEED_M_S = 1.71
+RADIUS_M = 0.05
+RELEASE_S = 3.0
+APPROACH_S = 0.1
+TILT_OK_RAD = 0.5
+PAPER_SKIP_DEG = 23.6
+LOOP_CENTRE_BASE = np.array([0.30, 0.40])
+TARGETS = {  # base-frame point hit (hover shape): the middle of link2, the middle of flex1
+    "rigid link (link2)": np.array([0.637, 0.221]),
+    "flexible link (flex1)": np.array([-0.275, 0.658]),
+}
+
+
+def _fly_impact(target_base: np.ndarray, duration_s: float, seed: int) -> dict:
+    robot = load_robot("loop-link")
+    slip_limit = max(j.max_torque_n_m for j in robot.rigid_joints)
+    ball = WorldObject("pendulum", "sphere", (RADIUS_M,), (3.0, 3.0, 1.0), mass_kg=MASS_KG,
+                       rgba=(0.3, 0.3, 0.3, 1.0))
+
+    def gravcomp(spec) -> None:
+        spec.body("pendulum").gravcomp = 1.0
+
+    direction = target_base - LOOP_CENTRE_BASE
+    direction /= np.linalg.norm(direction)
+    released: list[bool] = []
+
+    def hook(t: float, plant) -> dict:
+        m, d, b = plant.model, plant.data, plant.built
+        if not released and t >= RELEASE_S:
+            released.append(True)
+            rot = d.xmat[b.base_body].reshape(3, 3)
+            normal = rot @ np.array([direction[0], direction[1], 0.0])
+            hit = d.xpos[b.base_body] + rot @ np.array([target_base[0], target_base[1], 0.0])
+            start = hit + normal * (RADIUS_M + 0.03 + SPEED_M_S * APPROACH_S)
+            joint = m.joint("pendulum_free")
+            qa, va = m.jnt_qposadr[joint.id], m.jnt_dofadr[joint.id]
+            d.qpos[qa:qa + 3] = start
+            d.qpos[qa + 3:qa + 7] = (1.0, 0.0, 0.0, 0.0)
+            d.qvel[va:va + 6] = 0.0
+            d.qvel[va:va + 3] = -SPEED_M_S * normal
+        torque = d.actuator_force[b.rigid_act]
+        demand = m.actuator_gainprm[b.rigid_act, 0] * (d.ctrl[b.rigid_act]
+                                                       - d.qpos[b.rigid_qpos])
+        contact = sum(np.linalg.norm(c.force_on_robot_n) for c in plant.contact_forces()
+                      if c.other_geom == "pendulum_geom")
+        return {"joint_torque": torque, "joint_demand": demand,
+                "joint_deflection": d.qpos[b.rigid_qpos] - d.ctrl[b.rigid_act],
+                "impact_force": contact}
+
+    plan = FlightPlan(duration_s, vertical_profile(()), objects=(ball,))
+    result = fly(robot, plan, ControllerSettings.from_description(robot), seed=seed, hook=hook,
+                 plant_options=PlantOptions(spec_hook=gravcomp))
+    log = result.log
+    t = log.array("t")
+    after = t >= RELEASE_S
+    demand = np.abs(log.array("joint_demand"))
+    deflection = np.abs(log.array("joint_deflection"))
+    deviation = np.linalg.norm(log.array("cog_true") - log.array("setpoint"), axis=1)
+    peak_demand = float(demand[after].max()) if after.any() else None
+    tilt = log.array("tilt_true")
+    stable = result.status == "ok" and bool(tilt.max() < TILT_OK_RAD)
+    return {
+        "status": result.status, "reason": result.reason, "flown_s": result.duration_s,
+        "slip_limit_n_m": slip_limit,
+        "peak_joint_torque_demand_n_m": peak_demand,
+        "peak_joint_torque_delivered_n_m": float(np.abs(log.array("joint_torque"))[after].max())
+        if after.any() else None,
+        "peak_demand_per_joint_n_m": dict(zip(log.meta["rigid_joints"],
+                                              demand[after].max(axis=0).tolist(), strict=True))
+        if after.any() else {},
+        "belt_slips": bool(peak_demand is not None and peak_demand > slip_limit),
+        "peak_joint_deflection_deg": float(np.degrees(deflection[after].max()))
+        if after.any() else None,
+        "peak_impact_force_n": float(log.array("impact_force").max()) if len(t) else None,
+        "max_tilt_rad": float(tilt.max()) if len(t) else None,
+        "max_deviation_m": float(deviation[after].max()) if after.any() else None,
+        "stable": stable,
+        "series": {"t": t.tolist(), "demand": demand.max(axis=1).tolist(),
+                   "tilt": tilt.tolist(), "force": log.array("impact_force").tolist()},
+    }
+
+
+def impact_verdict(rigid: dict, flexible: dict) -> tuple[str, str]:
+    text = (f"peak joint torque demand: rigid-link blow {rigid['peak_joint_torque_demand_n_m']:.2f}"
+            f" N m (deflection {rigid['peak_joint_deflection_deg']:.1f} deg), flexible-link blow "
+            f"{flexible['peak_joint_torque_demand_n_m']:.2f} N m "
+            f"({flexible['peak_joint_deflection_deg']:.1f} deg); slip limit "
+            f"{rigid['slip_limit_n_m']:g} N m; flight after the flexible blow "
+            f"{'stable' if flexible['stable'] else 'not stable'}, after the rigid blow "
+            f"{'stable' if rigid['stable'] else 'not stable'}")
+    text += (f"; peak contact force {rigid['peak_impact_force_n']:.0f} N (rigid) vs "
+             f"{flexible['peak_impact_force_n']:.0f} N (flexible)")
+    if rigid["belt_slips"] and not flexible["belt_slips"] and flexible["stable"]:
+        return REPRODUCED, text
+    if (rigid["stable"] and flexible["stable"] and not rigid["belt_slips"]
+            and flexible["peak_joint_torque_demand_n_m"]
+            < 0.7 * rigid["peak_joint_torque_demand_n_m"]):
+        return PARTIAL, text
+    return NOT_REPRODUCED, text
+
+
+def run_impact(out_dir: str | Path, quick: bool = False, seed: int = 0) -> dict:
+    duration = RELEASE_S + (2.0 if quick else 4.0)
+    cases = {label: _fly_impact(target, duration, seed) for label, target in TARGETS.items()}
+    rigid, flexible = cases.values()
+    grade, reason = impact_verdict(rigid, flexible)
+    return {"name": "impact", "status": "ok",
+            "criterion": __doc__.split("Belt-slip criterion, stated before the run: ")[1].strip(),
+            "paper_outcome": (f"rigid link struck: its belt-driven joint skipped "
+                              f"{PAPER_SKIP_DEG} deg; flexible link struck: absorbed, stable"),
+            "simulation_outcome": reason, "verdict": grade, "reason": reason, "cases": cases,
+            "quick": quick}
+
+
+def report_impact(report: Report, result: dict) -> None:
+    report.heading("Impact absorption (paper Sec. VI-F)", 2)
+    report.paragraph(f"Paper: {result['paper_outcome']}. Criterion: "
+                     + " ".join(result["criterion"].split()))
+    report.status(status_cell(result["verdict"]).state, result["verdict"], result["reason"])
+    rows = [[label, c["status"] + (f" ({c['reason']})" if c["reason"] else ""),
+             c["peak_impact_force_n"], c["peak_joint_torque_demand_n_m"],
+             c["peak_joint_torque_delivered_n_m"], "yes" if c["belt_slips"] else "no",
+             c["peak_joint_deflection_deg"], c["max_tilt_rad"], c["max_deviation_m"]]
+            for label, c in result["cases"].items()]
+    report.table(["struck", "flight", "peak contact force (N)", "peak joint torque demand (N m)",
+                  "peak delivered (N m)", "belt slips", "peak joint deflection (deg)",
+                  "max tilt (rad)", "max CoG deviation (m)"], rows,
+                 caption="2.5 kg at 1.71 m/s; joint values: the most loaded rigid joint")
+    figure, axes = new_figure(2, 1, figsize=(9.0, 5.5))
+    for (label, c), color in zip(result["cases"].items(), (BASELINE_COLOR, PROPOSED_COLOR),
+                                 strict=True):
+        s = c["series"]
+        axes[0, 0].plot(s["t"], s["demand"], color=color, label=label)
+        axes[1, 0].plot(s["t"], s["tilt"], color=color, label=label)
+    limit = next(iter(result["cases"].values()))["slip_limit_n_m"]
+    axes[0, 0].axhline(limit, color="k", ls="--", lw=0.8, label="belt slip limit")
+    axes[0, 0].set_ylabel("joint torque demand (N m)")
+    axes[1, 0].set_ylabel("base tilt (rad)")
+    axes[1, 0].set_xlabel("time (s)")
+    axes[0, 0].legend(fontsize=8)
+    for ax in axes[:, 0]:
+        ax.set_xlim(RELEASE_S - 0.5, None)
+        ax.grid(alpha=0.3)
+    report.figure(figure, "impact", "Largest rigid-joint torque demand and base tilt")

@@ -1,0 +1,184 @@
+"""Paper Sec. VI-C: painting on a 250 mm cylinder by pressing the flexible link against it.
+
+The robot hovers at 1 m beside a static vertical cylinder (diameter 250 mm) that stands 5 cm
+outside the thrust5 unit (the flexible section's outermost point in the O shape). The CoG
+setpoint then moves toward the cylinder by the gap plus ``PRESS_M`` over 3 s, holds while it
+makes one vertical brush stroke (``STROKE_M`` up and back, so friction acts), and backs off.
+No model of the contact is given to the controller (the paper: "without prior knowledge of
+the target geometry"); the position integrators take the contact force.
+``friction`` (the brush-surface friction coefficient, the cylinder's) is a parameter: the paper
+notes that unmodelled brush friction caused attitude deviations.
+
+Measured over time: contact force, contact length (the largest distance between two contact
+points along the link), number of robot geoms in contact, the flexible section's largest
+deformation (displacement of its geoms in the base frame from the start), base tilt and yaw.
+Verdict: *reproduced* if flight stays stable (no failure, tilt < 0.3 rad), contact is held for
+at least 80 % of the press window and the link deforms at least 0.1 m (the paper: up to 0.2 m,
+O pressed into an M); *partial* if stable and in contact but deforming less; otherwise
+*not-reproduced*.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from flexair.control import ControllerSettings
+from flexair.description import load_robot
+from flexair.experiments.manipulation.common import (
+    NOT_REPRODUCED,
+    PARTIAL,
+    REPRODUCED,
+    status_cell,
+)
+from flexair.experiments.manipulation.flight import FlightPlan, fly, smooth_step
+from flexair.report import Report
+from flexair.report.figures import new_figure
+from flexair.sim.plant import PlantOptions
+from flexair.sim.world import WorldObject
+
+RADIUS_M = 0.125
+GAP_M = 0.05
+PRESS_M = 0.35  # setpoint beyond first contact: the position PID's force is what presses
+STROKE_M = 0.15  # a vertical brush stroke up and back down while pressed
+STROKE_S = 2.0
+PRESS_AT_S = 3.0
+PRESS_DURATION_S = 3.0
+TARGET_BASE = np.array([-0.32, 0.40])  # the thrust5 unit's outer side in the hover shape
+PAPER_DEFORMATION_M = 0.2
+
+
+def _profile(hold_s: float):
+    travel = GAP_M + PRESS_M
+    back_at = PRESS_AT_S + PRESS_DURATION_S + hold_s
+
+    def profile(t: float):
+        p1, v1, a1 = smooth_step(t, PRESS_AT_S, PRESS_DURATION_S, -travel)
+        p2, v2, a2 = smooth_step(t, back_at, PRESS_DURATION_S, travel)
+        stroke = PRESS_AT_S + PRESS_DURATION_S + 0.25
+        z1, w1, b1 = smooth_step(t, stroke, STROKE_S, STROKE_M)
+        z2, w2, b2 = smooth_step(t, stroke + STROKE_S, STROKE_S, -STROKE_M)
+        return (np.array([p1 + p2, 0.0, z1 + z2]), np.array([v1 + v2, 0.0, w1 + w2]),
+                np.array([a1 + a2, 0.0, b1 + b2]))
+
+    return profile, back_at
+
+
+def run_painting(out_dir: str | Path, quick: bool = False, friction: float = 0.3,
+                 seed: int = 0, compare_friction: float | None = 0.05) -> dict:
+    """Press, stroke, back off; with ``compare_friction`` a second run at that friction."""
+    result = _run_painting(quick, friction, seed)
+    if compare_friction is not None:
+        other = _run_painting(quick, compare_friction, seed)
+        result["friction_comparison"] = other["measurements"]
+    return result
+
+
+def _run_painting(quick: bool, friction: float, seed: int) -> dict:
+    robot = load_robot("loop-link")
+    hold_s = 4.5 if quick else 6.0
+    profile, back_at = _profile(hold_s)
+    centre = (TARGET_BASE[0] - RADIUS_M - GAP_M, TARGET_BASE[1], 1.0)
+    cylinder = WorldObject("cylinder", "cylinder", (RADIUS_M, 1.0), centre, friction=friction,
+                           rgba=(0.7, 0.7, 0.8, 1.0))
+    plan = FlightPlan(back_at + PRESS_DURATION_S + 1.0, profile, objects=(cylinder,))
+    start: dict = {}
+
+    def hook(t: float, plant) -> dict:
+        m, d, b = plant.model, plant.data, plant.built
+        if not start:
+            start["geoms"] = [g for g in np.nonzero(b.robot_geom)[0]
+                              if m.geom(g).name.startswith(("flex", "thrust5"))]
+        rot = d.xmat[b.base_body].reshape(3, 3)
+        rel = np.array([rot.T @ (d.geom_xpos[g] - d.xpos[b.base_body]) for g in start["geoms"]])
+        start.setdefault("rel", rel)
+        contacts = [c for c in plant.contact_forces() if c.other_geom == "cylinder_geom"]
+        points = np.array([c.position_m for c in contacts]) if contacts else np.zeros((0, 3))
+        length = (float(np.max(np.linalg.norm(points[:, None] - points[None], axis=2)))
+                  if len(points) > 1 else 0.0)
+        yaw = float(np.arctan2(rot[1, 0], rot[0, 0]))
+        return {"contact_force": float(sum(np.linalg.norm(c.force_on_robot_n)
+                                           for c in contacts)),
+                "contact_length": length, "contact_geoms": len({c.robot_geom for c in contacts}),
+                "deformation": float(np.max(np.linalg.norm(rel - start["rel"], axis=1))),
+                "yaw": yaw}
+
+    # MuJoCo takes the larger of the two geoms' frictions: the robot's is set to the same value
+    options = PlantOptions(settings={"robot_friction": friction})
+    result = fly(robot, plan, ControllerSettings.from_description(robot), seed=seed, hook=hook,
+                 plant_options=options)
+    log = result.log
+    t = log.array("t")
+    window = (t >= PRESS_AT_S + PRESS_DURATION_S) & (t < back_at)
+    force = log.array("contact_force")
+    tilt = log.array("tilt_true")
+    m = {
+        "friction": friction, "robot_status": result.status, "robot_reason": result.reason,
+        "contact_fraction_press": float(np.mean(force[window] > 0.05)) if window.any() else 0.0,
+        "contact_force_median_n": float(np.median(force[window])) if window.any() else None,
+        "contact_force_peak_n": float(force.max()) if len(t) else None,
+        "contact_length_median_m": float(np.median(log.array("contact_length")[window]))
+        if window.any() else None,
+        "contact_geoms_median": float(np.median(log.array("contact_geoms")[window]))
+        if window.any() else None,
+        "max_deformation_m": float(log.array("deformation").max()) if len(t) else None,
+        "max_tilt_rad": float(tilt.max()) if len(t) else None,
+        "max_yaw_change_rad": float(np.abs(log.array("yaw") - log.array("yaw")[0]).max())
+        if len(t) else None,
+    }
+    grade, reason = painting_verdict(m)
+    series = {"t": t.tolist(), "force": force.tolist(),
+              "length": log.array("contact_length").tolist(),
+              "deformation": log.array("deformation").tolist(), "tilt": tilt.tolist()}
+    return {"name": "painting", "status": "ok",
+            "criterion": __doc__.split("Verdict: ")[1].strip(),
+            "paper_outcome": ("flexible link pressed on a 250 mm cylinder, deformed up to 0.2 m "
+                              "(O into M), stable flight, attitude deviations from brush friction"),
+            "simulation_outcome": reason, "verdict": grade, "reason": reason, "measurements": m,
+            "series": series, "window_s": [PRESS_AT_S + PRESS_DURATION_S, back_at],
+            "quick": quick}
+
+
+def painting_verdict(m: dict) -> tuple[str, str]:
+    stable = m["robot_status"] == "ok" and m["max_tilt_rad"] < 0.3
+    text = (f"contact {100 * m['contact_fraction_press']:.0f} % of the press window, median "
+            f"force {m['contact_force_median_n'] or 0:.1f} N, contact length "
+            f"{m['contact_length_median_m'] or 0:.3f} m, deformation up to "
+            f"{m['max_deformation_m'] or 0:.3f} m, max tilt {m['max_tilt_rad']:.3f} rad, yaw "
+            f"change {m['max_yaw_change_rad']:.3f} rad (friction {m['friction']:g})")
+    if not stable:
+        return NOT_REPRODUCED, "flight not stable: " + text
+    if m["contact_fraction_press"] < 0.8:
+        return NOT_REPRODUCED, "contact not held: " + text
+    if m["max_deformation_m"] < 0.1:
+        return PARTIAL, "stable and in contact, small deformation: " + text
+    return REPRODUCED, text
+
+
+def report_painting(report: Report, result: dict) -> None:
+    report.heading("Painting on a curved surface (paper Sec. VI-C)", 2)
+    report.paragraph(f"Paper: {result['paper_outcome']}. Criterion: "
+                     + " ".join(result["criterion"].split()))
+    report.status(status_cell(result["verdict"]).state, result["verdict"], result["reason"])
+    other = result.get("friction_comparison")
+    rows = [[k.replace("_", " "), v, other.get(k) if other else None]
+            for k, v in result["measurements"].items()]
+    report.table(["measurement", "run", "friction comparison run"], rows,
+                 caption="Pressing the flexible section on a 250 mm cylinder")
+    s = result["series"]
+    figure, axes = new_figure(3, 1, figsize=(9.0, 6.5))
+    axes[0, 0].plot(s["t"], s["force"], color="tab:red")
+    axes[0, 0].set_ylabel("contact force (N)")
+    axes[1, 0].plot(s["t"], s["length"], label="contact length")
+    axes[1, 0].plot(s["t"], s["deformation"], label="link deformation")
+    axes[1, 0].axhline(PAPER_DEFORMATION_M, color="0.5", ls="--", lw=0.8, label="paper: 0.2 m")
+    axes[1, 0].set_ylabel("m")
+    axes[1, 0].legend(fontsize=8)
+    axes[2, 0].plot(s["t"], s["tilt"])
+    axes[2, 0].set_ylabel("tilt (rad)")
+    axes[2, 0].set_xlabel("time (s)")
+    for ax in axes[:, 0]:
+        ax.axvspan(*result["window_s"], color="0.9")
+        ax.grid(alpha=0.3)
+    report.figure(figure, "painting", "Contact force, contact length, deformation and tilt")

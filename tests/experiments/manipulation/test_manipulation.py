@@ -1,0 +1,116 @@
+"""The manipulation experiments end to end (quick form), and that their verdicts can fail."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from flexair.description import load_robot
+from flexair.errors import FlexairError
+from flexair.experiments.manipulation import MANIPULATION, reproduce_manipulation
+from flexair.experiments.manipulation.flight import with_payload, without_thruster
+from flexair.experiments.manipulation.grasp import GraspCase, box_case, grasp_verdict, run_grasp
+from flexair.experiments.manipulation.impact import impact_verdict
+from flexair.experiments.manipulation.painting import painting_verdict
+from flexair.experiments.manipulation.payload import payload_verdict
+from flexair.experiments.manipulation.thrust5 import verdict
+
+
+@pytest.fixture(scope="module")
+def summary(tmp_path_factory):
+    out = tmp_path_factory.mktemp("manipulation")
+    return reproduce_manipulation(["without-thrust5", "grasp-box"], out, quick=True), out
+
+
+def test_registry_and_outputs(summary):
+    result, out = summary
+    assert set(result["experiments"]) == {"without-thrust5", "grasp-box"}
+    assert {"without-thrust5", "grasp-box", "grasp-l-shape", "payload", "multi-object", "painting",
+            "impact"} <= set(MANIPULATION)
+    assert (out / "report.html").exists() and (out / "report.md").exists()
+    saved = json.loads((out / "manipulation.json").read_text())
+    for name, experiment in saved["experiments"].items():
+        assert experiment["verdict"] in ("reproduced", "partial", "not-reproduced"), name
+        assert experiment["paper_outcome"] and experiment["reason"]
+    with pytest.raises(FlexairError):
+        reproduce_manipulation(["no-such"], out)
+
+
+def test_without_thrust5_saturates_only_without_it(summary):
+    result = summary[0]["experiments"]["without-thrust5"]
+    with_t5, without_t5 = result["cases"]["with thrust5"], result["cases"]["without thrust5"]
+    assert with_t5["status"] == "ok" and with_t5["saturated_cycles"] == 0
+    assert without_t5["saturated_fraction_rise"] > 0.1
+    assert without_t5["max_deviation_m"] > 2 * with_t5["max_deviation_m"]
+    margins = result["margins"]
+    assert margins["with thrust5"]["margins"]["fz+"] > margins["without thrust5"]["margins"]["fz+"]
+    assert result["verdict"] in ("reproduced", "partial")
+
+
+def test_grasp_box_lifts_and_holds(summary):
+    result = summary[0]["experiments"]["grasp-box"]
+    m = result["measurements"]
+    assert result["verdict"] == "reproduced", result["reason"]
+    assert m["lifted_and_held"] and m["slip_m"] < 0.05
+    assert m["contacts_hold_median"] >= 2 and m["flex_contact_geoms_hold_median"] >= 1
+
+
+def test_grasp_fails_when_the_loop_does_not_close(tmp_path):
+    case = box_case()
+    open_case = GraspCase(case.name, case.title, case.objects, case.paper_outcome,
+                          close_joints=(("q1", 1.0), ("q3", 1.0)))
+    result = run_grasp(open_case, tmp_path, quick=True)
+    assert result["verdict"] == "not-reproduced"
+    assert not result["measurements"]["lifted_and_held"]
+
+
+def test_verdict_logic():
+    fine = {"crashed": False, "lost_control": False, "reason": "", "flown_s": 6.0}
+    crash = {"crashed": True, "lost_control": True, "reason": "tilt", "flown_s": 4.1}
+    drift = {"crashed": False, "lost_control": True, "reason": "", "flown_s": 6.0,
+             "saturated_fraction_rise": 0.3, "max_deviation_m": 1.2}
+    assert verdict(fine, crash)[0] == "reproduced"
+    assert verdict(fine, drift)[0] == "partial"
+    assert verdict(fine, fine)[0] == "not-reproduced"
+    assert verdict(crash, crash)[0] == "not-reproduced"
+    held = {"robot_status": "ok", "robot_reason": "", "flown_s": 1.0, "lifted_and_held": True,
+            "slip_m": 0.01, "contacts_hold_median": 4, "contact_geoms_hold_median": 4,
+            "flex_contact_geoms_hold_median": 2}
+    assert grasp_verdict(held)[0] == "reproduced"
+    assert grasp_verdict({**held, "slip_m": 0.2})[0] == "partial"
+    assert grasp_verdict({**held, "lifted_and_held": False})[0] == "not-reproduced"
+    assert grasp_verdict({**held, "robot_status": "failed"})[0] == "not-reproduced"
+
+
+def test_description_edits_keep_mass():
+    robot = load_robot("loop-link")
+    reduced = without_thruster(robot, "thrust5")
+    assert [t.name for t in reduced.thrusters] == ["rotor1", "rotor2", "rotor3", "rotor4"]
+    assert reduced.flexible_thruster is None
+    assert reduced.total_mass_kg == pytest.approx(robot.total_mass_kg)
+    assert with_payload(robot, "link1", (0, 0, 0), 0.5).total_mass_kg == pytest.approx(
+        robot.total_mass_kg + 0.5)
+    with pytest.raises(FlexairError):
+        without_thruster(robot, "rotor9")
+
+
+def test_other_verdicts_can_fail():
+    row = {"mass_kg": 0.683, "verdict": "reproduced"}
+    light = {"mass_kg": 0.3, "verdict": "reproduced"}
+    assert payload_verdict([light, row], [light])[0] == "reproduced"
+    assert payload_verdict([light, row], [light, row])[0] == "partial"
+    assert payload_verdict([light, {**row, "verdict": "partial"}], [])[0] == "not-reproduced"
+    base = {"slip_limit_n_m": 6.0, "peak_joint_deflection_deg": 1.0, "peak_impact_force_n": 50.0,
+            "stable": True}
+    rigid = {**base, "peak_joint_torque_demand_n_m": 9.0, "belt_slips": True}
+    soft = {**base, "peak_joint_torque_demand_n_m": 3.0, "belt_slips": False}
+    assert impact_verdict(rigid, soft)[0] == "reproduced"
+    assert impact_verdict(soft, rigid)[0] == "not-reproduced"
+    paint = {"robot_status": "ok", "max_tilt_rad": 0.05, "contact_fraction_press": 1.0,
+             "max_deformation_m": 0.15, "contact_force_median_n": 5.0,
+             "contact_length_median_m": 0.1, "max_yaw_change_rad": 0.0, "friction": 0.3}
+    assert painting_verdict(paint)[0] == "reproduced"
+    assert painting_verdict({**paint, "max_deformation_m": 0.01})[0] == "partial"
+    assert painting_verdict({**paint, "contact_fraction_press": 0.2})[0] == "not-reproduced"
+    assert painting_verdict({**paint, "robot_status": "failed"})[0] == "not-reproduced"
