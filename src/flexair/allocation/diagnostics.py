@@ -43,9 +43,12 @@ def min_norm_operator(controlled_q: np.ndarray, weights: np.ndarray) -> MinNormO
     except np.linalg.LinAlgError:
         full_rank = False
     if full_rank:
-        gain = np.linalg.solve(gram, scaled).T
-        rank = controlled_q.shape[0]
-    else:
+        try:  # the pivot test passes some singular Gram matrices by rounding
+            gain = np.linalg.solve(gram, scaled).T
+            rank = controlled_q.shape[0]
+        except np.linalg.LinAlgError:
+            full_rank = False
+    if not full_rank:
         scale = 1.0 / np.sqrt(weights)
         u, s, vt = np.linalg.svd(controlled_q * scale, full_matrices=False)
         rank = int(np.sum(s > RANK_TOLERANCE * s[0])) if s.size and s[0] > 0 else 0

@@ -10,6 +10,14 @@ from flexair.commands.common import output_dir
 from flexair.errors import FlexairError
 from flexair.experiments import EXPERIMENTS, reproduce
 
+FAULTS = "faults"  # the fault table (issue 10) is one more selectable part of the run
+
+
+def run_fault_table(duration_s: float) -> list[dict]:
+    from flexair.faults.suite import fault_rows, run_case, standard_cases
+
+    return fault_rows([run_case(case, duration_s=duration_s) for case in standard_cases()])
+
 
 def register(subparsers: argparse._SubParsersAction) -> None:
     parser = subparsers.add_parser(
@@ -38,11 +46,12 @@ def main(args: argparse.Namespace) -> int:
     out = output_dir(args.out, default, overwrite)
     from flexair.experiments.manipulation import MANIPULATION, reproduce_manipulation
 
-    names = args.only or [*EXPERIMENTS, *MANIPULATION]
-    unknown = [n for n in names if n not in EXPERIMENTS and n not in MANIPULATION]
+    everything = [*EXPERIMENTS, *MANIPULATION, FAULTS]
+    names = args.only or everything
+    unknown = [n for n in names if n not in everything]
     if unknown:
         raise FlexairError(f"unknown experiment {unknown[0]!r} (experiments: "
-                           f"{', '.join([*EXPERIMENTS, *MANIPULATION])})")
+                           f"{', '.join(everything)})")
     vibration = [n for n in names if n in EXPERIMENTS]
     manipulation = [n for n in names if n in MANIPULATION]
     started = time.perf_counter()
@@ -51,11 +60,17 @@ def main(args: argparse.Namespace) -> int:
         print(f"manipulation experiments: {', '.join(manipulation)}")
         manipulation_summary = reproduce_manipulation(manipulation, out / "manipulation",
                                                       quick=args.quick)
+    fault_rows = None
+    if FAULTS in names:
+        print("fault cases (issue 10): thruster loss, mocap dropouts, stuck joints")
+        fault_rows = run_fault_table(duration_s=4.0 if args.quick else 6.0)
+        for row in fault_rows:
+            print(f"  {row['robot']:>11} {row['fault']:<40} {row['outcome']}")
     summary = None
     if vibration:
         summary = reproduce(out, only=vibration, quick=args.quick, seeds=args.seeds,
                             first_seed=args.seed, workers=args.workers,
-                            manipulation=manipulation_summary)
+                            manipulation=manipulation_summary, faults=fault_rows)
     elapsed = time.perf_counter() - started
     print()
     for name, experiment in (summary or {}).get("experiments", {}).items():

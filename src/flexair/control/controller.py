@@ -110,7 +110,7 @@ class Controller:
         """Rebuild the model and Q now. Returns False (keeping the old ones) if it fails."""
         try:
             self.state.update(joint_angles, measured)
-        except LoopClosureError:
+        except (LoopClosureError, np.linalg.LinAlgError):
             self._model_ok = False
             return False
         if not np.all(np.isfinite(self.state.Q)):

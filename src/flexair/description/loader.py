@@ -29,6 +29,9 @@ from flexair.errors import DescriptionError
 
 ROBOTS_DIR = Path(__file__).parent / "robots"
 MAX_SEGMENTS = 64  # more virtual joints than this is almost certainly a typo, and slow
+# No length (m), mass (kg), force (N), rate (Hz) or stiffness of a robot file is anywhere near
+# this; beyond it the squares and products of the model overflow (length**2 raises).
+MAX_MAGNITUDE = 1e6
 
 
 def builtin_robot_names() -> list[str]:
@@ -100,6 +103,8 @@ class _Reader:
         value = float(value)
         if not math.isfinite(value):
             raise self.fail(where, f"must be finite, got {value}")
+        if abs(value) > MAX_MAGNITUDE:
+            raise self.fail(where, f"must be at most {MAX_MAGNITUDE:g} in magnitude, got {value}")
         if positive and value <= 0:
             raise self.fail(where, f"must be positive, got {value}")
         if non_negative and value < 0:
@@ -172,10 +177,12 @@ class _Reader:
         vec = tuple(float(v) for v in value)
         if not all(math.isfinite(v) for v in vec):
             raise self.fail(where, f"must be finite, got {value!r}")
+        if any(abs(v) > MAX_MAGNITUDE for v in vec):
+            raise self.fail(where, f"must be at most {MAX_MAGNITUDE:g} in magnitude, got {value!r}")
         if non_negative and any(v < 0 for v in vec):
             raise self.fail(where, f"must not be negative, got {value!r}")
         if unit:
-            norm = math.sqrt(sum(v * v for v in vec))
+            norm = math.hypot(*vec)
             if norm < 1e-9:
                 raise self.fail(where, "must not be the zero vector")
             vec = tuple(v / norm for v in vec)

@@ -150,6 +150,10 @@ def write_report(summary: dict, results: list[dict], out_dir: Path) -> dict:
         if mechanism.get("text"):
             report.paragraph(mechanism["text"])
     _manipulation_section(report, summary.get("manipulation"), out_dir)
+    if summary.get("faults"):
+        from flexair.faults.suite import add_fault_table
+
+        add_fault_table(report, summary["faults"])
     paths = report.write(out_dir)
     return {key: str(path) for key, path in paths.items()}
 

@@ -59,6 +59,7 @@ def reproduce(
     scan: bool = True,
     animations: bool = True,
     manipulation: dict | None = None,
+    faults: list[dict] | None = None,
 ) -> dict:
     """Run the experiments and write results.json, report.html, report.md and figures.
 
@@ -121,6 +122,8 @@ def reproduce(
         summary["animations"] = _animate(names, results, out_dir, progress)
     if manipulation is not None:
         summary["manipulation"] = manipulation
+    if faults is not None:
+        summary["faults"] = faults
     summary["paths"] = write_report(summary, results, out_dir)
     (out_dir / "results.json").write_text(json.dumps(jsonable(summary), indent=2) + "\n")
     return summary
