@@ -92,6 +92,8 @@ class RunHooks:
     wrap_plant: Callable[[Plant], Plant] | None = None  # e.g. inject actuator or sensor faults
     before_cycle: Callable[[CycleContext], None] | None = None  # before sensors are read
     after_cycle: Callable[[CycleContext], None] | None = None  # after the physics step
+    # (t, CoG position at t = 0) -> the setpoint, replacing the scenario's takeoff/landing ramp
+    setpoint: Callable[[float, np.ndarray], Setpoint] | None = None
 
 
 def _tilt(rotation: np.ndarray) -> float:
@@ -105,8 +107,14 @@ def run(
     out_dir: str | Path | None = None,
     progress: Callable[[float], None] | None = None,
     hooks: RunHooks | None = None,
+    controller_description: Description | None = None,
 ) -> RunResult:
-    """Fly ``scenario``; ``progress`` is called with simulated seconds as the run goes."""
+    """Fly ``scenario``; ``progress`` is called with simulated seconds as the run goes.
+
+    ``controller_description`` (default: ``description``) is what the controller's model is
+    built from, for the cases where the paper's controller knows something the plant carries
+    differently (a grasped object's mass entered into the model beforehand).
+    """
     hooks = hooks or RunHooks()
     if settings.thrust5_pose_source not in ("mocap", "model"):
         raise FlexairError("thrust5_pose_source must be 'mocap' or 'model'")
@@ -118,7 +126,7 @@ def run(
     plant = Plant(description, seed=settings.seed, options=plant_options)
     if hooks.wrap_plant is not None:
         plant = hooks.wrap_plant(plant)
-    controller = Controller(description, settings.controller)
+    controller = Controller(controller_description or description, settings.controller)
     estimator = Estimator(settings.estimator)
     model = controller.model
     built = plant.built
@@ -183,8 +191,12 @@ def run(
             estimate = estimator.update(t, reading.gyro_rad_s, reading.accel_m_s2,
                                         reading.mocap_time_s, reading.base_position_m,
                                         reading.base_rotation)
-            setpoint.position_m = np.array([truth0.com_position_m[0], truth0.com_position_m[1],
-                                            setpoint_height(scenario, t, ground_cog_z)])
+            if hooks.setpoint is not None:
+                setpoint = context.setpoint = hooks.setpoint(t, truth0.com_position_m)
+            else:
+                setpoint.position_m = np.array([truth0.com_position_m[0],
+                                                truth0.com_position_m[1],
+                                                setpoint_height(scenario, t, ground_cog_z)])
             measured_angles = dict(zip(rigid_names, reading.joint_angles_rad, strict=True))
             measured_angles.update(commanded_virtual)
             measured = None
