@@ -24,3 +24,34 @@ def loop_model(loop_description):
 @pytest.fixture(scope="session")
 def serial_model(serial_description):
     return RobotModel(serial_description)
+
+
+@pytest.fixture(scope="session")
+def synthetic_log(loop_description):
+    """A synthetic flight log with a known 3 Hz oscillation of lambda5 and psi_roll."""
+    from flexair.io.synthetic import synthetic_flight
+
+    return synthetic_flight(loop_description, duration_s=8.0, frequency_hz=3.0)
+
+
+@pytest.fixture(scope="session")
+def hover_run(tmp_path_factory, loop_description):
+    """A real 2 s loop-link hover saved as a run folder (about a second of wall time)."""
+    from flexair.control import ControllerSettings
+    from flexair.sim.runner import RunSettings, run
+    from flexair.sim.scenario import builtin_scenarios
+
+    out = tmp_path_factory.mktemp("hover-run")
+    scenario = builtin_scenarios("loop-link")["hover"].with_duration(2.0)
+    settings = RunSettings(controller=ControllerSettings.from_description(loop_description))
+    result = run(loop_description, scenario, settings, out_dir=out)
+    assert result.status == "ok", result.reason
+    return out
+
+
+@pytest.fixture
+def cli():
+    """The command line's entry point, called in-process."""
+    from flexair.cli import main
+
+    return main
