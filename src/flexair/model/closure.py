@@ -291,17 +291,20 @@ def solve_closure(
     poses: Poses,
     *,
     previous: np.ndarray | None = None,
+    guess: np.ndarray | None = None,
 ) -> ClosureResult:
     """Solve the loop's virtual joints in ``q`` in place; ``poses`` is left consistent with q.
 
     ``previous`` is the last closed joint vector (warm start and continuation from it); without
-    it the solver cold-starts. Returns a result with ``converged=False`` when the rigid joints
-    put the ends out of reach; the caller decides whether that is an error.
+    it the solver cold-starts. ``guess`` (optional) starts Newton from a predicted shape
+    instead of the previous one; the continuation fallback still walks from ``previous``.
+    Returns a result with ``converged=False`` when the rigid joints put the ends out of reach;
+    the caller decides whether that is an error.
     """
     if previous is None:
         cold_start(model, loop, q, poses)
         return _newton(model, loop, q, poses)
-    q[loop.joints] = previous[loop.joints]
+    q[loop.joints] = previous[loop.joints] if guess is None else guess
     result = _newton(model, loop, q, poses)
     if result.converged:
         return result

@@ -135,6 +135,7 @@ class ModelState:
         self.Q = np.zeros((6, model.layout.n_columns))
         self.closure = ClosureResult(0.0, 0.0, 0, True)
         self._closed_once = False
+        self._q_before: np.ndarray | None = None  # the closed shape before the last one
 
     # -- update --------------------------------------------------------------------------------
     def update(
@@ -167,7 +168,8 @@ class ModelState:
             q[index] = float(value)
         if model.loop is not None:
             previous = self.q if self._closed_once else None
-            result = solve_closure(kin, model.loop, q, self.poses, previous=previous)
+            result = solve_closure(kin, model.loop, q, self.poses, previous=previous,
+                                   guess=self._predict(q) if previous is not None else None)
             if not result.converged:
                 forward_kinematics(kin, self.q, self.poses)  # keep the previous, valid state
                 angles = ", ".join(f"{n}={joint_angles[n]:.3f}" for n in model.rigid_joint_names)
@@ -180,11 +182,31 @@ class ModelState:
             self._closed_once = True
         else:
             forward_kinematics(kin, q, self.poses)
+        if model.loop is not None:
+            self._q_before = self.q
         self.q = q
         self._mass_properties()
         self._thrusters(measured or {})
         allocation_matrix(model.layout, self.positions_m, self.axes_z, self.axes_y, out=self.Q)
         return self
+
+    def _predict(self, q: np.ndarray) -> np.ndarray | None:
+        """Secant predictor of the loop's joints: extrapolate the last two closed shapes along
+        the rigid joints' motion (the shape moves smoothly in flight), so Newton usually needs
+        one step. None when there is no history or no motion to extrapolate."""
+        if self._q_before is None:
+            return None
+        loop = self.model.loop
+        free = np.ones(len(q), dtype=bool)
+        free[loop.joints] = False
+        step_before = self.q[free] - self._q_before[free]
+        norm = float(step_before @ step_before)
+        if norm < 1e-18:
+            return None
+        alpha = float((q[free] - self.q[free]) @ step_before) / norm
+        if not 0.0 <= alpha <= 2.0:  # not a continuation of the last motion
+            return None
+        return self.q[loop.joints] + alpha * (self.q[loop.joints] - self._q_before[loop.joints])
 
     def _mass_properties(self) -> None:
         model = self.model
