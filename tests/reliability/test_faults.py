@@ -118,3 +118,29 @@ def test_fault_table_rows_and_report(loop_description) -> None:
     report = add_fault_table(Report("faults"), rows)
     markdown = report.markdown()
     assert "Faults in flight" in markdown and "mocap dropout 200 ms" in markdown
+
+
+def test_an_unknown_payload_lands_on_the_plant_not_on_the_model():
+    import numpy as np
+    import pytest
+
+    from flexair.description import load_robot
+    from flexair.errors import FlexairError
+    from flexair.faults.plant import FaultyPlant
+    from flexair.faults.schedule import FaultSchedule, PayloadFault
+    from flexair.model import RobotModel
+    from flexair.sim.plant import Command, Plant
+
+    description = load_robot("serial-link")
+    plant = FaultyPlant(Plant(description), FaultSchedule((PayloadFault("link3", 0.01, 0.3),)))
+    before = float(plant.model.body_mass.sum())
+    zero = Command(np.zeros(len(plant.built.thrusters)))
+    plant.apply(zero)  # t = 0: not yet
+    assert float(plant.model.body_mass.sum()) == pytest.approx(before)
+    plant.step(20)
+    plant.apply(zero)
+    plant.apply(zero)  # applied once, not per cycle
+    assert float(plant.model.body_mass.sum()) == pytest.approx(before + 0.3)
+    assert RobotModel(description).total_mass_kg == pytest.approx(4.5)  # the model never knew
+    with pytest.raises(FlexairError, match="positive"):
+        PayloadFault("link3", 0.5, 0.0)

@@ -38,6 +38,12 @@ class FaultyPlant:
             if fault.joint not in rigid:
                 raise FlexairError(f"fault: no rigid joint named {fault.joint!r}")
             self._joint_index[fault] = rigid.index(fault.joint)
+        self._payload_body = {}
+        for fault in schedule.payload_faults:
+            if fault.link not in built.link_body:
+                raise FlexairError(f"fault: no rigid link named {fault.link!r}")
+            self._payload_body[fault] = built.link_body[fault.link]
+        self._payload_applied: set = set()
         self._stuck_angle: dict = {}
         self._last_good: SensorReading | None = None
 
@@ -46,6 +52,11 @@ class FaultyPlant:
 
     def apply(self, command: Command) -> None:
         t = self.plant.time_s
+        for fault, body in self._payload_body.items():
+            if t + 1e-9 >= fault.t_s and fault not in self._payload_applied:
+                # added at the body's CoM, so its inertia about the CoM is unchanged
+                self.plant.model.body_mass[body] += fault.mass_kg
+                self._payload_applied.add(fault)
         thrust = np.array(command.thrust_n, dtype=float)
         for fault, index in self._thruster_index.items():
             if t + 1e-9 < fault.t_s:

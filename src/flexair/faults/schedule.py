@@ -76,7 +76,25 @@ class JointFault:
         return f"{self.joint} servo stuck"
 
 
-Fault = ThrusterFault | MocapFault | JointFault
+@dataclass(frozen=True)
+class PayloadFault:
+    """At ``t_s``, ``mass_kg`` lands on rigid link ``link`` (at its CoM) without the controller's
+    model knowing: a sudden payload change beyond what the model knows."""
+
+    link: str
+    t_s: float
+    mass_kg: float
+
+    def __post_init__(self) -> None:
+        if not self.mass_kg > 0.0:
+            raise FlexairError("a payload fault needs a positive mass_kg")
+
+    @property
+    def label(self) -> str:
+        return f"{self.mass_kg * 1e3:.0f} g unknown payload on {self.link}"
+
+
+Fault = ThrusterFault | MocapFault | JointFault | PayloadFault
 
 
 @dataclass(frozen=True)
@@ -101,6 +119,10 @@ class FaultSchedule:
     @property
     def joint_faults(self) -> tuple[JointFault, ...]:
         return tuple(f for f in self.faults if isinstance(f, JointFault))
+
+    @property
+    def payload_faults(self) -> tuple[PayloadFault, ...]:
+        return tuple(f for f in self.faults if isinstance(f, PayloadFault))
 
     @property
     def first_time_s(self) -> float:

@@ -15,7 +15,13 @@ from dataclasses import dataclass
 
 from flexair.description import load_robot
 from flexair.faults.flight import FaultFlight, fly
-from flexair.faults.schedule import FaultSchedule, JointFault, MocapFault, ThrusterFault
+from flexair.faults.schedule import (
+    FaultSchedule,
+    JointFault,
+    MocapFault,
+    PayloadFault,
+    ThrusterFault,
+)
 from flexair.model.wrench_space import WrenchMargins
 from flexair.report import Report, Status
 from flexair.sim.scenario import JointMove, Scenario
@@ -50,6 +56,8 @@ def standard_cases(fault_time_s: float = FAULT_TIME_S) -> list[FaultCase]:
                            (JointMove(t + 0.2, {"q1": 1.2, "q3": 1.2}),)))
     cases.append(FaultCase("serial-link", FaultSchedule((JointFault("q2", t),)),
                            (JointMove(t + 0.2, {"q2": 1.3}),)))
+    cases.append(FaultCase("loop-link", FaultSchedule((PayloadFault("link3", t, 0.5),))))
+    cases.append(FaultCase("serial-link", FaultSchedule((PayloadFault("link3", t, 0.5),))))
     return cases
 
 
