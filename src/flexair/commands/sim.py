@@ -23,7 +23,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "log (log.npz + run.json) and print a summary.")
     parser.add_argument("robot", help="built-in robot (loop-link, serial-link) or a TOML path")
     parser.add_argument("--scenario", default="hover",
-                        help="hover, takeoff, land, morph (loop-link), bend (serial-link)")
+                        help="hover, takeoff, land, morph (loop-link), bend (serial-link), or "
+                        "a scenario TOML file (see flexair.sim.scenario_file)")
     parser.add_argument("--objective", choices=("thrust", "thrust-difference"), default=None)
     parser.add_argument("--q-rate", type=float, default=None, metavar="HZ",
                         help="Q update rate (default: the robot's; 0 = every control cycle)")
@@ -44,10 +45,16 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 def main(args: argparse.Namespace) -> int:
     description = load_robot(args.robot)
     scenarios = builtin_scenarios(description.name)
-    if args.scenario not in scenarios:
+    if args.scenario in scenarios:
+        scenario = scenarios[args.scenario]
+    elif args.scenario.endswith(".toml") or Path(args.scenario).is_file():
+        from flexair.sim.scenario_file import check_scenario, load_scenario
+
+        scenario = load_scenario(args.scenario)
+        check_scenario(scenario, description)
+    else:
         raise FlexairError(f"unknown scenario {args.scenario!r} for {description.name} "
-                           f"(scenarios: {', '.join(scenarios)})")
-    scenario = scenarios[args.scenario]
+                           f"(built-in: {', '.join(scenarios)}; or a scenario TOML file)")
     if args.duration is not None:
         if not args.duration > 0:
             raise FlexairError("--duration must be positive")

@@ -61,11 +61,15 @@ def parse_robot(text: str, source: str = "<string>") -> Description:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as error:
         raise DescriptionError(f"{source}: not valid TOML: {error}") from None
-    return _Reader(source).description(data, text)
+    return TableReader(source).description(data, text)
 
 
-class _Reader:
-    """Reads tables strictly: unknown keys, missing keys and wrong types are errors."""
+class TableReader:
+    """Reads tables strictly: unknown keys, missing keys and wrong types are errors.
+
+    Shared by every file format of flexair (robots, scenarios): each error is one line naming
+    the file, the field and the problem.
+    """
 
     def __init__(self, source: str) -> None:
         self.source = source
@@ -658,7 +662,7 @@ class _Reader:
                 seen.add(node)
 
 
-def _design_stiffness(name: str, reader: _Reader, path: str):
+def _design_stiffness(name: str, reader: TableReader, path: str):
     try:
         from flexair.design import builtin_stiffness
     except ImportError:  # pragma: no cover - the design module ships with flexair

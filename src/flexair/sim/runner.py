@@ -116,6 +116,9 @@ def run(
     differently (a grasped object's mass entered into the model beforehand).
     """
     hooks = hooks or RunHooks()
+    from flexair.sim.scenario_file import check_scenario
+
+    check_scenario(scenario, description)
     if settings.thrust5_pose_source not in ("mocap", "model"):
         raise FlexairError("thrust5_pose_source must be 'mocap' or 'model'")
     plant_options = settings.plant

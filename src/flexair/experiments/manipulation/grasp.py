@@ -114,16 +114,64 @@ def l_case() -> GraspCase:
                      extra_boxes=(leg,))
 
 
+BAG_MASS_KG = 0.05
+BOTTLE_MASS_KG = 0.5
+BAG_HALF_M = (0.44, 0.175, 0.15)  # outer half sizes: the grasp-box carton's, so it spans the O
+BAG_CENTRE_M = (0.14, 0.425, 0.15)
+BAG_WALL_M = 0.004  # half thickness of the floor and walls
+BOTTLE_RADIUS_M = 0.04
+BOTTLE_HALF_LENGTH_M = 0.09  # cylindrical part; 0.26 m long in all
+
+
+def bag_case(seed: int = 0) -> GraspCase:
+    """A light open-top bag (0.05 kg) with a loose 0.5 kg bottle lying at a random place in it.
+
+    Approximated: the bag is one rigid free body, a thin-walled open-top box (floor and four
+    8 mm thick walls, the grasp-box carton's outer size) - it does not crumple or drape, so the
+    loop grasps it as it grasps the carton, only hollow and light. The bottle is a separate free
+    capsule (0.08 m across, 0.26 m long) lying on the bag's floor at a seeded random position and
+    yaw, held only by contact with the floor and walls, so it can roll and slide inside the bag;
+    its slip in the robot's base frame is measured like the bag's.
+    """
+    rng = np.random.default_rng(seed)
+    hx, hy, hz = BAG_HALF_M
+    cx, cy, cz = BAG_CENTRE_M
+    w = BAG_WALL_M
+    bottom = cz - hz
+    # the floor is the bag's own geom; the walls are rigidly attached to it
+    floor = WorldObject("bag", "box", (hx, hy, w), (cx, cy, bottom + w), mass_kg=0.02,
+                        rgba=(0.85, 0.85, 0.9, 1.0))
+    wall_z = hz - w  # wall centres relative to the floor's centre
+    wall_mass = (BAG_MASS_KG - floor.mass_kg) / 4.0
+    walls = (("bag", (hx, w, hz), (0.0, hy - w, wall_z), wall_mass),
+             ("bag", (hx, w, hz), (0.0, -(hy - w), wall_z), wall_mass),
+             ("bag", (w, hy - 2 * w, hz), (hx - w, 0.0, wall_z), wall_mass),
+             ("bag", (w, hy - 2 * w, hz), (-(hx - w), 0.0, wall_z), wall_mass))
+    yaw = float(rng.uniform(-0.6, 0.6))
+    reach = (BOTTLE_HALF_LENGTH_M + BOTTLE_RADIUS_M) * abs(np.cos(yaw)) + BOTTLE_RADIUS_M
+    x = cx + float(rng.uniform(-1.0, 1.0)) * (hx - 2 * w - reach - 0.01)
+    span_y = (BOTTLE_HALF_LENGTH_M + BOTTLE_RADIUS_M) * abs(np.sin(yaw)) + BOTTLE_RADIUS_M
+    y = cy + float(rng.uniform(-1.0, 1.0)) * max(hy - 2 * w - span_y - 0.01, 0.0)
+    bottle = WorldObject("bottle", "capsule", (BOTTLE_RADIUS_M, BOTTLE_HALF_LENGTH_M),
+                         (x, y, bottom + 2 * w + BOTTLE_RADIUS_M + 0.002),
+                         rpy_rad=(0.0, np.pi / 2, yaw), mass_kg=BOTTLE_MASS_KG, friction=0.5,
+                         rgba=(0.3, 0.6, 0.9, 1.0))
+    return GraspCase("grasp-bag", "Grasping a bag holding a loose bottle", (floor, bottle),
+                     "a plastic bag containing a randomly placed plastic bottle was grasped "
+                     "(Fig. hold_various_objects (a))", extra_boxes=walls)
+
+
 def _extra_geoms_hook(case: GraspCase):
     """A spec hook adding the case's extra boxes to their objects' bodies (or None)."""
     if not case.extra_boxes:
         return None
+    colours = {o.name: list(o.rgba) for o in case.objects}
 
     def hook(spec) -> None:
         for k, (name, half, offset, mass) in enumerate(case.extra_boxes):
             spec.body(name).add_geom(name=f"{name}_geom{k + 2}", type=mujoco.mjtGeom.mjGEOM_BOX,
                                      size=list(half), pos=list(offset), mass=float(mass),
-                                     friction=[0.8, 0.005, 0.0001], rgba=[0.6, 0.4, 0.7, 1.0],
+                                     friction=[0.8, 0.005, 0.0001], rgba=colours[name],
                                      **WORLD_CONTACT)
 
     return hook
@@ -274,6 +322,10 @@ def run_multi_object(out_dir: str | Path, quick: bool = False) -> dict:
 
 def run_grasp_l_shape(out_dir: str | Path, quick: bool = False) -> dict:
     return run_grasp(l_case(), out_dir, quick)
+
+
+def run_grasp_bag(out_dir: str | Path, quick: bool = False) -> dict:
+    return run_grasp(bag_case(), out_dir, quick)
 
 
 def report_grasp(report: Report, result: dict) -> None:

@@ -1,0 +1,157 @@
+"""Scenario files: a scenario as a TOML file, validated like a robot file.
+
+    name = "slow-morph"
+    summary = "hover, then q1 = q3 -> 1.4 rad"
+    duration_s = 30.0
+    start_on_ground = false          # default true: take off from the ground
+    analysis_window_s = [10.0, 30.0]
+    [[joint_moves]]
+    t_s = 2.0
+    targets = { q1 = 1.4, q3 = 1.4 }
+    [[bend_moves]]                   # tendon-driven flexible links
+    t_s = 2.0
+    link = "flex"
+    total_rad = 1.0
+    [[objects]]                      # world objects (MuJoCo geom size convention)
+    name = "box"
+    shape = "box"
+    size_m = [0.1, 0.1, 0.1]
+    position_m = [0.5, 0.0, 0.1]
+    mass_kg = 0.3                    # omit for a static object
+
+Every other field of ``flexair.sim.scenario.Scenario`` may be given; joint and link names are
+checked against the robot when the scenario is flown. Errors are one line naming the field.
+"""
+
+from __future__ import annotations
+
+import math
+import tomllib
+from pathlib import Path
+
+from flexair.description.loader import TableReader
+from flexair.errors import DescriptionError, FlexairError
+from flexair.sim.scenario import BendMove, JointMove, Scenario
+from flexair.sim.world import WorldObject
+
+_FIELDS = {"name", "summary", "duration_s", "start_on_ground", "start_height_m",
+           "hover_height_m", "takeoff_start_s", "takeoff_duration_s", "land_at_s",
+           "settle_time_s", "analysis_window_s", "initial_joints", "joint_moves", "bend_moves",
+           "objects", "note"}
+
+
+def load_scenario(path: str | Path) -> Scenario:
+    path = Path(path)
+    if not path.is_file():
+        raise DescriptionError(f"{path}: no such scenario file")
+    return parse_scenario(path.read_text(encoding="utf-8"), source=str(path))
+
+
+def parse_scenario(text: str, source: str = "<string>") -> Scenario:
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as error:
+        raise DescriptionError(f"{source}: not valid TOML: {error}") from None
+    reader = TableReader(source)
+    reader.table(data, "", _FIELDS)
+    duration = reader.number(data, "duration_s", "", positive=True)
+    window = None
+    if "analysis_window_s" in data:
+        value = data["analysis_window_s"]
+        if (not isinstance(value, list) or len(value) != 2
+                or any(isinstance(v, bool) or not isinstance(v, int | float)
+                       or not math.isfinite(v) for v in value)):
+            raise reader.fail("analysis_window_s", f"expected [t0, t1] in seconds, got {value!r}")
+        window = (float(value[0]), float(value[1]))
+        if not 0.0 <= window[0] < window[1] <= duration:
+            raise reader.fail("analysis_window_s",
+                              f"must satisfy 0 <= t0 < t1 <= duration_s, got {value!r}")
+
+    def angles(table: object, path: str) -> dict[str, float]:
+        if not isinstance(table, dict):
+            raise reader.fail(path, "expected a table of joint = angle (rad)")
+        return {name: reader.number(table, name, path) for name in table}
+
+    def joint_move(item: dict, path: str) -> JointMove:
+        reader.table(item, path, {"t_s", "targets", "note"})
+        if "targets" not in item:
+            raise reader.fail(f"{path}.targets", "missing")
+        return JointMove(reader.number(item, "t_s", path, non_negative=True),
+                         angles(item["targets"], f"{path}.targets"))
+
+    def bend_move(item: dict, path: str) -> BendMove:
+        reader.table(item, path, {"t_s", "link", "total_rad", "note"})
+        return BendMove(reader.number(item, "t_s", path, non_negative=True),
+                        reader.string(item, "link", path),
+                        reader.number(item, "total_rad", path))
+
+    def world_object(item: dict, path: str) -> WorldObject:
+        reader.table(item, path, {"name", "shape", "size_m", "position_m", "rpy_rad", "mass_kg",
+                                  "friction", "note"})
+        size = item.get("size_m")
+        if (not isinstance(size, list) or not 1 <= len(size) <= 3
+                or any(isinstance(v, bool) or not isinstance(v, int | float)
+                       or not math.isfinite(v) or v <= 0 for v in size)):
+            raise reader.fail(f"{path}.size_m", f"expected 1-3 positive numbers, got {size!r}")
+        mass = reader.number(item, "mass_kg", path, positive=True) if "mass_kg" in item else None
+        try:
+            return WorldObject(
+                name=reader.string(item, "name", path),
+                shape=reader.string(item, "shape", path,
+                                    choices=("box", "cylinder", "sphere", "capsule")),
+                size_m=tuple(float(v) for v in size),
+                position_m=reader.vector(item, "position_m", path),
+                rpy_rad=reader.vector(item, "rpy_rad", path, (0.0, 0.0, 0.0)),
+                mass_kg=mass,
+                friction=reader.number(item, "friction", path, 0.8, non_negative=True),
+            )
+        except ValueError as error:
+            raise reader.fail(path, str(error)) from None
+
+    for key in ("start_on_ground",):
+        if key in data and not isinstance(data[key], bool):
+            raise reader.fail(key, f"expected true or false, got {data[key]!r}")
+    land = reader.number(data, "land_at_s", "", non_negative=True) if "land_at_s" in data \
+        else None
+    try:
+        return Scenario(
+            name=reader.string(data, "name", ""),
+            summary=reader.string(data, "summary", "", "a scenario from a file"),
+            duration_s=duration,
+            start_on_ground=data.get("start_on_ground", True),
+            start_height_m=reader.number(data, "start_height_m", "", 1.0, positive=True),
+            hover_height_m=reader.number(data, "hover_height_m", "", 1.0, positive=True),
+            takeoff_start_s=reader.number(data, "takeoff_start_s", "", 0.5, non_negative=True),
+            takeoff_duration_s=reader.number(data, "takeoff_duration_s", "", 2.5, positive=True),
+            land_at_s=land,
+            joint_moves=reader.items(data, "joint_moves", joint_move, required=False),
+            bend_moves=reader.items(data, "bend_moves", bend_move, required=False),
+            initial_joints=angles(data.get("initial_joints", {}), "initial_joints"),
+            settle_time_s=reader.number(data, "settle_time_s", "", 4.0, non_negative=True),
+            analysis_window_s=window,
+            objects=reader.items(data, "objects", world_object, required=False),
+        )
+    except FlexairError as error:
+        if isinstance(error, DescriptionError):
+            raise
+        raise DescriptionError(f"{Path(source).name}: {error}") from None
+
+
+def check_scenario(scenario: Scenario, description) -> None:
+    """Names in ``scenario`` must exist in the robot: one-line error before anything flies."""
+    rigid = {j.name for j in description.rigid_joints}
+    flexible = {link.name for link in description.flexible_links}
+    for index, move in enumerate(scenario.joint_moves):
+        for name in move.targets:
+            if name not in rigid:
+                raise DescriptionError(f"scenario {scenario.name}: joint_moves[{index}].targets."
+                                       f"{name}: {description.name} has no rigid joint {name!r} "
+                                       f"(joints: {', '.join(sorted(rigid))})")
+    for name in scenario.initial_joints:
+        if name not in rigid:
+            raise DescriptionError(f"scenario {scenario.name}: initial_joints.{name}: "
+                                   f"{description.name} has no rigid joint {name!r}")
+    for index, bend in enumerate(scenario.bend_moves):
+        if bend.link not in flexible:
+            raise DescriptionError(f"scenario {scenario.name}: bend_moves[{index}].link: "
+                                   f"{description.name} has no flexible link {bend.link!r}")
