@@ -29,5 +29,5 @@ class Pid:
         if g.i > 0 and not hold_integral:
             self.integral += error * dt_s
             bound = g.integral_limit / g.i
-            np.clip(self.integral, -bound, bound, out=self.integral)
+            self.integral.clip(-bound, bound, out=self.integral)
         return g.p * error + g.i * self.integral + g.d * error_rate

@@ -60,6 +60,8 @@ class PoseController:
         self.position_z = Pid(settings.z, 1)
         self.attitude_rp = Pid(settings.roll_pitch, 2)
         self.attitude_yaw = Pid(settings.yaw, 1)
+        self._level_yaw: float | None = None
+        self._level = np.eye(3)
 
     def reset(self) -> None:
         for pid in (self.position_xy, self.position_z, self.attitude_rp, self.attitude_yaw):
@@ -83,7 +85,7 @@ class PoseController:
         acceleration = setpoint.acceleration_m_s2.copy()
         # Anti-windup: integrate the position error only near the setpoint, so a takeoff ramp the
         # robot lags behind (or time spent on the ground) does not wind the integral up.
-        far = bool(np.any(np.abs(error) > POSITION_INTEGRATION_BAND_M))
+        far = bool((np.abs(error) > POSITION_INTEGRATION_BAND_M).any())
         acceleration[:2] += self.position_xy.update(error[:2], error_rate[:2], dt_s,
                                                     hold_integral or far)
         acceleration[2:] += self.position_z.update(error[2:], error_rate[2:], dt_s,
@@ -91,7 +93,10 @@ class PoseController:
         force_world = mass.mass_kg * (acceleration + GRAVITY)
 
         if self.fully_actuated:
-            desired = desired_rotation(np.array([0.0, 0.0, 1.0]), setpoint.yaw_rad)
+            if self._level_yaw != setpoint.yaw_rad:  # level attitude: rebuilt only on a new yaw
+                self._level = desired_rotation(np.array([0.0, 0.0, 1.0]), setpoint.yaw_rad)
+                self._level_yaw = setpoint.yaw_rad
+            desired = self._level
             force = R.T @ force_world
         else:
             direction = force_world / max(np.linalg.norm(force_world), 1e-9)

@@ -14,7 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from flexair.description import Description
-from flexair.model.thrust_conversion import from_thruster_commands, to_thruster_commands
+from flexair.model.thrust_conversion import from_thruster_commands, thruster_commands_unchecked
 
 WRENCH_ROWS = ("fx", "fy", "fz", "tx", "ty", "tz")
 
@@ -36,6 +36,10 @@ class ThrustLayout:
     @property
     def n_columns(self) -> int:
         return len(self.lower_n)
+
+    @property
+    def n_vectoring(self) -> int:
+        return sum(self.vectoring)
 
     @property
     def column_owner(self) -> np.ndarray:
@@ -135,7 +139,7 @@ def thrust_commands(layout: ThrustLayout, lambda_full: np.ndarray
     leaves this function (it becomes the lower bound).
     """
     finite = np.where(np.isfinite(lambda_full), lambda_full, 0.0)
-    commands = to_thruster_commands(finite, layout.vectoring, layout.total_max_n)
+    commands = thruster_commands_unchecked(finite, layout.n_vectoring, layout.total_max_n)
     total = np.clip(commands.lambda_total, layout.total_min_n, layout.total_max_n)
     return total, commands.phi
 

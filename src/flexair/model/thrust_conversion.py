@@ -78,17 +78,24 @@ def to_thruster_commands(
             f"lambda_full must have shape ({expected},) for {flags.sum()} vectoring and "
             f"{flags.size - flags.sum()} fixed thrusters, got {values.shape}"
         )
-    vectoring_count = int(flags.sum())
+    limit = None
+    if max_thrust is not None:
+        limit = np.broadcast_to(np.asarray(max_thrust, dtype=float), flags.shape)
+    return thruster_commands_unchecked(values, int(flags.sum()), limit)
+
+
+def thruster_commands_unchecked(values: np.ndarray, vectoring_count: int,
+                                limit: np.ndarray | None) -> ThrusterCommands:
+    """The arithmetic of ``to_thruster_commands`` for inputs already checked (the control loop
+    calls it every cycle with a layout validated once)."""
     pairs = values[: 2 * vectoring_count].reshape(vectoring_count, 2)
     fixed = values[2 * vectoring_count :]
     total = np.concatenate([np.hypot(pairs[:, 0], pairs[:, 1]), fixed])
     phi = np.concatenate([np.arctan2(pairs[:, 1], pairs[:, 0]), np.zeros(fixed.size)])
-    clipped = np.zeros(flags.size, dtype=bool)
-    if max_thrust is not None:
-        limit = np.broadcast_to(np.asarray(max_thrust, dtype=float), flags.shape)
-        clipped = total > limit
-        total = np.where(clipped, limit, total)
-    return ThrusterCommands(total, phi, clipped)
+    if limit is None:
+        return ThrusterCommands(total, phi, np.zeros(total.size, dtype=bool))
+    clipped = total > limit
+    return ThrusterCommands(np.where(clipped, limit, total), phi, clipped)
 
 
 def from_thruster_commands(

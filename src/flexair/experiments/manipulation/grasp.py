@@ -71,6 +71,9 @@ class GraspCase:
     # (object name, half sizes, offset from the object's centre, mass kg)
     extra_boxes: tuple[tuple[str, tuple[float, float, float], tuple[float, float, float],
                              float], ...] = ()
+    # an object that holds the others (a bag): (its name, inner half sizes, inner centre in
+    # its body frame); the others must still be inside it at the end of the hold
+    container: tuple[str, tuple[float, float, float], tuple[float, float, float]] | None = None
 
 
 def box_case(mass_kg: float = 0.3) -> GraspCase:
@@ -156,9 +159,11 @@ def bag_case(seed: int = 0) -> GraspCase:
                          (x, y, bottom + 2 * w + BOTTLE_RADIUS_M + 0.002),
                          rpy_rad=(0.0, np.pi / 2, yaw), mass_kg=BOTTLE_MASS_KG, friction=0.5,
                          rgba=(0.3, 0.6, 0.9, 1.0))
+    inner = ((hx - 2 * w, hy - 2 * w, hz - w), (0.0, 0.0, hz))
     return GraspCase("grasp-bag", "Grasping a bag holding a loose bottle", (floor, bottle),
                      "a plastic bag containing a randomly placed plastic bottle was grasped "
-                     "(Fig. hold_various_objects (a))", extra_boxes=walls)
+                     "(Fig. hold_various_objects (a))", extra_boxes=walls,
+                     container=("bag", *inner))
 
 
 def _extra_geoms_hook(case: GraspCase):
@@ -183,7 +188,17 @@ def _bottoms(plant, names: Sequence[str]) -> np.ndarray:
     for name in names:
         g = m.geom(f"{name}_geom").id
         rot = d.geom_xmat[g].reshape(3, 3)
-        out.append(float(d.geom_xpos[g][2] - np.abs(rot[2, :]) @ m.geom_size[g]))
+        size = m.geom_size[g]
+        kind = m.geom_type[g]
+        if kind == mujoco.mjtGeom.mjGEOM_SPHERE:
+            depth = size[0]
+        elif kind == mujoco.mjtGeom.mjGEOM_CAPSULE:  # the axis is the geom's z
+            depth = size[0] + size[1] * abs(rot[2, 2])
+        elif kind == mujoco.mjtGeom.mjGEOM_CYLINDER:
+            depth = size[0] * np.sqrt(max(1.0 - rot[2, 2] ** 2, 0.0)) + size[1] * abs(rot[2, 2])
+        else:  # box
+            depth = np.abs(rot[2, :]) @ size
+        out.append(float(d.geom_xpos[g][2] - depth))
     return np.array(out)
 
 
@@ -212,6 +227,7 @@ def run_grasp(case: GraspCase, out_dir: str | Path, quick: bool = False, seed: i
                       start_on_ground=True, objects=case.objects,
                       model_switch_s=lift_at - MASS_KNOWN_BEFORE_LIFT_S)
     body_ids: list[int] = []
+    inside_names = [n for n in names if case.container and n != case.container[0]]
 
     def hook(t: float, plant) -> dict:
         if not body_ids:
@@ -227,7 +243,17 @@ def run_grasp(case: GraspCase, out_dir: str | Path, quick: bool = False, seed: i
                   if len(points) > 1 else 0.0)
         geoms = {c.robot_geom for c in contacts}
         force = float(sum(np.linalg.norm(c.force_on_robot_n) for c in contacts))
-        return {"object_rel_base": rel.reshape(-1), "object_bottom": _bottoms(plant, names),
+        extra = {}
+        if case.container:
+            holder = plant.model.body(case.container[0]).id
+            hrot = d.xmat[holder].reshape(3, 3)
+            extra["in_container"] = np.array(
+                [hrot.T @ (d.xpos[plant.model.body(n).id] - d.xpos[holder]) for n in inside_names]
+            ).reshape(-1)
+        by_object = [sum(c.other_geom.split("_geom")[0] == n for c in contacts) for n in names]
+        return {**extra, "object_rel_base": rel.reshape(-1),
+                "object_bottom": _bottoms(plant, names),
+                "n_contacts_by_object": np.array(by_object, dtype=float),
                 "n_contacts": len(contacts), "n_contact_geoms": len(geoms),
                 "n_flex_contact_geoms": sum(g.startswith(("flex", "thrust5")) for g in geoms),
                 "contact_spread_m": spread, "contact_force_n": force}
@@ -242,8 +268,17 @@ def run_grasp(case: GraspCase, out_dir: str | Path, quick: bool = False, seed: i
     hold = t >= lift_at + LIFT_DURATION_S
     grasped = (t >= lift_at - 0.5) & (t < lift_at)
     lifted = bool(result.status == "ok" and hold.any() and bottom[hold][-1].min() > LIFT_OK_M)
-    slip = (float(np.max(np.linalg.norm(rel[hold] - rel[grasped][-1], axis=2)))
-            if hold.any() and grasped.any() else None)
+    slip_by_object = (np.max(np.linalg.norm(rel[hold] - rel[grasped][-1], axis=2), axis=0)
+                      if hold.any() and grasped.any() else None)
+    slip = float(slip_by_object.max()) if slip_by_object is not None else None
+    inside_end = motion_inside = None
+    if case.container and len(t):
+        _, inner_half, inner_centre = case.container
+        held = log.array("in_container").reshape(len(t), len(inside_names), 3)
+        offset = np.abs(held[-1] - np.array(inner_centre))
+        inside_end = bool(np.all(offset <= np.array(inner_half)))
+        if hold.any() and grasped.any():
+            motion_inside = float(np.max(np.linalg.norm(held[hold] - held[grasped][-1], axis=2)))
     during = hold if hold.any() else t >= lift_at
     n_contacts = log.array("n_contacts")
     measurements = {
@@ -255,6 +290,11 @@ def run_grasp(case: GraspCase, out_dir: str | Path, quick: bool = False, seed: i
         "object_bottom_end_m": bottom[-1].tolist() if len(t) else None,
         "hold_s": hold_s,
         "slip_m": slip,
+        "objects": names,
+        "slip_by_object_m": slip_by_object.tolist() if slip_by_object is not None else None,
+        "contacts_by_object_hold_median": np.median(
+            log.array("n_contacts_by_object").reshape(len(t), len(names))[during], axis=0
+        ).tolist() if during.any() else None,
         "slip_before_lift_m": (float(np.max(np.linalg.norm(rel[grasped] - rel[0], axis=2)))
                                if grasped.any() else None),
         "contacts_at_grasp": int(n_contacts[grasped][-1]) if grasped.any() else None,
@@ -277,6 +317,10 @@ def run_grasp(case: GraspCase, out_dir: str | Path, quick: bool = False, seed: i
         "max_tilt_rad": float(log.array("tilt_true").max()) if len(t) else None,
         "saturated_fraction": float(np.mean(log.array("alloc_status") == 1)) if len(t) else None,
     }
+    if case.container:
+        measurements["contained"] = inside_names
+        measurements["inside_container_end"] = inside_end
+        measurements["motion_in_container_hold_m"] = motion_inside
     grade, reason = grasp_verdict(measurements)
     series = {"t": t.tolist(), "object_bottom": bottom.min(axis=1).tolist(),
               "cog_z": log.array("cog_true")[:, 2].tolist(),
@@ -286,9 +330,11 @@ def run_grasp(case: GraspCase, out_dir: str | Path, quick: bool = False, seed: i
                        if grasped.any() else [])}
     return {"name": case.name, "title": case.title, "status": "ok",
             "criterion": (f"lifted: every object's bottom > {LIFT_OK_M} m above the ground at "
-                          f"the end of a {hold_s:g} s hold, robot not failed; held without slip: "
-                          f"object displacement in the base frame during the hold < "
-                          f"{SLIP_OK_M} m"),
+                          f"the end of a {hold_s:g} s hold, robot not failed"
+                          + (f", {', '.join(inside_names)} still inside {case.container[0]}"
+                             if case.container else "")
+                          + f"; held without slip: every object's displacement in the base "
+                          f"frame during the hold < {SLIP_OK_M} m"),
             "paper_outcome": case.paper_outcome, "simulation_outcome": reason,
             "verdict": grade, "reason": reason, "measurements": measurements,
             "lift_at_s": lift_at, "series": series, "quick": quick}
@@ -304,6 +350,9 @@ def grasp_verdict(m: dict) -> tuple[str, str]:
             return NOT_REPRODUCED, (f"the object was lifted (bottom up to {highest:.2f} m) but "
                                     "dropped out of the grasp before the end of the hold")
         return NOT_REPRODUCED, "the object was not lifted (it stayed on the ground)"
+    if m.get("inside_container_end") is False:
+        return NOT_REPRODUCED, (f"lifted, but {', '.join(m['contained'])} ended outside the "
+                                "container")
     if m["slip_m"] is None or m["slip_m"] > SLIP_OK_M:
         return PARTIAL, f"lifted, but the object slipped {m['slip_m']:.3f} m in the grasp"
     return REPRODUCED, (f"lifted and held; slip {m['slip_m'] * 1000:.1f} mm, "
