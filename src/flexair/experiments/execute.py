@@ -35,7 +35,8 @@ def analyse_signal(t: np.ndarray, signal: np.ndarray, rate_hz: float,
                    window: tuple[float, float], band: tuple[float, float]) -> dict:
     """Peak frequency and amplitude in ``band`` over ``window``, plus growth over the window."""
     t0, t1 = window
-    if t1 - t0 < MIN_WINDOW_S or len(t) == 0 or t[-1] < t0 + MIN_WINDOW_S:
+    slack = 1.0 / rate_hz + 1e-9  # the last sample stands for one sample period
+    if t1 - t0 < MIN_WINDOW_S - 1e-9 or len(t) == 0 or t[-1] + slack < t0 + MIN_WINDOW_S:
         return {"peak_frequency_hz": None, "peak_amplitude": None, "rms": None,
                 "growth_ratio": None, "window_s": [t0, t1], "note": "window too short"}
     t1 = min(t1, float(t[-1]) + 1.0 / rate_hz)
