@@ -31,3 +31,24 @@ def test_ctrl_c_mid_flight_keeps_the_log(tmp_path):
     assert np.all(np.diff(log.array("t")) > 0)
     meta = json.loads((out / "run.json").read_text())
     assert meta["result"]["reason"] == "interrupted"
+
+
+def test_a_killed_flight_leaves_its_log_up_to_the_last_checkpoint(tmp_path):
+    out = tmp_path / "run"
+    process = subprocess.Popen(
+        [sys.executable, "-m", "flexair.cli", "sim", "serial-link", "--scenario", "hover",
+         "--duration", "300", "--out", str(out), "--no-animation", "--json"],
+        stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    try:
+        deadline = time.time() + 60
+        while time.time() < deadline and not (out / "log.npz").exists():
+            time.sleep(0.2)
+        time.sleep(1.0)
+        process.kill()  # SIGKILL: no Python exit path runs
+        process.wait(timeout=30)
+    finally:
+        if process.poll() is None:
+            process.kill()
+    log = FlightLog.load(out)  # the last checkpoint is complete and readable
+    assert len(log) >= 400  # at least the first 2 s checkpoint (200 Hz)
+    assert json.loads((out / "run.json").read_text())["result"]["status"] == "running"

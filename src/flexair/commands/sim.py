@@ -68,7 +68,8 @@ def main(args: argparse.Namespace) -> int:
         overrides["q_rate_hz"] = None if args.q_rate == 0 else args.q_rate
     controller = ControllerSettings.from_description(description, **overrides)
     settings = RunSettings(controller=controller, seed=args.seed,
-                           thrust5_pose_source=args.thrust5_pose, log_qpos=True)
+                           thrust5_pose_source=args.thrust5_pose, log_qpos=True,
+                           checkpoint_s=2.0)
     out = output_dir(args.out, Path("flexair-out") / "sim" / f"{description.name}-{scenario.name}",
                      args.overwrite)
     with tqdm(total=scenario.duration_s, unit="sim-s", disable=args.json,

@@ -2,12 +2,14 @@
 
 A log is saved as ``log.npz`` (the columns) beside ``run.json`` (robot description text,
 scenario, settings, seed, outcome), so every figure can be recomputed from it and a run can be
-reproduced exactly. ``save`` is called on every exit path of a run, failures included.
+reproduced exactly. ``save`` is called on every exit path of a run, failures included, and
+(with a checkpoint period) as the run goes, atomically, so even a killed run leaves its log.
 """
 
 from __future__ import annotations
 
 import json
+import os
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -39,9 +41,15 @@ class FlightLog:
         directory = Path(directory)
         directory.mkdir(parents=True, exist_ok=True)
         columns = directory / "log.npz"
-        np.savez_compressed(columns, **self.arrays())
         meta = directory / "run.json"
-        meta.write_text(json.dumps(self.meta, indent=2, default=_jsonable) + "\n")
+        # write beside, then rename: a run killed mid-save leaves the previous complete file
+        partial = directory / "log.npz.partial"
+        with open(partial, "wb") as handle:
+            np.savez_compressed(handle, **self.arrays())
+        os.replace(partial, columns)
+        partial_meta = directory / "run.json.partial"
+        partial_meta.write_text(json.dumps(self.meta, indent=2, default=_jsonable) + "\n")
+        os.replace(partial_meta, meta)
         return {"log": columns, "meta": meta}
 
     @classmethod

@@ -42,6 +42,7 @@ class RunSettings:
     plant: PlantOptions = field(default_factory=PlantOptions)
     estimator: EstimatorSettings = field(default_factory=EstimatorSettings)
     log_qpos: bool = False  # log MuJoCo's full state each cycle (exact replays; large logs)
+    checkpoint_s: float | None = None  # save the log every this many simulated seconds
 
 
 @dataclass
@@ -172,6 +173,7 @@ def run(
     wall_start = time.perf_counter()
     t = 0.0
     airborne = not scenario.start_on_ground
+    last_checkpoint = 0.0
     try:
         for k in range(n_cycles):
             t = plant.time_s  # the plant's clock: exact on its step grid
@@ -238,6 +240,11 @@ def run(
                 break
             if progress is not None and k % 20 == 0:
                 progress(t)
+            if (out_dir is not None and settings.checkpoint_s
+                    and t - last_checkpoint >= settings.checkpoint_s):
+                log.meta["result"] = {"status": "running", "reason": "", "duration": t}
+                log.save(out_dir)
+                last_checkpoint = t
         t = min(scenario.duration_s, (k + 1) * control_period) if n_cycles else 0.0
     except KeyboardInterrupt:
         status, reason = "failed", "interrupted"
