@@ -150,12 +150,26 @@ def write_report(summary: dict, results: list[dict], out_dir: Path) -> dict:
         if mechanism.get("text"):
             report.paragraph(mechanism["text"])
     _manipulation_section(report, summary.get("manipulation"), out_dir)
+    _sweep_section(report, out_dir.parent / "sweep")
     if summary.get("faults"):
         from flexair.faults.suite import add_fault_table
 
         add_fault_table(report, summary["faults"])
     paths = report.write(out_dir)
     return {key: str(path) for key, path in paths.items()}
+
+
+def _sweep_section(report: Report, sweep_root: Path) -> None:
+    """Figures of the built-in sweeps, when they have been run (``flexair sweep q-rate --plot``)."""
+    found = [(name, png) for name in ("q-rate", "weight-y")
+             for png in sorted((sweep_root / name).glob("*.png"))] if sweep_root.is_dir() else []
+    if not found:
+        return
+    report.heading("Parameter sweeps", 2)
+    report.paragraph(f"From `{sweep_root}` (run with `flexair sweep NAME --plot`); the sweeps are "
+                     "not rerun by reproduce, so check their dates against this report's.")
+    for name, png in found:
+        report.figure(png, f"sweep-{name}-{png.stem}", f"sweep {name}: {png.stem}")
 
 
 def _manipulation_section(report: Report, manipulation: dict | None, out_dir: Path) -> None:
