@@ -161,7 +161,7 @@ def write_report(summary: dict, results: list[dict], out_dir: Path) -> dict:
 
 def _sweep_section(report: Report, sweep_root: Path) -> None:
     """Figures of the built-in sweeps, when they have been run (``flexair sweep q-rate --plot``)."""
-    found = [(name, png) for name in ("q-rate", "weight-y")
+    found = [(name, png) for name in ("q-rate", "serial-q-rate", "weight-y")
              for png in sorted((sweep_root / name).glob("*.png"))] if sweep_root.is_dir() else []
     if not found:
         return

@@ -17,6 +17,8 @@ from flexair.analysis.summary import jsonable
 from flexair.errors import FlexairError
 from flexair.experiments.manipulation.grasp import (
     report_grasp,
+    report_grasp_bag,
+    run_grasp_bag,
     run_grasp_box,
     run_grasp_l_shape,
     run_multi_object,
@@ -34,6 +36,7 @@ MANIPULATION: dict[str, tuple[Runner, Reporter]] = {
     "without-thrust5": (run_without_thrust5, report_without_thrust5),
     "grasp-box": (run_grasp_box, report_grasp),
     "grasp-l-shape": (run_grasp_l_shape, report_grasp),
+    "grasp-bag": (run_grasp_bag, report_grasp_bag),
     "payload": (run_payload, report_payload),
     "multi-object": (run_multi_object, report_grasp),
     "painting": (run_painting, report_painting),

@@ -15,7 +15,8 @@ Measured: success (every object's bottom above ``LIFT_OK_M`` at the end of the h
 robot still flying), contacts between robot and object (count of contact points and of distinct
 robot geoms, flexible-link geoms among them, spread = largest distance between two contact
 points), contact normal force, and slip = how far the object moves in the robot's base frame
-during the hold.
+during the hold. ``grasp-bag`` (the paper's plastic bag with a loose bottle) is approximated by
+a rigid thin-walled open-top box with a free capsule inside it; see ``bag_case``.
 """
 
 from __future__ import annotations
@@ -126,7 +127,7 @@ BOTTLE_RADIUS_M = 0.04
 BOTTLE_HALF_LENGTH_M = 0.09  # cylindrical part; 0.26 m long in all
 
 
-def bag_case(seed: int = 0) -> GraspCase:
+def bag_case(seed: int = 0, close_rad: float = 2.0) -> GraspCase:
     """A light open-top bag (0.05 kg) with a loose 0.5 kg bottle lying at a random place in it.
 
     Approximated: the bag is one rigid free body, a thin-walled open-top box (floor and four
@@ -134,7 +135,9 @@ def bag_case(seed: int = 0) -> GraspCase:
     loop grasps it as it grasps the carton, only hollow and light. The bottle is a separate free
     capsule (0.08 m across, 0.26 m long) lying on the bag's floor at a seeded random position and
     yaw, held only by contact with the floor and walls, so it can roll and slide inside the bag;
-    its slip in the robot's base frame is measured like the bag's.
+    its slip in the robot's base frame is measured like the bag's. q1 = q3 are commanded to
+    ``close_rad`` (2.0 rad, as for the L and the three boxes: the joints stall against the bag
+    at about 1.55 rad and squeeze it; at 1.5 rad the bag slipped more).
     """
     rng = np.random.default_rng(seed)
     hx, hy, hz = BAG_HALF_M
@@ -156,14 +159,14 @@ def bag_case(seed: int = 0) -> GraspCase:
     span_y = (BOTTLE_HALF_LENGTH_M + BOTTLE_RADIUS_M) * abs(np.sin(yaw)) + BOTTLE_RADIUS_M
     y = cy + float(rng.uniform(-1.0, 1.0)) * max(hy - 2 * w - span_y - 0.01, 0.0)
     bottle = WorldObject("bottle", "capsule", (BOTTLE_RADIUS_M, BOTTLE_HALF_LENGTH_M),
-                         (x, y, bottom + 2 * w + BOTTLE_RADIUS_M + 0.002),
-                         rpy_rad=(0.0, np.pi / 2, yaw), mass_kg=BOTTLE_MASS_KG, friction=0.5,
+                         (float(x), float(y), bottom + 2 * w + BOTTLE_RADIUS_M + 0.002),
+                         rpy_rad=(0.0, float(np.pi / 2), yaw), mass_kg=BOTTLE_MASS_KG, friction=0.5,
                          rgba=(0.3, 0.6, 0.9, 1.0))
     inner = ((hx - 2 * w, hy - 2 * w, hz - w), (0.0, 0.0, hz))
     return GraspCase("grasp-bag", "Grasping a bag holding a loose bottle", (floor, bottle),
                      "a plastic bag containing a randomly placed plastic bottle was grasped "
                      "(Fig. hold_various_objects (a))", extra_boxes=walls,
-                     container=("bag", *inner))
+                     container=("bag", *inner), close_joints=(("q1", close_rad), ("q3", close_rad)))
 
 
 def _extra_geoms_hook(case: GraspCase):
@@ -373,8 +376,68 @@ def run_grasp_l_shape(out_dir: str | Path, quick: bool = False) -> dict:
     return run_grasp(l_case(), out_dir, quick)
 
 
-def run_grasp_bag(out_dir: str | Path, quick: bool = False) -> dict:
-    return run_grasp(bag_case(), out_dir, quick)
+BAG_SEEDS = (0, 1, 2, 3, 4)  # bottle placements flown in the full run (quick: the first only)
+_RANK = {NOT_REPRODUCED: 0, PARTIAL: 1, REPRODUCED: 2}
+
+
+def run_grasp_bag(out_dir: str | Path, quick: bool = False,
+                  seeds: Sequence[int] | None = None) -> dict:
+    """The bag with a loose bottle, for several random bottle placements.
+
+    The first placement's flight is the result's measurements and figure; the verdict is the
+    worst over all placements (the paper's bottle was placed at random, so one lucky placement
+    is not enough). Quick: the first placement only.
+    """
+    seeds = tuple(seeds) if seeds is not None else (BAG_SEEDS[:1] if quick else BAG_SEEDS)
+    if not seeds:
+        raise ValueError("at least one bottle placement (seed) is needed")
+    runs = []
+    for seed in seeds:
+        case = bag_case(seed)
+        result = run_grasp(case, out_dir, quick)
+        m = result["measurements"]
+        bottle = case.objects[1]
+        runs.append({"seed": seed, "bottle_xy_m": [float(v) for v in bottle.position_m[:2]],
+                     "bottle_yaw_rad": float(bottle.rpy_rad[2]), "verdict": result["verdict"],
+                     "reason": result["reason"], "lifted_and_held": m["lifted_and_held"],
+                     "slip_bag_m": m["slip_by_object_m"][0] if m["slip_by_object_m"] else None,
+                     "slip_bottle_m": m["slip_by_object_m"][1] if m["slip_by_object_m"] else None,
+                     "bottle_motion_in_bag_m": m["motion_in_container_hold_m"],
+                     "bottle_inside_bag_end": m["inside_container_end"],
+                     "contacts_hold_median": m["contacts_hold_median"],
+                     "max_tilt_rad": m["max_tilt_rad"]})
+        if len(runs) == 1:
+            first = result
+    worst = min(runs, key=lambda r: _RANK[r["verdict"]])
+    counts = {v: sum(r["verdict"] == v for r in runs) for v in _RANK}
+    tally = ", ".join(f"{n} {v}" for v, n in counts.items() if n)
+    reason = (f"{len(runs)} bottle placement(s): {tally}; worst (seed {worst['seed']}): "
+              f"{worst['reason']}")
+    approximation = ("the bag is a rigid thin-walled open-top box (0.05 kg) that does not "
+                     "crumple or conform; the bottle is a loose free capsule (0.5 kg) inside it")
+    return {**first, "verdict": worst["verdict"], "reason": reason,
+            "simulation_outcome": reason, "placements": runs, "approximation": approximation,
+            "criterion": first["criterion"] + "; for every bottle placement flown (verdict = "
+                                              "the worst)"}
+
+
+def report_grasp_bag(report: Report, result: dict) -> None:
+    report_grasp(report, result)
+    report.paragraph(f"Approximation: {result['approximation']}. The table and figure above are "
+                     f"the first placement's flight.")
+    keys = ("seed", "bottle_xy_m", "bottle_yaw_rad", "verdict", "slip_bag_m", "slip_bottle_m",
+            "bottle_motion_in_bag_m", "bottle_inside_bag_end", "max_tilt_rad")
+
+    def cell(v):
+        if v is None:
+            return "-"
+        if isinstance(v, list):
+            return ", ".join(f"{x:.3g}" for x in v)
+        return f"{v:.3g}" if isinstance(v, float) else v
+
+    report.table([k.replace("_", " ") for k in keys],
+                 [[cell(r[k]) for k in keys] for r in result["placements"]],
+                 caption="Grasping the bag: every bottle placement flown")
 
 
 def report_grasp(report: Report, result: dict) -> None:
@@ -383,7 +446,8 @@ def report_grasp(report: Report, result: dict) -> None:
     report.paragraph(f"Paper: {result['paper_outcome']}. Criterion: {result['criterion']}.")
     report.status(status_cell(result["verdict"]).state, result["verdict"], result["reason"])
     rows = [[k.replace("_", " "), v if not isinstance(v, list) else
-             ", ".join(f"{x:.3g}" for x in v)] for k, v in m.items()]
+             ", ".join(x if isinstance(x, str) else f"{x:.3g}" for x in v)]
+            for k, v in m.items()]
     report.table(["measurement", "value"], [[k, "-" if v is None else v] for k, v in rows],
                  caption=f"{result['title']}: measurements")
     report.figure(_figure(result), result["name"],
