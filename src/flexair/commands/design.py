@@ -64,14 +64,17 @@ def add_compare(actions: argparse._SubParsersAction) -> None:
         description="Take off, hover and morph the loop-link robot with the flat, folded and "
         "composite leaf springs; report sag, twist, axis tilt and vertical oscillation.")
     parser.add_argument("--out", default=None, metavar="DIR",
-                        help="output folder (default flexair-out/designs)")
+                        help="output folder (default flexair-out/designs-DATE-TIME)")
     parser.add_argument("--duration", type=float, default=None, metavar="S",
                         help="flight length (default 24 s)")
     parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--overwrite", action="store_true",
+                        help="replace the folder given with --out if it holds a previous run")
     parser.set_defaults(func=run_compare)
 
 
 def run_compare(args: argparse.Namespace) -> int:
+    import time
     from pathlib import Path
 
     from tqdm import tqdm
@@ -79,7 +82,8 @@ def run_compare(args: argparse.Namespace) -> int:
     from flexair.commands.common import output_dir
     from flexair.experiments.design_compare import DESIGNS, compare_designs
 
-    out = output_dir(args.out, Path("flexair-out") / "designs", overwrite=args.out is None)
+    default = Path("flexair-out") / f"designs-{time.strftime('%Y%m%d-%H%M%S')}"
+    out = output_dir(args.out, default, overwrite=args.overwrite)
     with tqdm(total=len(DESIGNS), desc="design flights", unit="flight") as bar:
         summary = compare_designs(out, seed=args.seed, duration_s=args.duration,
                                   progress=lambda _: bar.update())

@@ -34,16 +34,16 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                         help="seeds per arm (default 5, or 1 with --quick)")
     parser.add_argument("--workers", type=int, default=None, help="parallel runs (default: cores)")
     parser.add_argument("--out", default=None, metavar="DIR",
-                        help="output folder (default flexair-out/reproduce)")
+                        help="output folder (default flexair-out/reproduce-DATE-TIME)")
     parser.add_argument("--overwrite", action="store_true",
-                        help="replace a previous run's folder (the default folder is replaced)")
+                        help="replace the folder given with --out if it holds a previous run")
     parser.set_defaults(func=main)
 
 
 def main(args: argparse.Namespace) -> int:
-    default = Path("flexair-out") / "reproduce"
-    overwrite = args.overwrite or args.out is None  # the default folder is always the latest run
-    out = output_dir(args.out, default, overwrite)
+    # a new folder per run by default, so nothing of an earlier run is overwritten
+    default = Path("flexair-out") / f"reproduce-{time.strftime('%Y%m%d-%H%M%S')}"
+    out = output_dir(args.out, default, args.overwrite)
     from flexair.experiments.manipulation import MANIPULATION, reproduce_manipulation
 
     everything = [*EXPERIMENTS, *MANIPULATION, FAULTS]

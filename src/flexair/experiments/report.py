@@ -150,7 +150,7 @@ def write_report(summary: dict, results: list[dict], out_dir: Path) -> dict:
         if mechanism.get("text"):
             report.paragraph(mechanism["text"])
     _manipulation_section(report, summary.get("manipulation"), out_dir)
-    _sweep_section(report, out_dir.parent / "sweep")
+    _sweep_section(report, out_dir.parent / "sweep")  # flexair sweep's default folder
     if summary.get("faults"):
         from flexair.faults.suite import add_fault_table
 
