@@ -166,6 +166,32 @@ EXPERIMENTS: dict[str, Experiment] = {
                       "least 50 % and the 200 Hz arm's peak lies in the band of the links' modes",
         ),
         Experiment(
+            name="serial-bend-q-rate",
+            morphed_joints={"q4": 0.5, "q5": 0.5},
+            controls=(Arm("Q-200Hz with a restoring eps 1e-3 (a pull toward the minimum-thrust "
+                          "solution against null-space drift)", "control",
+                          {"objective": "thrust-difference", "q_rate_hz": None,
+                           "restoring_eps": 1e-3}),),
+            title="Serial-link in-air morphing (q4 + q5 = 1.0 rad): Q every cycle (200 Hz) vs "
+                  "Q at 20 Hz (thrust-difference minimisation in both) - not flown in the paper",
+            robot="serial-link",
+            scenario=SERIAL_BEND,
+            arms=(
+                Arm("Q-200Hz", "baseline", {"objective": "thrust-difference", "q_rate_hz": None}),
+                Arm("Q-20Hz", "proposed",
+                    {"objective": "thrust-difference", "q_rate_hz": LOW_Q_HZ}),
+            ),
+            band_hz=(1.0, 8.0),
+            paper={"lambda5": PaperFigure(None, None, None),
+                   "psi_roll": PaperFigure(None, None, None)},
+            paper_outcome="not flown in the paper, which compared Q rates on the loop-link "
+                          "morphing and the serial-link takeoff; its claim is that both methods "
+                          "are needed: thrust-difference minimisation with Q at <= 20 Hz",
+            quick_duration_s=16.0,
+            criterion="the 20 Hz arm lowers the dominant peak of lambda5 and of psi_roll by at "
+                      "least 50 % and the 200 Hz arm's peak lies in the band of the links' modes",
+        ),
+        Experiment(
             name="serial-takeoff-q-rate",
             morphed_joints={"q4": 0.5, "q5": 0.5},
             title="Serial-link takeoff with the flexible link bent: Q every cycle vs Q at 20 Hz",

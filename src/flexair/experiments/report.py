@@ -43,6 +43,13 @@ MECHANISM = {
         "loop's phase at the link's mode. The diagnostics (lambda5's mean, the null-space "
         "component) tell whether the arms flew at the same operating point."
     ),
+    "serial-bend-q-rate": (
+        "Not one of the paper's flights: the Q-rate comparison on the robot and shape where this "
+        "simulation does show the vibration. With Q rebuilt every cycle, every noisy "
+        "motion-capture sample of u5 re-projects the thrust-difference solution onto a slightly "
+        "different constraint set; held at 20 Hz, the allocation sees u5 change ten times less "
+        "often."
+    ),
     "serial-takeoff-q-rate": (
         "At takeoff the bent link is loaded by thrust5 for the first time; with Q every cycle, "
         "each measured change of u5 reaches the allocation at once, with Q at 20 Hz it is held."
@@ -230,10 +237,10 @@ def _controls_section(report: Report, exp: dict) -> None:
         report.table(["control arm (seed 0)", "flight", "lambda5 mean (N)",
                       "baseline lambda5 mean (N)", "lambda5 peak (N)", "-% vs baseline",
                       "psi_roll peak (rad)", "-% vs baseline"], rows,
-                     caption="The thrust-difference objective drifts in its null space (no "
-                     "restoring term) and can fly at a lower lambda5 than the baseline, which by "
-                     "itself lowers the loop's gain; this control pulls it back to the "
-                     "baseline's operating point.")
+                     caption="The thrust-difference objective has no restoring term in its "
+                     "null space, so its lambda5 can drift away from the baseline's, which by "
+                     "itself changes the loop's gain; this control adds a small pull toward the "
+                     "minimum-thrust solution (compare the lambda5 means).")
 
 
 def _animation_section(report: Report, name: str, animations: dict) -> None:
