@@ -21,9 +21,20 @@ well below the explicit limit at 1 ms (the plant tests run them).
 from __future__ import annotations
 
 import math
+import warnings
 from dataclasses import dataclass
 
 import mujoco
+
+
+def _route_mujoco_warning(message: str) -> None:
+    """MuJoCo's own handler appends to MUJOCO_LOG.TXT in the working directory, outside any
+    output folder flexair was given; route its warnings to Python's instead (the plant still
+    reports a divergence as a failure)."""
+    warnings.warn(f"MuJoCo: {message}", RuntimeWarning, stacklevel=2)
+
+
+mujoco.set_mju_user_warning(_route_mujoco_warning)
 
 _INTEGRATORS = {
     "euler": mujoco.mjtIntegrator.mjINT_EULER,
