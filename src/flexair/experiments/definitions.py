@@ -59,6 +59,26 @@ class Experiment:
 
 LOW_Q_HZ = 20.0
 
+# The two comparisons of the paper's Sec. VI-B: the arms differ only in the setting compared.
+OBJECTIVE_ARMS = (
+    Arm("thrust-min", "baseline", {"objective": "thrust", "q_rate_hz": LOW_Q_HZ}),
+    Arm("thrust-difference-min", "proposed",
+        {"objective": "thrust-difference", "q_rate_hz": LOW_Q_HZ}),
+)
+Q_RATE_ARMS = (
+    Arm("Q-200Hz", "baseline", {"objective": "thrust-difference", "q_rate_hz": None}),
+    Arm("Q-20Hz", "proposed", {"objective": "thrust-difference", "q_rate_hz": LOW_Q_HZ}),
+)
+MATCHED_OPERATING_POINT = Arm(
+    "thrust-difference-min, restoring eps 1e-3 (lambda5 operating point matched to the "
+    "baseline's)", "control",
+    {"objective": "thrust-difference", "q_rate_hz": LOW_Q_HZ, "restoring_eps": 1e-3})
+OBJECTIVE_CRITERION = ("the proposed arm lowers the dominant peak of lambda5 and of psi_roll by "
+                       "at least 50 % and the baseline's peak lies in the band of the links' "
+                       "modes")
+Q_RATE_CRITERION = ("the 20 Hz arm lowers the dominant peak of lambda5 and of psi_roll by at "
+                    "least 50 % and the 200 Hz arm's peak lies in the band of the links' modes")
+
 LOOP_MORPH = Scenario(
     "loop-morph",
     "loop-link hovering in the O shape, then q1 = q3 -> 1.5 rad at the joints' 0.1755 rad/s",
@@ -96,53 +116,37 @@ EXPERIMENTS: dict[str, Experiment] = {
     for e in (
         Experiment(
             name="loop-objective",
-            controls=(Arm("thrust-difference-min, restoring eps 1e-3 (lambda5 operating point "
-                          "matched to the baseline's)", "control",
-                          {"objective": "thrust-difference", "q_rate_hz": LOW_Q_HZ,
-                           "restoring_eps": 1e-3}),),
+            controls=(MATCHED_OPERATING_POINT,),
             morphed_joints={"q1": 1.5, "q3": 1.5},
             title="Loop-link in-air morphing: thrust minimisation vs "
                   "thrust-difference minimisation",
             robot="loop-link",
             scenario=LOOP_MORPH,
-            arms=(
-                Arm("thrust-min", "baseline", {"objective": "thrust", "q_rate_hz": LOW_Q_HZ}),
-                Arm("thrust-difference-min", "proposed",
-                    {"objective": "thrust-difference", "q_rate_hz": LOW_Q_HZ}),
-            ),
+            arms=OBJECTIVE_ARMS,
             band_hz=(1.0, 8.0),
             paper={"lambda5": PaperFigure(2.87, 0.19, 3.0),
                    "psi_roll": PaperFigure(0.051, 0.0085, 3.0)},
             paper_outcome="large oscillation at ~3 Hz with thrust minimisation; suppressed with "
                           "thrust-difference minimisation",
             quick_duration_s=20.0,
-            criterion="the proposed arm lowers the dominant peak of lambda5 and of psi_roll by at "
-                      "least 50 % and the baseline's peak lies in the band of the links' modes",
+            criterion=OBJECTIVE_CRITERION,
         ),
         Experiment(
             name="serial-objective",
-            controls=(Arm("thrust-difference-min, restoring eps 1e-3 (lambda5 operating point "
-                          "matched to the baseline's)", "control",
-                          {"objective": "thrust-difference", "q_rate_hz": LOW_Q_HZ,
-                           "restoring_eps": 1e-3}),),
+            controls=(MATCHED_OPERATING_POINT,),
             morphed_joints={"q4": 0.5, "q5": 0.5},
             title="Serial-link in-air morphing (q4 + q5 = 1.0 rad): thrust minimisation vs "
                   "thrust-difference minimisation",
             robot="serial-link",
             scenario=SERIAL_BEND,
-            arms=(
-                Arm("thrust-min", "baseline", {"objective": "thrust", "q_rate_hz": LOW_Q_HZ}),
-                Arm("thrust-difference-min", "proposed",
-                    {"objective": "thrust-difference", "q_rate_hz": LOW_Q_HZ}),
-            ),
+            arms=OBJECTIVE_ARMS,
             band_hz=(1.0, 8.0),
             paper={"lambda5": PaperFigure(1.154, 0.064, 2.0),
                    "psi_roll": PaperFigure(0.321, 0.042, 2.0, "baseline landed at ~13 s")},
             paper_outcome="large oscillation at ~2 Hz with thrust minimisation (landed at ~13 s);"
                           " -87 % roll peak with thrust-difference minimisation",
             quick_duration_s=16.0,
-            criterion="the proposed arm lowers the dominant peak of lambda5 and of psi_roll by at "
-                      "least 50 % and the baseline's peak lies in the band of the links' modes",
+            criterion=OBJECTIVE_CRITERION,
         ),
         Experiment(
             name="loop-q-rate",
@@ -151,19 +155,14 @@ EXPERIMENTS: dict[str, Experiment] = {
                   "(thrust-difference minimisation in both)",
             robot="loop-link",
             scenario=LOOP_MORPH,
-            arms=(
-                Arm("Q-200Hz", "baseline", {"objective": "thrust-difference", "q_rate_hz": None}),
-                Arm("Q-20Hz", "proposed",
-                    {"objective": "thrust-difference", "q_rate_hz": LOW_Q_HZ}),
-            ),
+            arms=Q_RATE_ARMS,
             band_hz=(1.0, 8.0),
             paper={"lambda5": PaperFigure(0.985, 0.031, 3.5),
                    "psi_roll": PaperFigure(0.05, 0.0006, 3.5)},
             paper_outcome="large oscillation at ~3.5 Hz with Q at 200 Hz; suppressed with Q at "
                           "<= 20 Hz",
             quick_duration_s=20.0,
-            criterion="the 20 Hz arm lowers the dominant peak of lambda5 and of psi_roll by at "
-                      "least 50 % and the 200 Hz arm's peak lies in the band of the links' modes",
+            criterion=Q_RATE_CRITERION,
         ),
         Experiment(
             name="serial-bend-q-rate",
@@ -176,11 +175,7 @@ EXPERIMENTS: dict[str, Experiment] = {
                   "Q at 20 Hz (thrust-difference minimisation in both) - not flown in the paper",
             robot="serial-link",
             scenario=SERIAL_BEND,
-            arms=(
-                Arm("Q-200Hz", "baseline", {"objective": "thrust-difference", "q_rate_hz": None}),
-                Arm("Q-20Hz", "proposed",
-                    {"objective": "thrust-difference", "q_rate_hz": LOW_Q_HZ}),
-            ),
+            arms=Q_RATE_ARMS,
             band_hz=(1.0, 8.0),
             paper={"lambda5": PaperFigure(None, None, None),
                    "psi_roll": PaperFigure(None, None, None)},
@@ -188,8 +183,7 @@ EXPERIMENTS: dict[str, Experiment] = {
                           "morphing and the serial-link takeoff; its claim is that both methods "
                           "are needed: thrust-difference minimisation with Q at <= 20 Hz",
             quick_duration_s=16.0,
-            criterion="the 20 Hz arm lowers the dominant peak of lambda5 and of psi_roll by at "
-                      "least 50 % and the 200 Hz arm's peak lies in the band of the links' modes",
+            criterion=Q_RATE_CRITERION,
         ),
         Experiment(
             name="serial-takeoff-q-rate",
@@ -197,11 +191,7 @@ EXPERIMENTS: dict[str, Experiment] = {
             title="Serial-link takeoff with the flexible link bent: Q every cycle vs Q at 20 Hz",
             robot="serial-link",
             scenario=SERIAL_TAKEOFF,
-            arms=(
-                Arm("Q-200Hz", "baseline", {"objective": "thrust-difference", "q_rate_hz": None}),
-                Arm("Q-20Hz", "proposed",
-                    {"objective": "thrust-difference", "q_rate_hz": LOW_Q_HZ}),
-            ),
+            arms=Q_RATE_ARMS,
             band_hz=(1.0, 8.0),
             paper={"lambda5": PaperFigure(None, None, None),
                    "psi_roll": PaperFigure(None, None, None)},
