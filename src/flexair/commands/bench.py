@@ -95,12 +95,7 @@ def run_sim(args: argparse.Namespace) -> int:
 
 
 def main(argv: list[str] | None = None) -> int:
-    """Run ``bench`` on its own (before it is listed in ``flexair.cli.COMMAND_MODULES``)."""
-    parser = argparse.ArgumentParser(prog="flexair")
-    register(parser.add_subparsers(dest="command", metavar="COMMAND"))
-    args = parser.parse_args(["bench", *(sys.argv[1:] if argv is None else argv)])
-    try:
-        return int(args.func(args) or 0)
-    except AllocationError as error:
-        print(f"flexair: error: {error}", file=sys.stderr)
-        return 2
+    """``python -m flexair.commands.bench ...``: the same as ``flexair bench ...``."""
+    from flexair.cli import main as cli_main
+
+    return cli_main(["bench", *(sys.argv[1:] if argv is None else argv)])

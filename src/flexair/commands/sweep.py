@@ -102,20 +102,12 @@ def main(args: argparse.Namespace) -> int:
 
 
 def standalone(argv: list[str] | None = None) -> int:
-    """``python -m flexair.commands.sweep ...``: the subcommand alone, same errors as the CLI."""
+    """``python -m flexair.commands.sweep ...``: the same as ``flexair sweep ...``."""
     import sys
 
-    parser = argparse.ArgumentParser(prog="flexair")
-    register(parser.add_subparsers(dest="command"))
-    args = parser.parse_args(["sweep", *(sys.argv[1:] if argv is None else argv)])
-    try:
-        return int(args.func(args) or 0)
-    except FlexairError as error:
-        print(f"flexair: error: {error}", file=sys.stderr)
-        return 2
-    except KeyboardInterrupt:
-        print("flexair: interrupted", file=sys.stderr)
-        return 130
+    from flexair.cli import main
+
+    return main(["sweep", *(sys.argv[1:] if argv is None else argv)])
 
 
 if __name__ == "__main__":
