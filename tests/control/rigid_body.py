@@ -9,18 +9,10 @@ from __future__ import annotations
 import numpy as np
 
 from flexair.control import StateEstimate
+from flexair.control.estimator import exp_so3
 from flexair.model import ModelState, virtual_thrusts
 
 GRAVITY = np.array([0.0, 0.0, -9.80665])
-
-
-def _exp_so3(w: np.ndarray) -> np.ndarray:
-    angle = np.linalg.norm(w)
-    if angle < 1e-12:
-        return np.eye(3)
-    k = w / angle
-    K = np.array([[0, -k[2], k[1]], [k[2], 0, -k[0]], [-k[1], k[0], 0]])
-    return np.eye(3) + np.sin(angle) * K + (1 - np.cos(angle)) * K @ K
 
 
 class RigidBodyPlant:
@@ -52,4 +44,4 @@ class RigidBodyPlant:
         inertia = self.inertia
         torque = wrench[3:] - np.cross(self.omega, inertia @ self.omega)
         self.omega += np.linalg.solve(inertia, torque) * dt_s
-        self.R = self.R @ _exp_so3(self.omega * dt_s)
+        self.R = self.R @ exp_so3(self.omega * dt_s)

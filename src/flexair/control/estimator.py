@@ -28,7 +28,8 @@ class EstimatorSettings:
     use_accelerometer: bool = True
 
 
-def _exp_so3(w: np.ndarray) -> np.ndarray:
+def exp_so3(w: np.ndarray) -> np.ndarray:
+    """Rotation matrix of the rotation vector ``w`` (Rodrigues)."""
     angle = float(np.linalg.norm(w))
     if angle < 1e-12:
         return np.eye(3)
@@ -65,7 +66,7 @@ class Estimator:
         if np.all(np.isfinite(gyro_rad_s)):
             self.angular_velocity_rad_s = np.asarray(gyro_rad_s, dtype=float).copy()
         if dt > 0:  # between samples the attitude follows the gyro
-            self.rotation = self.rotation @ _exp_so3(self.angular_velocity_rad_s * dt)
+            self.rotation = self.rotation @ exp_so3(self.angular_velocity_rad_s * dt)
         if self.initialised and dt > 0:
             if self.settings.use_accelerometer and np.all(np.isfinite(accel_m_s2)):
                 acceleration = self.rotation @ np.asarray(accel_m_s2) + GRAVITY

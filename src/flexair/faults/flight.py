@@ -19,7 +19,7 @@ from flexair.faults.plant import FaultyPlant
 from flexair.faults.replan import margins_of, replanned_controller
 from flexair.faults.schedule import FaultSchedule
 from flexair.model.wrench_space import WrenchMargins
-from flexair.sim.runner import CycleContext, RunHooks, RunSettings, run
+from flexair.sim.runner import CycleContext, RunHooks, RunSettings, base_tilt_rad, run
 from flexair.sim.scenario import Scenario
 
 # After the fault the CoG may stray this far from its setpoint before the flight counts as lost
@@ -54,10 +54,6 @@ class FaultFlight:
                 f"(limit {POSITION_LIMIT_M} m), max tilt {self.max_tilt_after_rad:.3f} rad")
 
 
-def _tilt(rotation: np.ndarray) -> float:
-    return float(np.arccos(np.clip(rotation[2, 2], -1.0, 1.0)))
-
-
 def fly(description: Description, scenario: Scenario, schedule: FaultSchedule,
         settings: RunSettings | None = None, label: str | None = None) -> FaultFlight:
     """Fly ``scenario`` with ``schedule`` applied; never raises for a flight that goes wrong.
@@ -84,7 +80,7 @@ def fly(description: Description, scenario: Scenario, schedule: FaultSchedule,
     def after(ctx: CycleContext) -> None:
         if ctx.t < fault_time or ctx.truth is None:
             return
-        track["max_tilt"] = max(track["max_tilt"], _tilt(ctx.truth.base_rotation))
+        track["max_tilt"] = max(track["max_tilt"], base_tilt_rad(ctx.truth.base_rotation))
         error = ctx.truth.com_position_m - ctx.setpoint.position_m
         track["max_error"] = max(track["max_error"], float(np.sqrt(error @ error)))
         if track["max_error"] > POSITION_LIMIT_M:

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
@@ -29,6 +29,7 @@ from flexair.sim.log import FlightLog
 from flexair.sim.plant import Command as PlantCommand
 from flexair.sim.plant import Plant, PlantOptions
 from flexair.sim.scenario import Scenario, setpoint_height
+from flexair.sim.scenario_file import check_scenario
 
 AIRBORNE_M = 0.15  # CoG this far above its resting height: the robot has taken off
 STATUS_CODES = {"optimal": 0, "saturated": 1, "solver-failure": 2, "invalid-input": 3}
@@ -97,7 +98,8 @@ class RunHooks:
     setpoint: Callable[[float, np.ndarray], Setpoint] | None = None
 
 
-def _tilt(rotation: np.ndarray) -> float:
+def base_tilt_rad(rotation: np.ndarray) -> float:
+    """Angle between the base's z axis and the world's (the failure checks' tilt)."""
     return float(np.arccos(np.clip(rotation[2, 2], -1.0, 1.0)))
 
 
@@ -117,15 +119,11 @@ def run(
     differently (a grasped object's mass entered into the model beforehand).
     """
     hooks = hooks or RunHooks()
-    from flexair.sim.scenario_file import check_scenario
-
     check_scenario(scenario, description)
     if settings.thrust5_pose_source not in ("mocap", "model"):
         raise FlexairError("thrust5_pose_source must be 'mocap' or 'model'")
     plant_options = settings.plant
     if scenario.objects:
-        from dataclasses import replace
-
         plant_options = replace(plant_options, objects=tuple(scenario.objects))
     plant = Plant(description, seed=settings.seed, options=plant_options)
     if hooks.wrap_plant is not None:
@@ -286,7 +284,7 @@ def _log_cycle(log: FlightLog, t, setpoint, estimate, truth, command, controller
         position_est=estimate.position_m,
         position_true=truth.base_position_m,
         cog_true=truth.com_position_m,
-        tilt_true=_tilt(truth.base_rotation),
+        tilt_true=base_tilt_rad(truth.base_rotation),
         rotation_true=truth.base_rotation.reshape(9),
         thrust_cmd=thrust,
         gimbal_cmd=gimbal,
