@@ -10,6 +10,7 @@ lambda_full orders them as eq. (3): (z, y) pairs of the vectoring thrusters, the
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
@@ -21,7 +22,11 @@ WRENCH_ROWS = ("fx", "fy", "fz", "tx", "ty", "tz")
 
 @dataclass(frozen=True)
 class ThrustLayout:
-    """Which thruster owns which columns of Q and entries of lambda_full, and their bounds."""
+    """Which thruster owns which columns of Q and entries of lambda_full, and their bounds.
+
+    The index arrays derived from ``columns`` are computed once (``cached_property``): Q is
+    rebuilt from them at the Q rate and thrust commands every control cycle.
+    """
 
     names: tuple[str, ...]  # physical thrusters in lambda_full order
     vectoring: tuple[bool, ...]
@@ -37,16 +42,16 @@ class ThrustLayout:
     def n_columns(self) -> int:
         return len(self.lower_n)
 
-    @property
+    @cached_property
     def n_vectoring(self) -> int:
         return sum(self.vectoring)
 
-    @property
+    @cached_property
     def column_owner(self) -> np.ndarray:
         """The physical thruster of each column of Q."""
         return np.array([i for i, cols in enumerate(self.columns) for _ in cols])
 
-    @property
+    @cached_property
     def column_is_y(self) -> np.ndarray:
         """True for the horizontal virtual thruster of a vectoring pair."""
         return np.array([k == 1 for cols in self.columns for k in range(len(cols))])
