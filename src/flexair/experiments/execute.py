@@ -108,7 +108,6 @@ def run_arm(experiment: Experiment, arm: Arm, seed: int, duration_s: float | Non
         "log_dir": str(out_dir) if out_dir else None,
     }
     if keep_series:
-        stride = 1
-        out["series"] = {"t": t[::stride].tolist(),
-                         **{name: values[::stride].tolist() for name, values in series.items()}}
+        out["series"] = {"t": t.tolist(),
+                         **{name: values.tolist() for name, values in series.items()}}
     return out

@@ -60,7 +60,7 @@ class RobotModel:
                     axis_y,
                 )
             )
-        self.mounts = tuple(mounts)
+        # per-thruster mount data as arrays, so every update transforms all thrusters at once
         self.mount_body = np.array([m.body for m in mounts])
         self.mount_position_m = np.array([m.position_m for m in mounts])
         self.mount_axis = np.array([m.axis for m in mounts])

@@ -6,7 +6,7 @@ are all the same few fields. Times are seconds from the start of the run.
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 
 from flexair.errors import FlexairError
 from flexair.sim.world import WorldObject
@@ -60,16 +60,10 @@ class Scenario:
         window = self.analysis_window_s
         if window is not None:
             window = (min(window[0], duration_s * 0.5), duration_s)
-        return _replace(self, duration_s=duration_s, analysis_window_s=window)
+        return replace(self, duration_s=duration_s, analysis_window_s=window)
 
     def to_dict(self) -> dict:
         return asdict(self)
-
-
-def _replace(scenario: Scenario, **changes) -> Scenario:
-    from dataclasses import replace
-
-    return replace(scenario, **changes)
 
 
 def setpoint_height(scenario: Scenario, t_s: float, ground_cog_z_m: float) -> float:
