@@ -1,7 +1,9 @@
 """flexair's command line: thin, it parses, calls the library and prints.
 
 Each subcommand lives in ``flexair.commands.<name>`` and exposes ``register(subparsers)``, which
-adds its parser and sets ``func`` to a handler ``(args) -> int``.
+adds its parser and sets ``func`` to a handler ``(args) -> int``. Only the module of the command
+being run is imported (start-up stays cheap: ``flexair model`` does not load the simulator);
+``flexair --help`` lists every command from the one-line summaries below.
 """
 
 from __future__ import annotations
@@ -13,34 +15,50 @@ import sys
 from flexair import __version__
 from flexair.errors import FlexairError
 
-COMMAND_MODULES = (
-    "flexair.commands.model",
-    "flexair.commands.allocate",
-    "flexair.commands.sim",
-    "flexair.commands.reproduce",
-    "flexair.commands.design",
-    "flexair.commands.bench",
-    "flexair.commands.export",
-    "flexair.commands.analyze",
-    "flexair.commands.animate",
-    "flexair.commands.sweep",
-)
+# command -> one-line summary (shown by ``flexair --help``; the module adds the full parser)
+COMMANDS = {
+    "model": "print a robot's model: mass, CoG, thrusters, Q, wrench margins",
+    "allocate": "allocate thrust for one desired wrench",
+    "sim": "fly a scenario in the MuJoCo simulator",
+    "reproduce": "run the paper's experiments in simulation and write the report",
+    "design": "leaf-spring designs of the flexible links: stiffness, frequencies, buckling",
+    "bench": "measure speed and exactness of components",
+    "export": "write a robot as URDF, or a run's log as MCAP (Foxglove, PlotJuggler)",
+    "analyze": "FFT peaks of lambda5 and psi_roll of a flight (run folder or MCAP)",
+    "animate": "render a flight (run folder or MCAP) as GIF/MP4 and still PNGs",
+    "sweep": "sweep settings over a grid of points into a resumable CSV",
+}
+COMMAND_MODULES = tuple(f"flexair.commands.{name}" for name in COMMANDS)
 
 
-def build_parser() -> argparse.ArgumentParser:
+def _chosen_command(argv: list[str]) -> str | None:
+    """The subcommand named on the command line (the first word that is not an option)."""
+    for word in argv:
+        if not word.startswith("-"):
+            return word if word in COMMANDS else None
+    return None
+
+
+def build_parser(argv: list[str] | None = None) -> argparse.ArgumentParser:
+    """The parser; with ``argv`` only the chosen command's module is imported, else all are."""
     parser = argparse.ArgumentParser(
         prog="flexair",
         description="Morphing aerial robots with thruster-integrated flexible links.",
     )
     parser.add_argument("--version", action="version", version=f"flexair {__version__}")
     subparsers = parser.add_subparsers(dest="command", metavar="COMMAND")
-    for module_name in COMMAND_MODULES:
-        importlib.import_module(module_name).register(subparsers)
+    chosen = None if argv is None else _chosen_command(argv)
+    for name, summary in COMMANDS.items():
+        if argv is None or name == chosen:
+            importlib.import_module(f"flexair.commands.{name}").register(subparsers)
+        else:
+            subparsers.add_parser(name, help=summary)  # a stub: listed in --help, never run
     return parser
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = build_parser()
+    argv = sys.argv[1:] if argv is None else list(argv)
+    parser = build_parser(argv)
     args = parser.parse_args(argv)
     if not getattr(args, "func", None):
         parser.print_help()

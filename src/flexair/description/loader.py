@@ -664,7 +664,7 @@ class TableReader:
 
 def _design_stiffness(name: str, reader: TableReader, path: str):
     try:
-        from flexair.design import builtin_stiffness
+        from flexair.design.stiffness_table import builtin_stiffness
     except ImportError:  # pragma: no cover - the design module ships with flexair
         raise reader.fail(path, "leaf-spring designs are not available") from None
     try:

@@ -8,59 +8,55 @@ the tip, which is what decides whether the link twists, sags or oscillates in fl
     >>> from flexair.design import builtin_stiffness, load_design, link_dynamics
     >>> builtin_stiffness("composite").gj_n_m2            # doctest: +SKIP
     >>> link_dynamics(load_design("flat")).buckling_margin  # doctest: +SKIP
+
+The names below load on first use (PEP 562), so reading a robot file that names a built-in
+design does not import the finite-element stack: its stiffness comes from the precomputed table
+``flexair.design.stiffness_table`` while the design file is unchanged.
 """
 
-from flexair.design.dynamics import (
-    HOVER_THRUST_N,
-    THRUST5,
-    LinkDynamics,
-    TipBody,
-    bending_frequency_hz,
-    lateral_torsional_buckling_load_n,
-    link_dynamics,
-    torsion_frequency_hz,
-)
-from flexair.design.fe import fe_section_geometry
-from flexair.design.loader import BUILTIN_DESIGNS, builtin_stiffness, load_design, parse_design
-from flexair.design.material import PLA, Material
-from flexair.design.sections import (
-    CompositeStrip,
-    FlatStrip,
-    FoldedStrip,
-    Section,
-    SectionError,
-    SectionGeometry,
-    flat_strip_closed_form,
-)
-from flexair.design.spring import LeafSpringDesign
-from flexair.design.stiffness import SectionStiffness, section_stiffness
-from flexair.design.summary import design_summary
+from __future__ import annotations
 
-__all__ = [
-    "BUILTIN_DESIGNS",
-    "HOVER_THRUST_N",
-    "PLA",
-    "THRUST5",
-    "CompositeStrip",
-    "FlatStrip",
-    "FoldedStrip",
-    "LeafSpringDesign",
-    "LinkDynamics",
-    "Material",
-    "Section",
-    "SectionError",
-    "SectionGeometry",
-    "SectionStiffness",
-    "TipBody",
-    "bending_frequency_hz",
-    "builtin_stiffness",
-    "design_summary",
-    "fe_section_geometry",
-    "flat_strip_closed_form",
-    "lateral_torsional_buckling_load_n",
-    "link_dynamics",
-    "load_design",
-    "parse_design",
-    "section_stiffness",
-    "torsion_frequency_hz",
-]
+import importlib
+
+_EXPORTS = {
+    "HOVER_THRUST_N": "flexair.design.dynamics",
+    "THRUST5": "flexair.design.dynamics",
+    "LinkDynamics": "flexair.design.dynamics",
+    "TipBody": "flexair.design.dynamics",
+    "bending_frequency_hz": "flexair.design.dynamics",
+    "lateral_torsional_buckling_load_n": "flexair.design.dynamics",
+    "link_dynamics": "flexair.design.dynamics",
+    "torsion_frequency_hz": "flexair.design.dynamics",
+    "fe_section_geometry": "flexair.design.fe",
+    "BUILTIN_DESIGNS": "flexair.design.loader",
+    "load_design": "flexair.design.loader",
+    "parse_design": "flexair.design.loader",
+    "builtin_stiffness": "flexair.design.stiffness_table",
+    "PLA": "flexair.design.material",
+    "Material": "flexair.design.material",
+    "CompositeStrip": "flexair.design.sections",
+    "FlatStrip": "flexair.design.sections",
+    "FoldedStrip": "flexair.design.sections",
+    "Section": "flexair.design.sections",
+    "SectionError": "flexair.design.sections",
+    "SectionGeometry": "flexair.design.sections",
+    "flat_strip_closed_form": "flexair.design.sections",
+    "LeafSpringDesign": "flexair.design.spring",
+    "SectionStiffness": "flexair.design.stiffness",
+    "section_stiffness": "flexair.design.stiffness",
+    "design_summary": "flexair.design.summary",
+}
+
+__all__ = sorted(_EXPORTS)
+
+
+def __getattr__(name: str) -> object:
+    if name not in _EXPORTS:
+        raise AttributeError(f"module 'flexair.design' has no attribute {name!r}")
+    value = getattr(importlib.import_module(_EXPORTS[name]), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    return __all__

@@ -23,7 +23,6 @@ File layout (all lengths in metres)::
 
 from __future__ import annotations
 
-import functools
 import math
 import tomllib
 from collections.abc import Callable
@@ -43,11 +42,8 @@ from flexair.design.sections import (
     Section,
 )
 from flexair.design.spring import LeafSpringDesign
-from flexair.design.stiffness import SectionStiffness, section_stiffness
+from flexair.design.stiffness_table import BUILTIN_DESIGNS, DESIGNS_DIR
 from flexair.errors import DescriptionError
-
-DESIGNS_DIR = Path(__file__).parent / "designs"
-BUILTIN_DESIGNS = ("flat", "folded", "composite")
 
 T = TypeVar("T")
 _TOP_KEYS = {"name", "description", "length_m", "material", "section"}
@@ -83,17 +79,6 @@ def parse_design(
         problem = " ".join(str(error).split())
         raise DescriptionError(f"{source}: not valid TOML: {problem}") from None
     return _Reader(source).design(data, default_name)
-
-
-@functools.cache
-def builtin_stiffness(name: str) -> SectionStiffness:
-    """Section stiffness of a built-in design, computed once per process.
-
-    Raises ``ValueError`` for a name that is not built in (the robot loader reports it against
-    the robot file's field)."""
-    if name not in BUILTIN_DESIGNS:
-        raise ValueError(f"expected one of {', '.join(BUILTIN_DESIGNS)}")
-    return section_stiffness(load_design(name))
 
 
 class _Reader:

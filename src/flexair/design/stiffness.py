@@ -9,9 +9,10 @@ from __future__ import annotations
 
 import functools
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
-from flexair.design.fe import fe_section_geometry
-from flexair.design.spring import LeafSpringDesign
+if TYPE_CHECKING:  # the finite-element stack (shapely, sectionproperties) loads only when solving
+    from flexair.design.spring import LeafSpringDesign
 
 
 @dataclass(frozen=True)
@@ -40,6 +41,8 @@ class SectionStiffness:
 @functools.cache
 def section_stiffness(design: LeafSpringDesign) -> SectionStiffness:
     """E I, G J and mass per length of ``design``'s section (finite element, cached)."""
+    from flexair.design.fe import fe_section_geometry
+
     geometry = fe_section_geometry(design.section)
     material = design.material
     return SectionStiffness(
