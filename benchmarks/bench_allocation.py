@@ -1,6 +1,6 @@
 """Allocation benchmark: ``python benchmarks/bench_allocation.py [--json] [--cycles N]``.
 
-Same as ``flexair bench allocation``; see ``flexair.allocation.benchmark`` for what is measured.
+Same as ``flexair bench allocation``; see ``flexair.bench.allocation`` for what is measured.
 """
 
 import sys

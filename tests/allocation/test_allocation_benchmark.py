@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 
 from flexair.allocation import Objective
-from flexair.allocation.benchmark import format_benchmark_table, run_allocation_benchmark
-from flexair.allocation.synthetic import robot, synthetic_stream
+from flexair.bench.allocation import format_benchmark_table, run_allocation_benchmark
+from flexair.bench.synthetic import robot, synthetic_stream
 from flexair.commands import bench
 from flexair.errors import AllocationError
 

@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from flexair.errors import LoopClosureError
-from flexair.model import MeasuredThrusterPose, ModelState, unit_wrench
+from flexair.model import MeasuredThrusterPose, ModelState, RobotModel, unit_wrench
 
 from .mujoco_reference import reference_mass_properties
 
@@ -116,3 +116,15 @@ def test_measured_thruster_pose_overrides_the_model(loop_model):
 def test_serial_link_controls_fz_and_the_torques_only(serial_model, loop_model):
     assert serial_model.controllable_rows == (2, 3, 4, 5)
     assert loop_model.controllable_rows == (0, 1, 2, 3, 4, 5)
+
+
+def test_the_general_3d_path_agrees_with_the_planar_fast_path(loop_model, loop_description):
+    general = RobotModel(loop_description, planar_fast_path=False)
+    assert general.kinematics.planar is None and not general.loop.planar
+    fast = ModelState(loop_model).update({"q1": 1.25, "q2": 1.3, "q3": 1.25})
+    slow = ModelState(general)
+    slow.q[:] = fast.q  # warm, as in flight: the general cold start may pick another shape
+    slow._closed_once = True
+    slow.update({"q1": 1.25, "q2": 1.3, "q3": 1.25})
+    np.testing.assert_allclose(slow.Q, fast.Q, atol=1e-6)
+    np.testing.assert_allclose(slow.cog_base_m, fast.cog_base_m, atol=1e-9)

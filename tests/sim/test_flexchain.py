@@ -12,9 +12,13 @@ from flexair.sim.beam_theory import (
     cantilever_tip_twist_rad,
     cantilever_torsion_frequency_hz,
 )
-from flexair.sim.cantilever import build_cantilever, free_vibration, tip_response
+from flexair.sim.cantilever import (
+    build_cantilever,
+    free_vibration,
+    static_tip_deflection_m,
+    tip_response,
+)
 from flexair.sim.flexchain import FlexChainSpec
-from flexair.sim.integrator_study import static_tip_deflection_m
 from flexair.sim.physics import PhysicsOptions, numerical_damping_ratio
 from flexair.sim.signals import peak_decay_damping_ratio, zero_crossing_frequency_hz
 

@@ -10,8 +10,8 @@ import argparse
 import json
 import sys
 
-from flexair.allocation.benchmark import format_benchmark_table, run_allocation_benchmark
-from flexair.allocation.synthetic import LOOP_LINK, SERIAL_LINK
+from flexair.bench.allocation import format_benchmark_table, run_allocation_benchmark
+from flexair.bench.synthetic import LOOP_LINK, SERIAL_LINK
 from flexair.errors import AllocationError
 
 
@@ -72,7 +72,7 @@ def _print(report: dict, text: str, as_json: bool) -> int:
 
 
 def run_model(args: argparse.Namespace) -> int:
-    from flexair.model.benchmark import format_model_benchmark, run_model_benchmark
+    from flexair.bench.model import format_model_benchmark, run_model_benchmark
 
     reports = [run_model_benchmark(robot) for robot in ("loop-link", "serial-link")]
     return _print({"model": reports}, "\n".join(format_model_benchmark(r) for r in reports),
@@ -80,7 +80,7 @@ def run_model(args: argparse.Namespace) -> int:
 
 
 def run_controller(args: argparse.Namespace) -> int:
-    from flexair.control.benchmark import format_controller_benchmark, run_controller_benchmark
+    from flexair.bench.controller import format_controller_benchmark, run_controller_benchmark
 
     reports = [run_controller_benchmark(robot) for robot in ("loop-link", "serial-link")]
     return _print({"controller": reports},
@@ -88,7 +88,7 @@ def run_controller(args: argparse.Namespace) -> int:
 
 
 def run_sim(args: argparse.Namespace) -> int:
-    from flexair.sim.benchmark import format_sim_benchmark, run_sim_benchmark
+    from flexair.bench.sim import format_sim_benchmark, run_sim_benchmark
 
     report = run_sim_benchmark()
     return _print(report, format_sim_benchmark(report), args.json)

@@ -83,8 +83,11 @@ def _box_inertia(mass: float, length: float, width: float, height: float) -> np.
     )
 
 
-def compile_kinematics(description: Description) -> KinematicModel:
-    """Build the body tree in topological order (parents before children)."""
+def compile_kinematics(description: Description, planar_fast_path: bool = True) -> KinematicModel:
+    """Build the body tree in topological order (parents before children).
+
+    ``planar_fast_path=False`` keeps a planar tree on the general 3-D path (its baseline).
+    """
     rigid_names = [j.name for j in description.rigid_joints]
     virtual_names: list[str] = []
     virtual_stiffness: list[float] = []
@@ -211,7 +214,8 @@ def compile_kinematics(description: Description) -> KinematicModel:
 
     add_link(description.base_link, -1, np.zeros(3), np.eye(3), -1, np.zeros(3))
     return KinematicModel(
-        planar=_planar_tree(bodies, len(rigid_names) + len(virtual_names)),
+        planar=(_planar_tree(bodies, len(rigid_names) + len(virtual_names))
+                if planar_fast_path else None),
         bodies=tuple(bodies),
         joint_names=tuple(rigid_names + virtual_names),
         n_rigid=len(rigid_names),

@@ -38,9 +38,11 @@ class MeasuredThrusterPose:
 class RobotModel:
     """Immutable: the body tree, the loop, the thrusters' mounts and the allocation layout."""
 
-    def __init__(self, description: Description) -> None:
+    def __init__(self, description: Description, planar_fast_path: bool = True) -> None:
+        """``planar_fast_path=False`` takes the general 3-D path even for a planar robot
+        (forward kinematics body by body, 6-D closure residual): the benchmark's baseline."""
         self.description = description
-        self.kinematics: KinematicModel = compile_kinematics(description)
+        self.kinematics: KinematicModel = compile_kinematics(description, planar_fast_path)
         self.loop: LoopStructure | None = compile_loop(description, self.kinematics)
         self.layout: ThrustLayout = thrust_layout(description)
         mounts = []

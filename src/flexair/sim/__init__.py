@@ -2,6 +2,6 @@
 
 Data flow: ``flexchain`` (one flexible link as a hinge chain) -> ``builder`` (Description ->
 MjModel) -> ``plant`` (owns MjData: commands in, sensors and true state out). ``physics`` holds
-the integrator choice, ``beam_theory`` the closed-form checks, ``integrator_study`` the
-measurements.
+the integrator choice, ``beam_theory`` the closed-form checks (the integrator measurements are
+in ``flexair.bench.integrator_study``).
 """

@@ -1,7 +1,7 @@
 """A clamped hinge-chain cantilever with an optional tip body: the chain's test and study rig.
 
 Used by the tests (free-vibration frequencies and static deflection against beam theory) and by
-``flexair.sim.integrator_study`` (stability, numerical damping and speed of the integrators).
+``flexair.bench.integrator_study`` (stability, numerical damping and speed of the integrators).
 """
 
 from __future__ import annotations
@@ -109,3 +109,24 @@ def free_vibration(
         t[k] = data.time
         x[k] = tip_response(cantilever, data, direction)
     return t, x
+
+
+def static_tip_deflection_m(spec: FlexChainSpec, direction: str, force_n: float,
+                            settle_s: float = 8.0) -> float:
+    """Tip displacement of the massive chain under a constant tip force, once at rest.
+
+    The chain is given heavy damping (zeta 0.7) so it settles; the force is applied at the tip
+    site as a body force plus the moment that moves it from the CoM to the tip.
+    """
+    rig = build_cantilever(spec.with_(damping_ratio=0.7))
+    m = rig.model
+    d = mujoco.MjData(m)
+    axis = {"horizontal": 1, "vertical": 2}[direction]
+    force = np.zeros(3)
+    force[axis] = force_n
+    for _ in range(int(settle_s / m.opt.timestep)):
+        arm = d.site_xpos[rig.tip_site_id] - d.xipos[rig.tip_body_id]
+        d.xfrc_applied[rig.tip_body_id, :3] = force
+        d.xfrc_applied[rig.tip_body_id, 3:] = np.cross(arm, force)
+        mujoco.mj_step(m, d)
+    return float(tip_response(rig, d, direction))

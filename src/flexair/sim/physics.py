@@ -1,15 +1,15 @@
 """Global MuJoCo options of every flexair model: integrator, timestep, solver, contact defaults.
 
-Why ``discrete`` at 1 ms (measured by ``python -m flexair.sim.integrator_study``): PLA leaf springs
-put hinge-chain modes from a fraction of a hertz (soft horizontal bending) to kilohertz (stiff
-vertical bending / torsion of short segments). Explicit Euler, ``implicitfast`` and ``RK4`` treat
-joint springs explicitly and diverge at 1 ms once omega_max h > 2. ``discrete`` is the one MuJoCo 4
-integrator implicit in position (effective metric M + hD + h^2 K, K including joint springs and
-actuator kp), so it is stable at any step. Its price is backward-Euler numerical damping of a mode
-of frequency f: zeta_num ~ pi f h (0.9 % at 3 Hz, 1 ms; 0.45 % at 0.5 ms), and a small frequency
-drop ~ (omega h)^2 / 3. The paper's modes of interest are 2-4 Hz, so 1 ms keeps their added damping
-below the 2 % structural damping of the chains. Joint springs and damping stay implicit, so the
-step is limited only by contact/solver accuracy and by the 200 Hz controller.
+Why ``discrete`` at 1 ms (measured by ``python -m flexair.bench.integrator_study``): PLA leaf
+springs put hinge-chain modes from a fraction of a hertz (soft horizontal bending) to kilohertz
+(stiff vertical bending / torsion of short segments). Explicit Euler, ``implicitfast`` and ``RK4``
+treat joint springs explicitly and diverge at 1 ms once omega_max h > 2. ``discrete`` is the one
+MuJoCo 4 integrator implicit in position (effective metric M + hD + h^2 K, K including joint
+springs and actuator kp), so it is stable at any step. Its price is backward-Euler numerical
+damping of a mode of frequency f: zeta_num ~ pi f h (0.9 % at 3 Hz, 1 ms; 0.45 % at 0.5 ms), and a
+small frequency drop ~ (omega h)^2 / 3. The paper's modes of interest are 2-4 Hz, so 1 ms keeps
+their added damping below the 2 % structural damping of the chains. Joint springs and damping stay
+implicit, so the step is limited only by contact/solver accuracy and by the 200 Hz controller.
 
 Solver ``pgs`` with a ``dense`` Jacobian: the loop weld couples every DOF of the loop, so Newton's
 Hessian factor is dense (76 DOF for the loop-link); PGS only works on the few constraint rows.

@@ -9,22 +9,11 @@ so the ratio is meaningful on a noisy machine.
 from __future__ import annotations
 
 import time
-from dataclasses import replace
 
 import numpy as np
 
 from flexair.description import load_robot
 from flexair.model.robot import ModelState, RobotModel
-
-
-def _general_model(model: RobotModel) -> RobotModel:
-    """A copy of ``model`` forced onto the general (non-planar) code path."""
-    general = object.__new__(RobotModel)
-    general.__dict__.update(model.__dict__)
-    general.kinematics = replace(model.kinematics, planar=None)
-    if model.loop is not None:
-        general.loop = replace(model.loop, planar=False)
-    return general
 
 
 def _stream(n: int) -> list[dict[str, float]]:
@@ -44,12 +33,13 @@ def time_updates(state: ModelState, stream: list[dict[str, float]]) -> np.ndarra
 
 
 def run_model_benchmark(robot: str = "loop-link", updates: int = 2000) -> dict:
-    model = RobotModel(load_robot(robot))
+    description = load_robot(robot)
+    model = RobotModel(description)
     stream = _stream(updates)
     results = {}
     seed_state = ModelState(model).update(stream[0])
     for label, variant in (("planar fast path", model), ("general 3-D path (baseline)",
-                                                          _general_model(model))):
+                                                          RobotModel(description, False))):
         state = ModelState(variant)
         # both start warm from the same closed shape, as in flight (the general path's cold
         # start cannot tell an O shape from a figure eight)

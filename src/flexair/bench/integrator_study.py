@@ -1,6 +1,6 @@
 """Integrator study: stability, numerical damping, frequency accuracy and speed of the plant.
 
-Run ``python -m flexair.sim.integrator_study`` (about a minute; ``--quick`` skips the robots).
+Run ``python -m flexair.bench.integrator_study`` (about a minute; ``--quick`` skips the robots).
 It prints markdown tables: which MuJoCo integrators survive stiff PLA hinge chains at 1 ms and
 0.5 ms, the damping ratio the chosen ``discrete`` integrator adds to undamped first modes against
 its backward-Euler prediction, the cantilever frequency check, and real-time factors of the
@@ -17,7 +17,11 @@ import mujoco
 import numpy as np
 
 from flexair.sim.beam_theory import cantilever_tip_deflection_m
-from flexair.sim.cantilever import build_cantilever, free_vibration, tip_response
+from flexair.sim.cantilever import (
+    build_cantilever,
+    free_vibration,
+    static_tip_deflection_m,
+)
 from flexair.sim.flexchain import FlexChainSpec
 from flexair.sim.physics import PhysicsOptions, numerical_damping_ratio
 from flexair.sim.signals import peak_decay_damping_ratio, zero_crossing_frequency_hz
@@ -104,27 +108,6 @@ def static_table() -> list[str]:
         rows.append(f"| {direction} | {ref * 1e3:.3f} | {delta * 1e3:.3f} | "
                     f"{100 * (delta / ref - 1):+.2f} % |")
     return rows
-
-
-def static_tip_deflection_m(spec: FlexChainSpec, direction: str, force_n: float,
-                            settle_s: float = 8.0) -> float:
-    """Tip displacement of the massive chain under a constant tip force, once at rest.
-
-    The chain is given heavy damping (zeta 0.7) so it settles; the force is applied at the tip
-    site as a body force plus the moment that moves it from the CoM to the tip.
-    """
-    rig = build_cantilever(spec.with_(damping_ratio=0.7))
-    m = rig.model
-    d = mujoco.MjData(m)
-    axis = {"horizontal": 1, "vertical": 2}[direction]
-    force = np.zeros(3)
-    force[axis] = force_n
-    for _ in range(int(settle_s / m.opt.timestep)):
-        arm = d.site_xpos[rig.tip_site_id] - d.xipos[rig.tip_body_id]
-        d.xfrc_applied[rig.tip_body_id, :3] = force
-        d.xfrc_applied[rig.tip_body_id, 3:] = np.cross(arm, force)
-        mujoco.mj_step(m, d)
-    return float(tip_response(rig, d, direction))
 
 
 def speed_table(duration_s: float = 5.0) -> list[str]:
