@@ -15,8 +15,14 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "spectrum of thrust5's command lambda5 and its roll psi_roll over a time window, and the "
         "dominant peak in a frequency band. LOG is a run folder (flexair sim) or an MCAP file, "
         "flexair's or a real flight's with the channel /flexair/thrust5 (fields lambda5, "
-        "psi_roll; see flexair.io.mcap_log).")
-    parser.add_argument("log", metavar="LOG", help="run folder (log.npz + run.json) or .mcap")
+        "psi_roll; see flexair.io.mcap_log), or a ROS bag (ROS 1 .bag, ROS 2 bag folder or MCAP; "
+        "needs the 'ros' extra) read through a topic mapping (see flexair.ros.mapping).")
+    parser.add_argument("log", metavar="LOG",
+                        help="run folder (log.npz + run.json), .mcap, or a ROS 1/2 bag")
+    parser.add_argument("--mapping", default=None, metavar="NAME|FILE",
+                        help="for a ROS bag: which topics carry lambda5 and thrust5's pose "
+                        "(built-in: jsk-aerial-robot, flexair; default: the one whose topics "
+                        "the bag has)")
     parser.add_argument("--window", nargs=2, type=float, metavar=("T0", "T1"), default=None,
                         help="analysis window in s (default: the scenario's analysis window, "
                         "else settle time to the end; a flight without scenario: all of it)")
@@ -28,7 +34,14 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    log = load_flight(args.log)
+    from flexair.ros.bag import is_ros_bag
+
+    if is_ros_bag(args.log):
+        from flexair.ros.bag import choose_mapping, read_bag
+
+        log = read_bag(args.log, choose_mapping(args.log, args.mapping))
+    else:
+        log = load_flight(args.log)
     window = tuple(args.window) if args.window else None
     result = analyse_flight(log, window=window, band=tuple(args.band))
     if args.json:

@@ -1,0 +1,250 @@
+"""ROS bags as flexair flights: ROS 1 ``.bag``, ROS 2 bags (sqlite3 or MCAP storage).
+
+The bag is read with rosbags' reader and its type system (the bag's own message definitions,
+else the stores of ``flexair.ros.types`` with the authors' types); a ``Mapping`` says which topic
+and field carry lambda5, thrust5's pose, the base pose and the joints. The result is a
+``FlightLog`` with the columns ``flexair.io.flight`` analyses (``t``, ``lambda5``,
+``psi_roll_true``, and ``position_true``/``rotation_true``/``joints_measured`` when mapped), so
+a real flight is measured exactly as a simulated one.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from flexair.errors import FlexairError
+from flexair.ros.mapping import Mapping
+from flexair.ros.types import require_rosbags, typestore
+from flexair.sim.log import FlightLog
+
+POSE_PATHS = {  # message type -> attribute path of its geometry_msgs/Pose-like part
+    "geometry_msgs/msg/PoseStamped": ("pose",),
+    "geometry_msgs/msg/PoseWithCovarianceStamped": ("pose", "pose"),
+    "nav_msgs/msg/Odometry": ("pose", "pose"),
+    "geometry_msgs/msg/TransformStamped": ("transform",),
+}
+
+
+def is_ros_bag(path: str | Path) -> bool:
+    """A ROS 1 ``.bag``, a ROS 2 bag folder (metadata.yaml) or a ROS 2 MCAP file."""
+    path = Path(path)
+    if path.suffix == ".bag" and path.is_file():
+        return True
+    if path.is_dir():
+        return (path / "metadata.yaml").is_file()
+    if path.suffix == ".db3" and path.is_file():
+        return True
+    if path.suffix.lower() == ".mcap" and path.is_file():
+        if (path.parent / "metadata.yaml").is_file():
+            return True
+        return _mcap_profile(path) == "ros2"
+    return False
+
+
+def _mcap_profile(path: Path) -> str:
+    from mcap.reader import make_reader
+
+    try:
+        with open(path, "rb") as handle:
+            return make_reader(handle).get_header().profile
+    except Exception:  # not a readable MCAP: let the caller's own reader say why
+        return ""
+
+
+def _bag_path(path: Path) -> Path:
+    """What rosbags opens: the .bag file, or the ROS 2 bag's folder (or its lone MCAP)."""
+    if path.is_file() and path.suffix != ".bag" and (path.parent / "metadata.yaml").is_file():
+        return path.parent
+    return path
+
+
+@dataclass
+class _Series:
+    t_ns: list[int] = field(default_factory=list)
+    values: list = field(default_factory=list)
+
+    def times(self, origin_ns: int) -> np.ndarray:
+        return (np.array(self.t_ns, dtype=np.int64) - origin_ns) * 1e-9
+
+
+def read_bag(path: str | Path, mapping: Mapping) -> FlightLog:
+    """The mapped signals of a ROS bag as a FlightLog on the thrust topic's clock."""
+    require_rosbags()
+    from rosbags.highlevel import AnyReader, AnyReaderError
+
+    path = Path(path)
+    if not path.exists():
+        raise FlexairError(f"{path}: no such bag")
+    ros_version = 1 if path.suffix == ".bag" else 2
+    series: dict[str, _Series] = {t: _Series() for t in mapping.topics}
+    joint_names: list[str] = []
+    try:
+        with AnyReader([_bag_path(path)], default_typestore=typestore(ros_version)) as reader:
+            by_topic = {c.topic: c for c in reader.connections}
+            missing = [t for t in (mapping.thrust.topic, mapping.thrust5_pose) if t not in by_topic]
+            if missing:
+                raise FlexairError(f"{path.name}: mapping {mapping.name!r} needs topic "
+                                   f"{missing[0]}, not in the bag (it has: "
+                                   f"{', '.join(sorted(by_topic)) or 'no topics'})")
+            for pose_topic in (mapping.thrust5_pose, mapping.pose):
+                if pose_topic in by_topic and by_topic[pose_topic].msgtype not in POSE_PATHS:
+                    raise FlexairError(f"{path.name}: {pose_topic} is a "
+                                       f"{by_topic[pose_topic].msgtype}, expected one of "
+                                       f"{', '.join(POSE_PATHS)}")
+            connections = [by_topic[t] for t in mapping.topics if t in by_topic]
+            for connection, log_ns, raw in reader.messages(connections=connections):
+                message = reader.deserialize(raw, connection.msgtype)
+                topic = connection.topic
+                s = series[topic]
+                s.t_ns.append(_stamp_ns(message, log_ns, mapping.stamp))
+                if topic == mapping.thrust.topic:
+                    s.values.append(_thrust(message, mapping, path.name))
+                if topic in (mapping.thrust5_pose, mapping.pose):
+                    s.values.append(_pose(message, POSE_PATHS[connection.msgtype]))
+                if topic == mapping.joints:
+                    joint_names = joint_names or list(message.name)
+                    s.values.append(_joints(message, joint_names))
+    except AnyReaderError as error:
+        raise FlexairError(f"{path.name}: cannot read the bag: {error}") from None
+    return _flight(path, mapping, series, joint_names, ros_version)
+
+
+def _attribute(message, dotted: str, where: str):
+    value = message
+    for part in dotted.split("."):
+        if not hasattr(value, part):
+            raise FlexairError(f"{where}: the message has no field {dotted!r}")
+        value = getattr(value, part)
+    return value
+
+
+def _thrust(message, mapping: Mapping, bag: str) -> float:
+    source = mapping.thrust
+    where = f"{bag}: {source.topic}"
+    value = _attribute(message, source.field, where)
+    if source.name is not None:
+        names = list(_attribute(message, source.names_field, where))
+        if source.name not in names:
+            raise FlexairError(f"{where}: no element named {source.name!r} in "
+                               f"{source.names_field} ({', '.join(names)})")
+        value = value[names.index(source.name)]
+    elif source.index is not None:
+        if np.ndim(value) != 1 or source.index >= len(value):
+            raise FlexairError(f"{where}: {source.field} has no element {source.index}")
+        value = value[source.index]
+    return float(value)
+
+
+def _pose(message, path: tuple[str, ...]) -> np.ndarray:
+    pose = message
+    for part in path:
+        pose = getattr(pose, part)
+    p = pose.translation if hasattr(pose, "translation") else pose.position
+    q = pose.rotation if hasattr(pose, "rotation") else pose.orientation
+    return np.array([p.x, p.y, p.z, q.x, q.y, q.z, q.w], dtype=float)
+
+
+def _joints(message, names: list[str]) -> np.ndarray:
+    values = dict(zip(message.name, np.asarray(message.position, dtype=float), strict=False))
+    return np.array([values.get(n, np.nan) for n in names])
+
+
+def _stamp_ns(message, log_ns: int, stamp: str) -> int:
+    header = getattr(message, "header", None)
+    if stamp == "header" and header is not None:
+        return int(header.stamp.sec) * 1_000_000_000 + int(header.stamp.nanosec)
+    return int(log_ns)
+
+
+def rotation_of(quaternion_xyzw: np.ndarray) -> np.ndarray:
+    """Rotation matrices (n, 3, 3) of unit quaternions (n, 4) given as x, y, z, w."""
+    q = np.asarray(quaternion_xyzw, dtype=float)
+    q = q / np.linalg.norm(q, axis=-1, keepdims=True)
+    x, y, z, w = q[..., 0], q[..., 1], q[..., 2], q[..., 3]
+    return np.stack([
+        np.stack([1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)], -1),
+        np.stack([2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)], -1),
+        np.stack([2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)], -1),
+    ], -2)
+
+
+def _on_clock(s: _Series, origin_ns: int, t: np.ndarray, angles: bool = False) -> np.ndarray:
+    times = s.times(origin_ns)
+    values = np.asarray(s.values, dtype=float)
+    order = np.argsort(times, kind="stable")
+    times, values = times[order], values[order]
+    if angles:
+        values = np.unwrap(values)
+    if values.ndim == 1:
+        return np.interp(t, times, values)
+    return np.stack([np.interp(t, times, values[:, j]) for j in range(values.shape[1])], 1)
+
+
+def _flight(path: Path, mapping: Mapping, series: dict[str, _Series], joint_names: list[str],
+            ros_version: int) -> FlightLog:
+    thrust = series[mapping.thrust.topic]
+    t5 = series[mapping.thrust5_pose]
+    if len(thrust.t_ns) < 2 or not t5.t_ns:
+        raise FlexairError(f"{path.name}: fewer than two {mapping.thrust.topic} messages or no "
+                           f"{mapping.thrust5_pose} message")
+    order = np.argsort(np.array(thrust.t_ns), kind="stable")
+    origin = int(np.array(thrust.t_ns)[order][0])
+    t = thrust.times(origin)[order]
+    r5 = rotation_of(np.asarray(t5.values)[:, 3:])
+    psi = _Series(t5.t_ns, list(np.arctan2(r5[:, 2, 1], r5[:, 2, 2])))
+    columns = {"t": t, "lambda5": np.asarray(thrust.values, dtype=float)[order],
+               "psi_roll_true": _on_clock(psi, origin, t, angles=True)}
+    if mapping.pose and series[mapping.pose].t_ns:
+        base = _on_clock(series[mapping.pose], origin, t)
+        columns["position_true"] = base[:, :3]
+        columns["rotation_true"] = rotation_of(base[:, 3:]).reshape(len(t), 9)
+    if mapping.joints and series[mapping.joints].t_ns:
+        columns["joints_measured"] = _on_clock(series[mapping.joints], origin, t)
+    steps = np.diff(t)
+    log = FlightLog(meta={
+        "robot": mapping.robot or mapping.name,
+        "source": f"ROS {ros_version} bag {path.name} (mapping {mapping.name})",
+        "flexible_thruster": mapping.thrust.name or "thrust5",
+        "rigid_joints": joint_names,
+        "control_rate_hz": float(1.0 / np.median(steps)) if np.all(steps > 0) else 0.0,
+    })
+    log.columns = {name: list(values) for name, values in columns.items()}
+    return log
+
+
+
+
+
+def bag_topics(path: str | Path) -> set[str]:
+    """The topics a bag holds (read from its index, not its messages)."""
+    require_rosbags()
+    from rosbags.highlevel import AnyReader, AnyReaderError
+
+    path = Path(path)
+    ros_version = 1 if path.suffix == ".bag" else 2
+    try:
+        with AnyReader([_bag_path(path)], default_typestore=typestore(ros_version)) as reader:
+            return {c.topic for c in reader.connections}
+    except AnyReaderError as error:
+        raise FlexairError(f"{path.name}: cannot read the bag: {error}") from None
+
+
+def choose_mapping(path: str | Path, requested: str | None = None) -> Mapping:
+    """The requested mapping, else the first built-in one whose topics the bag has."""
+    from flexair.ros.mapping import builtin_mapping_names, load_mapping
+
+    if requested:
+        return load_mapping(requested)
+    topics = bag_topics(path)
+    for name in builtin_mapping_names():
+        mapping = load_mapping(name)
+        if {mapping.thrust.topic, mapping.thrust5_pose} <= topics:
+            return mapping
+    raise FlexairError(f"{Path(path).name}: no built-in mapping fits its topics "
+                       f"({', '.join(sorted(topics)) or 'none'}); write one and pass "
+                       "--mapping FILE (format: flexair.ros.mapping)")
+
+__all__ = ["POSE_PATHS", "bag_topics", "choose_mapping", "is_ros_bag", "read_bag", "rotation_of"]

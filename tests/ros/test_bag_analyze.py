@@ -1,0 +1,109 @@
+"""flexair analyze on ROS bags: the same peaks as on the equivalent flexair log."""
+
+import json
+
+import numpy as np
+import pytest
+
+pytest.importorskip("rosbags")
+
+from flexair.io.synthetic import synthetic_flight  # noqa: E402
+from flexair.ros.bag import is_ros_bag, read_bag  # noqa: E402
+from flexair.ros.mapping import load_mapping, parse_mapping  # noqa: E402
+
+from .bagmaker import write_bag  # noqa: E402
+
+WINDOW = ["--window", "1", "8"]
+BAGS = {  # name -> (style, ROS version, storage)
+    "ros1-authors-types.bag": ("jsk", 1, None),
+    "ros2-sqlite3": ("flexair", 2, "sqlite3"),
+    "ros2-mcap": ("flexair", 2, "mcap"),
+    "ros2-authors-types-mcap": ("jsk", 2, "mcap"),
+}
+
+
+@pytest.fixture(scope="module")
+def injected(loop_description):
+    """A flight with an injected 2.5 Hz oscillation: lambda5 0.4 N, psi_roll 0.015 rad."""
+    return synthetic_flight(loop_description, duration_s=8.0, frequency_hz=2.5,
+                            lambda5_amplitude_n=0.4, psi_roll_amplitude_rad=0.015)
+
+
+@pytest.fixture(scope="module")
+def bags(tmp_path_factory, injected):
+    folder = tmp_path_factory.mktemp("bags")
+    return {name: write_bag(injected, folder / name, style, version, storage or "sqlite3")
+            for name, (style, version, storage) in BAGS.items()}
+
+
+def _peaks(out: str) -> list[str]:
+    return [line.split("rms")[0].strip() for line in out.splitlines()
+            if line.strip().startswith(("lambda5", "psi_roll"))]
+
+
+@pytest.mark.parametrize("name", list(BAGS))
+def test_analyze_prints_the_same_peaks_on_a_bag_as_on_its_flexair_log(
+        name, bags, injected, tmp_path, cli, capsys):
+    run = tmp_path / "run"
+    injected.save(run)
+    assert cli(["analyze", str(run), *WINDOW]) == 0
+    from_log = capsys.readouterr().out
+    assert cli(["analyze", str(bags[name]), *WINDOW]) == 0
+    from_bag = capsys.readouterr().out
+    assert len(_peaks(from_log)) == 2
+    assert _peaks(from_bag) == _peaks(from_log), (from_log, from_bag)
+
+
+@pytest.mark.parametrize("name", list(BAGS))
+def test_the_bag_recovers_the_injected_frequency_and_amplitude(name, bags, cli, capsys):
+    assert cli(["analyze", str(bags[name]), *WINDOW, "--json"]) == 0
+    signals = json.loads(capsys.readouterr().out)["signals"]
+    assert signals["lambda5"]["peak_frequency_hz"] == pytest.approx(2.5, abs=0.15)
+    assert signals["psi_roll"]["peak_frequency_hz"] == pytest.approx(2.5, abs=0.15)
+    assert signals["lambda5"]["peak_amplitude"] == pytest.approx(0.4, rel=0.1)
+    assert signals["psi_roll"]["peak_amplitude"] == pytest.approx(0.015, rel=0.1)
+
+
+def test_bag_signals_equal_the_logs_columns(bags, injected):
+    log = read_bag(bags["ros2-sqlite3"], load_mapping("flexair"))
+    a, b = injected.arrays(), log.arrays()
+    np.testing.assert_allclose(b["t"], a["t"], atol=1e-9)
+    np.testing.assert_allclose(b["lambda5"], a["thrust_cmd"][:, 4], rtol=1e-12)
+    np.testing.assert_allclose(b["psi_roll_true"], a["psi_roll_true"], atol=1e-12)
+    np.testing.assert_allclose(b["position_true"], a["position_true"], atol=1e-12)
+    np.testing.assert_allclose(b["joints_measured"], a["joints_measured"], atol=1e-12)
+    authors = read_bag(bags["ros1-authors-types.bag"], load_mapping("jsk-aerial-robot"))
+    np.testing.assert_allclose(authors.array("lambda5"), a["thrust_cmd"][:, 4], rtol=1e-6)
+
+
+def test_the_authors_ros1_bag_carries_their_message_type(bags):
+    from rosbags.highlevel import AnyReader
+
+    with AnyReader([bags["ros1-authors-types.bag"]]) as reader:
+        types = {c.topic: (c.msgtype, c.digest) for c in reader.connections}
+    # ROS 1's md5sum of spinal/FourAxisCommand (float32[3] angles, float32[] base_thrust)
+    assert types["/robot/four_axes/command"] == ("spinal/msg/FourAxisCommand",
+                                                 "058c4b50fedc70ca5454fb118cb70947")
+
+
+def test_bags_are_recognised_and_other_files_are_not(bags, tmp_path, synthetic_log):
+    from flexair.io.mcap_log import write_mcap
+
+    assert all(is_ros_bag(path) for path in bags.values())
+    assert not is_ros_bag(write_mcap(synthetic_log, tmp_path / "flexair.mcap"))
+    assert not is_ros_bag(tmp_path)
+
+
+def test_mapping_errors_are_one_line(bags, cli, capsys, tmp_path):
+    bad = tmp_path / "bad.toml"
+    bad.write_text('name = "x"\n[thrust]\ntopic = "/a"\nfield = "effort"\n'
+                   '[thrust5_pose]\ntopic = "/b"\n')
+    assert cli(["analyze", str(bags["ros2-mcap"]), "--mapping", str(bad)]) == 2
+    err = capsys.readouterr().err
+    assert "exactly one of index" in err and len(err.strip().splitlines()) == 1
+    bad.write_text('name = "x"\n[thrust]\ntopic = "/nope"\nfield = "effort"\nindex = 0\n'
+                   '[thrust5_pose]\ntopic = "/b"\n')
+    assert cli(["analyze", str(bags["ros2-mcap"]), "--mapping", str(bad)]) == 2
+    assert "/nope, not in the bag" in capsys.readouterr().err
+    with pytest.raises(Exception, match="unknown key"):
+        parse_mapping('name = "x"\ncolour = 1\n')
