@@ -40,6 +40,7 @@ import numpy as np
 from flexair.description import Description, FlexibleLink, Joint, RigidLink, rpy_matrix
 from flexair.errors import DescriptionError, SimulationError
 from flexair.model.mass import combine_parts
+from flexair.sim.belt import BeltDrives, BeltSpec
 from flexair.sim.flexchain import FlexChain, FlexChainSpec, add_flex_chain
 from flexair.sim.physics import PhysicsOptions, apply_physics_options
 from flexair.sim.world import (
@@ -80,6 +81,9 @@ class SimSettings:
     sim_segments: dict | None = None
     ground_friction: float = 0.8
     robot_friction: float = 0.6
+    # timing-belt drives of rigid joints (``flexair.sim.belt``): {"joints": [...], "teeth": n,
+    # "skip_torque_n_m": T}; None: plain position servos
+    belt: dict | None = None
 
     @classmethod
     def from_description(cls, description: Description, **overrides: object) -> SimSettings:
@@ -92,6 +96,37 @@ class SimSettings:
                 value = tuple(value)
             values[key] = value
         return cls(**values)
+
+    def belt_drives(self, description: Description) -> BeltDrives | None:
+        """The belt-driven rigid joints (None if the robot has none); checked against it."""
+        if not self.belt:
+            return None
+        belt = dict(self.belt)
+        unknown = set(belt) - {"joints", "teeth", "skip_torque_n_m"}
+        if unknown:
+            raise DescriptionError(f"{description.name}: sim.belt.{sorted(unknown)[0]}: "
+                                   "unknown key")
+        rigid = [j.name for j in description.rigid_joints]
+        names = list(belt.get("joints", rigid))
+        missing = [n for n in names if n not in rigid]
+        if missing:
+            raise DescriptionError(f"{description.name}: sim.belt.joints: no revolute joint "
+                                   f"{missing[0]!r}")
+        try:
+            spec = BeltSpec(int(belt["teeth"]), float(belt["skip_torque_n_m"]),
+                            float(self.joint_kp_n_m_rad))
+        except KeyError as error:
+            raise DescriptionError(f"{description.name}: sim.belt: missing "
+                                   f"{error.args[0]!r}") from None
+        except (TypeError, ValueError) as error:
+            raise DescriptionError(f"{description.name}: sim.belt: {error}") from None
+        by_name = {j.name: j for j in description.rigid_joints}
+        torque = [by_name[n].max_torque_n_m for n in names]
+        try:
+            return BeltDrives(np.array([rigid.index(n) for n in names]), [spec] * len(names),
+                              np.array(torque))
+        except ValueError as error:
+            raise DescriptionError(f"{description.name}: sim.belt: {error}") from None
 
 
 @dataclass
@@ -537,12 +572,18 @@ class _Builder:
 
     # -- actuators, constraints, sensors ----------------------------------------------------
     def add_actuators(self) -> None:
+        belts = self.s.belt_drives(self.d)
+        belted = ({self.d.rigid_joints[i].name for i in belts.index} if belts else set())
         for joint in self.d.rigid_joints:
             act = self.spec.add_actuator(name=f"{joint.name}_servo", target=joint.name,
                                          trntype=mujoco.mjtTrn.mjTRN_JOINT)
             act.set_to_position(kp=self.s.joint_kp_n_m_rad, dampratio=self.s.joint_dampratio)
             act.forcelimited = mujoco.mjtLimited.mjLIMITED_TRUE
-            act.forcerange = [-joint.max_torque_n_m, joint.max_torque_n_m]
+            # a belt drive's torque is bounded by its tooth profile (flexair.sim.belt); the
+            # range only caps damping spikes
+            limit = (2.0 * float(belts.skip.max()) if joint.name in belted
+                     else joint.max_torque_n_m)
+            act.forcerange = [-limit, limit]
             act.ctrllimited = mujoco.mjtLimited.mjLIMITED_TRUE
             act.ctrlrange = [joint.lower_rad, joint.upper_rad]
         for thruster in self.d.thrusters:

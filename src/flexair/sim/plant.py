@@ -124,6 +124,8 @@ class Plant:
         self._gimbal_speed = np.array([description.thruster(t).gimbal_speed_rad_s
                                        for t in b.vectoring])
         self._joint_target = np.array([j.initial_rad for j in self._rigid])
+        self._belts = settings.belt_drives(description)
+        self._servo = self._joint_target.copy()  # the servos' rate-limited targets (motor side)
         self._gimbal_target = np.zeros(len(b.vectoring))
         self._bend_target = np.zeros(len(b.tendon_links))
         self._thrust = np.zeros(len(b.thrusters))
@@ -195,6 +197,7 @@ class Plant:
     def _write_servo_ctrl(self, joints: np.ndarray, gimbals: np.ndarray, bend: np.ndarray) -> None:
         b = self.built
         self.data.ctrl[b.rigid_act] = joints
+        self._servo = np.array(joints, dtype=float)
         self.data.ctrl[b.gimbal_act] = gimbals
         self.data.ctrl[b.tendon_act] = bend
 
@@ -343,10 +346,13 @@ class Plant:
             k_chunk = min(chunk, end - self._step)
             span = k_chunk * self.dt
             ctrl = d.ctrl
-            joints = ctrl[b.rigid_act]
+            joints = self._servo
             limit = self._max_speed * span
-            ctrl[b.rigid_act] = joints + np.minimum(np.maximum(self._joint_target - joints,
-                                                               -limit), limit)
+            servo = joints + np.minimum(np.maximum(self._joint_target - joints, -limit), limit)
+            if self._belts is not None:  # a geared servo stalls rather than being back-driven
+                servo = self._belts.stall(servo, joints, d.qpos[b.rigid_qpos])
+            self._servo = servo
+            ctrl[b.rigid_act] = servo
             if b.vectoring:
                 gimbals = ctrl[b.gimbal_act]
                 limit = self._gimbal_speed * span
@@ -360,7 +366,13 @@ class Plant:
             chunk_end = self._step + k_chunk
             while self._step < chunk_end:
                 k = min(chunk_end, self._next_record) - self._step
-                if k > 0:
+                if k > 0 and self._belts is not None:  # the tooth profile, every step
+                    for _ in range(k):
+                        ctrl[b.rigid_act] = self._belts.actuator_ctrl(d.qpos[b.rigid_qpos],
+                                                                      self._servo)
+                        mujoco.mj_step(m, d)
+                    self._step += k
+                elif k > 0:
                     mujoco.mj_step(m, d, k)
                     self._step += k
                 if self._step == self._next_record:
@@ -392,8 +404,25 @@ class Plant:
         if t is not None and abs(t - self.time_s) > 0.5 * self.dt:
             raise SimulationError(f"sensors({t}) asked at plant time {self.time_s}")
         d, b = self.data, self.built
-        return self._suite.read(self._step, self._imu_now(), d.qpos[b.rigid_qpos],
-                                d.qpos[b.gimbal_qpos])
+        joints = d.qpos[b.rigid_qpos]
+        if self._belts is not None:  # the servo's encoder does not see skipped belt teeth
+            joints = self._belts.encoder_angle(joints, self._servo)
+        return self._suite.read(self._step, self._imu_now(), joints, d.qpos[b.gimbal_qpos])
+
+    def servo_targets_rad(self) -> np.ndarray:
+        """The rigid joints' servo targets now (rate-limited; rigid-joint order)."""
+        return self._servo.copy()
+
+    def belt_teeth_skipped(self) -> np.ndarray:
+        """Signed whole belt teeth each rigid joint sits from its servo target (0: no belt)."""
+        if self._belts is None:
+            return np.zeros(len(self._rigid))
+        return self._belts.skipped(self.data.qpos[self.built.rigid_qpos], self._servo)
+
+    @property
+    def belts(self):
+        """The belt drives (``flexair.sim.belt.BeltDrives``) or None."""
+        return self._belts
 
     def psi_roll_rad(self) -> float:
         """thrust5's roll relative to level, the paper's psi_roll (rad).

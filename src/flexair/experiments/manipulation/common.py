@@ -39,3 +39,30 @@ def fmt(value: float | None, digits: int = 3) -> str:
     if value is None or (isinstance(value, float) and not np.isfinite(value)):
         return "-"
     return f"{value:.{digits}g}"
+
+
+SEEDS = (0, 1, 2)  # full runs: every scenario over these seeds (quick: the first only)
+_RANK = {NOT_REPRODUCED: 0, PARTIAL: 1, REPRODUCED: 2}
+
+
+def seeds_for(quick: bool) -> tuple[int, ...]:
+    return SEEDS[:1] if quick else SEEDS
+
+
+def worst_over_seeds(results: list[dict], seeds: tuple[int, ...]) -> dict:
+    """One scenario's result over seeds: the first seed's measurements and figures, the verdict
+    the worst of all seeds' (one lucky seed is not a reproduction), every seed's listed."""
+    if not results:
+        raise ValueError("at least one seed is needed")
+    runs = [{"seed": seed, "verdict": r["verdict"], "reason": r["reason"]}
+            for seed, r in zip(seeds, results, strict=True)]
+    worst = min(runs, key=lambda r: _RANK.get(r["verdict"], -1))
+    counts = {v: sum(r["verdict"] == v for r in runs) for v in _RANK}
+    tally = ", ".join(f"{n} {v}" for v, n in counts.items() if n)
+    reason = (f"{len(runs)} seed(s): {tally}; worst (seed {worst['seed']}): {worst['reason']}"
+              if len(runs) > 1 else results[0]["reason"])
+    return {**results[0], "verdict": worst["verdict"], "reason": reason,
+            "simulation_outcome": reason, "seeds": runs,
+            "criterion": results[0]["criterion"] + (f"; over seeds {', '.join(map(str, seeds))}"
+                                                    " (verdict = the worst)"
+                                                    if len(runs) > 1 else "")}

@@ -7,17 +7,16 @@ swing, where a pendulum moves horizontally; it is released 0.1 s before contact 
 toward the loop's centre and its weight compensated (MuJoCo gravcomp), so during the ~0.1 s
 approach and the contact it moves as the pendulum's bob would. The string is not modelled.
 
-Belt-slip criterion, stated before the run: the belt of a rigid joint skips when the joint's
-servo has to deliver more than ``BELT_SLIP_N_M`` (the description's joint torque limit,
-itself CHOSEN); the plant's servo is force limited to the same value, so a blow that needs more
-back-drives the joint, and the peak deflection from its target is the simulated "skip".
-Torque demand = the servo's stiffness x (target - angle), its proportional term (damping
-left out), i.e. what an unlimited servo would push; at hover it is about 2 N m (loop preload).
-Flight is stable when the plant reports no failure and the base tilt stays below 0.5 rad.
-Verdict: *reproduced* if the rigid-link blow exceeds the slip torque and the flexible-link blow
-does not, with stable flight after the flexible-link blow; *partial* if both are stable and
-the flexible blow loads the joints clearly less (peak torque < 0.7 x the rigid one) without the
-rigid blow crossing the limit; *not-reproduced* otherwise.
+Belt-slip criterion, stated before the run: the rigid joints are belt driven
+(``flexair.sim.belt``, parameters CHOSEN in the robot file's ``[sim] belt``): a belt skips by
+whole teeth when the torque it must carry passes its skip torque. A joint's skip is the whole
+teeth it sits from its servo target at the end of the flight (the skip angle, deg; the encoder
+on the servo side does not see it). Flight is stable when the plant reports no failure and the
+base tilt stays below 0.5 rad. Verdict: *reproduced* if the rigid-link blow skips a belt and
+the flexible-link blow does not, with stable flight after the flexible-link blow; *partial* if
+neither skips, both flights are stable and the flexible blow loads the joints clearly less
+(peak belt torque demand < 0.7 x the rigid one); *not-reproduced* otherwise. Peak torque
+demand = the servo's stiffness x (target - angle) (what a belt that never skips would carry).
 """
 
 from __future__ import annotations
@@ -28,15 +27,19 @@ import numpy as np
 
 from flexair.control import ControllerSettings
 from flexair.description import load_robot
+from flexair.errors import FlexairError
 from flexair.experiments.manipulation.common import (
     NOT_REPRODUCED,
     PARTIAL,
     REPRODUCED,
+    seeds_for,
     status_cell,
+    worst_over_seeds,
 )
 from flexair.experiments.manipulation.flight import FlightPlan, fly, vertical_profile
 from flexair.report import Report
 from flexair.report.figures import BASELINE_COLOR, PROPOSED_COLOR, new_figure
+from flexair.sim.builder import SimSettings
 from flexair.sim.plant import PlantOptions
 from flexair.sim.world import WorldObject
 
@@ -56,7 +59,11 @@ TARGETS = {  # base-frame point hit (hover shape): the middle of link2, the midd
 
 def _fly_impact(target_base: np.ndarray, duration_s: float, seed: int) -> dict:
     robot = load_robot("loop-link")
-    slip_limit = max(j.max_torque_n_m for j in robot.rigid_joints)
+    belts = SimSettings.from_description(robot).belt_drives(robot)
+    if belts is None:
+        raise FlexairError(f"{robot.name}: impact needs belt-driven rigid joints ([sim] belt)")
+    slip_limit = float(belts.skip.min())
+    pitch_deg = float(np.degrees(belts.pitch.min()))
     ball = WorldObject("pendulum", "sphere", (RADIUS_M,), (3.0, 3.0, 1.0), mass_kg=MASS_KG,
                        rgba=(0.3, 0.3, 0.3, 1.0))
 
@@ -82,12 +89,16 @@ def _fly_impact(target_base: np.ndarray, duration_s: float, seed: int) -> dict:
             d.qvel[va:va + 6] = 0.0
             d.qvel[va:va + 3] = -SPEED_M_S * normal
         torque = d.actuator_force[b.rigid_act]
-        demand = m.actuator_gainprm[b.rigid_act, 0] * (d.ctrl[b.rigid_act]
-                                                       - d.qpos[b.rigid_qpos])
+        servo = plant.servo_targets_rad()
+        # relative to the groove the belt sits in: what the belt carries, before or after a skip
+        pitch = belts.pitch_per_joint(len(servo))
+        groove = d.qpos[b.rigid_qpos] - pitch * plant.belt_teeth_skipped()
+        demand = m.actuator_gainprm[b.rigid_act, 0] * (servo - groove)
         contact = sum(np.linalg.norm(c.force_on_robot_n) for c in plant.contact_forces()
                       if c.other_geom == "pendulum_geom")
         return {"joint_torque": torque, "joint_demand": demand,
-                "joint_deflection": d.qpos[b.rigid_qpos] - d.ctrl[b.rigid_act],
+                "joint_deflection": groove - servo,
+                "teeth_skipped": plant.belt_teeth_skipped(),
                 "impact_force": contact}
 
     plan = FlightPlan(duration_s, vertical_profile(()), objects=(ball,))
@@ -102,6 +113,10 @@ def _fly_impact(target_base: np.ndarray, duration_s: float, seed: int) -> dict:
     peak_demand = float(demand[after].max()) if after.any() else None
     tilt = log.array("tilt_true")
     stable = result.status == "ok" and bool(tilt.max() < TILT_OK_RAD)
+    teeth = log.array("teeth_skipped")
+    skipped_end = (teeth[-1] if len(t) else np.zeros(len(log.meta["rigid_joints"])))
+    skip_deg = dict(zip(log.meta["rigid_joints"], (np.degrees(belts.pitch) * skipped_end
+                                                   ).tolist(), strict=True))
     return {
         "status": result.status, "reason": result.reason, "flown_s": result.duration_s,
         "slip_limit_n_m": slip_limit,
@@ -111,7 +126,13 @@ def _fly_impact(target_base: np.ndarray, duration_s: float, seed: int) -> dict:
         "peak_demand_per_joint_n_m": dict(zip(log.meta["rigid_joints"],
                                               demand[after].max(axis=0).tolist(), strict=True))
         if after.any() else {},
-        "belt_slips": bool(peak_demand is not None and peak_demand > slip_limit),
+        "belt_slips": bool(np.any(skipped_end != 0)),
+        "teeth_skipped_end": dict(zip(log.meta["rigid_joints"], skipped_end.tolist(),
+                                      strict=True)),
+        "skip_angle_deg": skip_deg,
+        "largest_skip_deg": float(np.abs(list(skip_deg.values())).max()),
+        "most_teeth_during_flight": float(np.abs(teeth).max()) if len(t) else 0.0,
+        "tooth_pitch_deg": pitch_deg,
         "peak_joint_deflection_deg": float(np.degrees(deflection[after].max()))
         if after.any() else None,
         "peak_impact_force_n": float(log.array("impact_force").max()) if len(t) else None,
@@ -124,10 +145,13 @@ def _fly_impact(target_base: np.ndarray, duration_s: float, seed: int) -> dict:
 
 
 def impact_verdict(rigid: dict, flexible: dict) -> tuple[str, str]:
-    text = (f"peak joint torque demand: rigid-link blow {rigid['peak_joint_torque_demand_n_m']:.2f}"
-            f" N m (deflection {rigid['peak_joint_deflection_deg']:.1f} deg), flexible-link blow "
+    text = (f"belt skip: rigid-link blow {rigid.get('largest_skip_deg', 0.0):.1f} deg, "
+            f"flexible-link blow {flexible.get('largest_skip_deg', 0.0):.1f} deg (paper: "
+            f"{PAPER_SKIP_DEG} deg on the rigid link); peak joint torque demand: rigid-link blow "
+            f"{rigid['peak_joint_torque_demand_n_m']:.2f} N m (deflection "
+            f"{rigid['peak_joint_deflection_deg']:.1f} deg), flexible-link blow "
             f"{flexible['peak_joint_torque_demand_n_m']:.2f} N m "
-            f"({flexible['peak_joint_deflection_deg']:.1f} deg); slip limit "
+            f"({flexible['peak_joint_deflection_deg']:.1f} deg); belt skip torque "
             f"{rigid['slip_limit_n_m']:g} N m; flight after the flexible blow "
             f"{'stable' if flexible['stable'] else 'not stable'}, after the rigid blow "
             f"{'stable' if rigid['stable'] else 'not stable'}")
@@ -142,7 +166,12 @@ def impact_verdict(rigid: dict, flexible: dict) -> tuple[str, str]:
     return NOT_REPRODUCED, text
 
 
-def run_impact(out_dir: str | Path, quick: bool = False, seed: int = 0) -> dict:
+def run_impact(out_dir: str | Path, quick: bool = False) -> dict:
+    seeds = seeds_for(quick)
+    return worst_over_seeds([run_impact_seed(out_dir, quick, seed) for seed in seeds], seeds)
+
+
+def run_impact_seed(out_dir: str | Path, quick: bool = False, seed: int = 0) -> dict:
     duration = RELEASE_S + (2.0 if quick else 4.0)
     cases = {label: _fly_impact(target, duration, seed) for label, target in TARGETS.items()}
     rigid, flexible = cases.values()
