@@ -30,17 +30,21 @@ def test_tooth_profile_is_the_servo_below_the_skip_torque_and_periodic():
 
 def test_belt_settings_are_checked(serial_description):
     with pytest.raises(DescriptionError, match="no revolute joint"):
-        SimSettings(belt={"joints": ["q9"], "teeth": 40, "skip_torque_n_m": 9}).belt_drives(
+        SimSettings(belt={"joints": ["q9"], "teeth": 40, "skip_torque_n_m": 9},
+                    belt_skips=True).belt_drives(
             serial_description)
     with pytest.raises(DescriptionError, match="missing"):
-        SimSettings(belt={"teeth": 40}).belt_drives(serial_description)
+        SimSettings(belt={"teeth": 40}, belt_skips=True).belt_drives(serial_description)
     assert SimSettings().belt_drives(serial_description) is None
+    off = {"joints": ["q2"], "teeth": TEETH, "skip_torque_n_m": SKIP_N_M}
+    assert SimSettings(belt=off).belt_drives(serial_description) is None  # skips not enabled
 
 
 @pytest.fixture(scope="module")
 def belt_plant(serial_description):
     belt = {"joints": ["q2"], "teeth": TEETH, "skip_torque_n_m": SKIP_N_M}
-    return Plant(serial_description, options=PlantOptions(settings={"belt": belt}))
+    return Plant(serial_description, options=PlantOptions(settings={"belt": belt,
+                                                                     "belt_skips": True}))
 
 
 def _load_q2(plant, torque_of_t, seconds: float) -> None:

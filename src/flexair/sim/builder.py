@@ -82,8 +82,10 @@ class SimSettings:
     ground_friction: float = 0.8
     robot_friction: float = 0.6
     # timing-belt drives of rigid joints (``flexair.sim.belt``): {"joints": [...], "teeth": n,
-    # "skip_torque_n_m": T}; None: plain position servos
+    # "skip_torque_n_m": T}; None: plain position servos. Their skip physics acts only with
+    # ``belt_skips`` (the impact scenario turns it on; see the robot file for why not always)
     belt: dict | None = None
+    belt_skips: bool = False
 
     @classmethod
     def from_description(cls, description: Description, **overrides: object) -> SimSettings:
@@ -99,7 +101,7 @@ class SimSettings:
 
     def belt_drives(self, description: Description) -> BeltDrives | None:
         """The belt-driven rigid joints (None if the robot has none); checked against it."""
-        if not self.belt:
+        if not self.belt or not self.belt_skips:
             return None
         belt = dict(self.belt)
         unknown = set(belt) - {"joints", "teeth", "skip_torque_n_m"}

@@ -59,7 +59,7 @@ TARGETS = {  # base-frame point hit (hover shape): the middle of link2, the midd
 
 def _fly_impact(target_base: np.ndarray, duration_s: float, seed: int) -> dict:
     robot = load_robot("loop-link")
-    belts = SimSettings.from_description(robot).belt_drives(robot)
+    belts = SimSettings.from_description(robot, belt_skips=True).belt_drives(robot)
     if belts is None:
         raise FlexairError(f"{robot.name}: impact needs belt-driven rigid joints ([sim] belt)")
     slip_limit = float(belts.skip.min())
@@ -103,7 +103,7 @@ def _fly_impact(target_base: np.ndarray, duration_s: float, seed: int) -> dict:
 
     plan = FlightPlan(duration_s, vertical_profile(()), objects=(ball,))
     result = fly(robot, plan, ControllerSettings.from_description(robot), seed=seed, hook=hook,
-                 plant_options=PlantOptions(spec_hook=gravcomp))
+                 plant_options=PlantOptions(spec_hook=gravcomp, settings={"belt_skips": True}))
     log = result.log
     t = log.array("t")
     after = t >= RELEASE_S
