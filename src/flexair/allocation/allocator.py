@@ -10,6 +10,7 @@ inside [lower, upper]: clipping is the last step of every path.
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import numpy as np
 
@@ -36,6 +37,14 @@ EQUALITY_CHECK = 1e-7
 OPTIMAL = AllocationStatus.OPTIMAL
 _NAN6 = np.full(6, np.nan)
 _NAN6.setflags(write=False)
+
+
+class PreparedQ(NamedTuple):
+    """A checked Q ready for ``Allocator.install`` (all None when Q was not finite)."""
+
+    q: np.ndarray | None
+    controlled: np.ndarray | None  # Q[rows], contiguous
+    operator: MinNormOperator | None
 
 
 def _make_backend(solver: str, structure: AllocationStructure) -> Backend:
@@ -114,23 +123,38 @@ class Allocator:
 
         Returns False (and keeps nothing of it) if Q has NaN/inf: solves then report
         INVALID_INPUT until a finite Q arrives, since no allocation is defined without one.
+        ``update(q)`` is ``install(prepare(q))``.
+        """
+        return self.install(self.prepare(q))
+
+    def prepare(self, q: np.ndarray) -> PreparedQ:
+        """The part of ``update`` that depends on Q alone (checks, the minimum-norm operator).
+
+        It reads nothing the solves change, so a model thread may prepare the next Q while the
+        control thread solves with the current one; ``install`` then hands it over cheaply.
         """
         matrix = np.asarray(q, dtype=float)
         if matrix.shape != (6, self._size):
             raise AllocationError(f"Q must have shape (6, {self._size}), got {matrix.shape}")
-        self._updated = True
         if not np.isfinite(matrix).all():
-            self._q_valid = False
-            return False
+            return PreparedQ(None, None, None)
         matrix = matrix.copy()
         matrix.setflags(write=False)
         controlled = np.ascontiguousarray(matrix[self._row_index])
-        self._operator = min_norm_operator(controlled, self._weights)
-        self._projector = self._operator.null_projector
-        self._backend.update(controlled, self._operator)
-        self._fallback.update(controlled, self._operator)
-        self._q = matrix
-        self._controlled = controlled
+        return PreparedQ(matrix, controlled, min_norm_operator(controlled, self._weights))
+
+    def install(self, prepared: PreparedQ) -> bool:
+        """Make a prepared Q the current one (False, keeping none, if it was not finite)."""
+        self._updated = True
+        if prepared.q is None:
+            self._q_valid = False
+            return False
+        self._operator = prepared.operator
+        self._projector = prepared.operator.null_projector
+        self._backend.update(prepared.controlled, prepared.operator)
+        self._fallback.update(prepared.controlled, prepared.operator)
+        self._q = prepared.q
+        self._controlled = prepared.controlled
         self._q_valid = True
         return True
 

@@ -18,10 +18,11 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from flexair.allocation import AllocationStructure, Allocator, Objective
+from flexair.control.model_update import ModelUpdate, ModelUpdater
 from flexair.control.pose import MassProperties, PoseController
 from flexair.control.types import Command, Setpoint, StateEstimate
 from flexair.description import Description
-from flexair.errors import FlexairError, LoopClosureError
+from flexair.errors import FlexairError
 from flexair.model import MeasuredThrusterPose, ModelState, RobotModel, thrust_commands
 
 
@@ -36,6 +37,9 @@ class ControllerSettings:
     weight_z: float = 1.0
     weight_y: float = 10.0
     restoring_eps: float = 0.0  # 0: the paper's exact thrust-difference objective
+    # "inline" (simulation: bit-identical for a seed) | "thread" (real-time: the model update
+    # runs on a worker thread and is handed over at a later cycle; see control.model_update)
+    model_update: str = "inline"
 
     @classmethod
     def from_description(cls, description: Description, **overrides) -> ControllerSettings:
@@ -88,6 +92,8 @@ class Controller:
             description.control, fully_actuated=len(self.model.controllable_rows) == 6
         )
         self.mass = MassProperties(self.model.total_mass_kg, np.zeros(3), np.eye(3))
+        self.updater = ModelUpdater(self.state, self.allocator.prepare,
+                                    self.settings.model_update)
         self.dt_s = 1.0 / self.settings.rate_hz
         self._last_q_time: float | None = None
         self._lambda_prev: np.ndarray | None = None
@@ -107,21 +113,23 @@ class Controller:
         joint_angles: Mapping[str, float],
         measured: Mapping[str, MeasuredThrusterPose] | None = None,
     ) -> bool:
-        """Rebuild the model and Q now. Returns False (keeping the old ones) if it fails."""
-        try:
-            self.state.update(joint_angles, measured)
-        except (LoopClosureError, np.linalg.LinAlgError):
+        """Rebuild the model and Q now, whatever the schedule. Returns False (keeping the old
+        ones) if it fails."""
+        return self._install(self.updater.compute(0.0, joint_angles, measured))
+
+    def _install(self, update: ModelUpdate) -> bool:
+        """Hand a finished model update to the allocator and the pose controller."""
+        if not update.ok:
             self._model_ok = False
             return False
-        if not np.all(np.isfinite(self.state.Q)):
-            self._model_ok = False
-            return False
-        self.allocator.update(self.state.Q)
-        self.mass = MassProperties(
-            self.model.total_mass_kg, self.state.cog_base_m.copy(), self.state.inertia_kg_m2.copy()
-        )
+        self.allocator.install(update.prepared)
+        self.mass = update.mass
         self._model_ok = True
         return True
+
+    def close(self) -> None:
+        """Stop the model thread of the ``thread`` schedule (nothing to do inline)."""
+        self.updater.close()
 
     def _q_due(self, t: float) -> bool:
         if self._last_q_time is None or self.settings.q_rate_hz is None:
@@ -143,9 +151,15 @@ class Controller:
         replace the model's p_i, u_i (the paper used motion capture for thrust5)."""
         q_updated = False
         if self._q_due(t):
-            q_updated = self.update_model(joint_angles, measured_thrusters)
+            self.updater.submit(t, joint_angles, measured_thrusters)  # no-op while one is busy
+        update = self.updater.take()  # inline: the one just submitted
+        if update is None and self.allocator.operator is None and self.updater.busy:
+            self.updater.wait()  # the first Q (thread schedule): nothing to fly with before it
+            update = self.updater.take()
+        if update is not None:
+            q_updated = self._install(update)
             if q_updated or self._last_q_time is None:
-                self._last_q_time = t
+                self._last_q_time = update.sample_time_s
         if self.allocator.operator is None:
             raise FlexairError(
                 "the model could not be built at the first cycle "
