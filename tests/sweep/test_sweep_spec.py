@@ -32,7 +32,8 @@ def error_of(text: str) -> str:
     (BASE + 'robot = "loop-link"\n' + AXES, "robot: give either experiment"),
     ('robot = "loop-link"\n' + AXES, "scenario: missing (scenarios of loop-link: hover"),
     ('robot = "loop-link"\nscenario = "bend"\n' + AXES, "scenario: unknown scenario 'bend'"),
-    ('robot = "no-such-robot"\nscenario = "hover"\n' + AXES, "robot: no robot file"),
+    ('robot = "no-such-robot"\nscenario = "hover"\n' + AXES,
+     "robot: no-such-robot: no such robot file"),
     ('experiment = "loop-objective"\narm = "thrust-min"\nduration_s = -1\n' + AXES,
      "duration_s: must be > 0"),
     ('experiment = "loop-objective"\narm = "thrust-min"\nduration_s = "long"\n' + AXES,
@@ -42,7 +43,7 @@ def error_of(text: str) -> str:
     (BASE + "[axes]\ncontroller.q_rat_hz = [1, 2]\n",
      "axes.controller.q_rat_hz: unknown setting 'q_rat_hz'"),
     (BASE + "[axes]\ncontroller.q_rate_hz = [20, -5]\n",
-     "axes.controller.q_rate_hz[1]: must be > 0, got -5"),
+     "axes.controller.q_rate_hz[1]: must be positive, got -5"),
     (BASE + '[axes]\ncontroller.objective = ["thrust", "thrust-min"]\n',
      "axes.controller.objective[1]: expected one of thrust, thrust-difference"),
     (BASE + "[axes]\nrobot.thrusters.rotor9.time_constant_s = [0.02]\n",
@@ -50,9 +51,9 @@ def error_of(text: str) -> str:
     (BASE + "[axes]\nrobot.sensors.latency = [0.01]\n",
      "axes.robot.sensors.latency: unknown sensor field 'latency'"),
     (BASE + "[axes]\nrobot.spring_scale.vertical = [1.0, 0.0]\n",
-     "axes.robot.spring_scale.vertical[1]: must be > 0"),
+     "axes.robot.spring_scale.vertical[1]: must be positive"),
     (BASE + "[axes]\nweights = [1, 2]\n", "axes.weights: unknown parameter"),
-    (BASE + "[axes]\nseed = [0, 1.5]\n", "axes.seed[1]: expected an integer >= 0"),
+    (BASE + "[axes]\nseed = [0, 1.5]\n", "axes.seed[1]: expected an integer"),
     (BASE + "[axes]\ncontroller.weight_y = 10\n",
      "axes.controller.weight_y: expected a list of values or a range table"),
     (BASE + "[axes]\ncontroller.weight_y = []\n", "axes.controller.weight_y: empty list"),
@@ -129,7 +130,7 @@ def test_the_command_prints_one_line_errors(tmp_path, capsys):
     bad.write_text(BASE + "[axes]\ncontroller.weight_y = [0]\n")
     assert standalone([str(bad)]) == 2
     err = capsys.readouterr().err.strip()
-    assert err == "flexair: error: bad.toml: axes.controller.weight_y[0]: must be > 0, got 0"
+    assert err == "flexair: error: bad.toml: axes.controller.weight_y[0]: must be positive, got 0.0"
     assert standalone([str(bad), "--backend", "local", "--address", "auto"]) == 2
     assert "--address goes with --backend ray" in capsys.readouterr().err
 

@@ -45,9 +45,12 @@ def run(args: argparse.Namespace) -> int:
         raise FlexairError("--max-frames must be at least 1")
     if args.stills < 0:
         raise FlexairError("--stills must be >= 0")
+    from flexair.commands.common import output_file
+
     source = Path(args.log)
+    out = output_file(args.out if args.out else default_output(source),
+                      [source, *(source / n for n in ("log.npz", "run.json") if source.is_dir())])
     log = load_flight(source)
-    out = Path(args.out) if args.out else default_output(source)
     width, height = args.size
     result = animate_flight(log, out, fps=args.fps, max_frames=args.max_frames,
                             renderer=args.renderer, width=width, height=height,

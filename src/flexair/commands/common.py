@@ -3,9 +3,14 @@
 from __future__ import annotations
 
 import math
+from collections.abc import Callable, Iterable
 from pathlib import Path
+from typing import Any, TypeVar
 
+from flexair import checked
 from flexair.errors import FlexairError
+
+T = TypeVar("T")
 
 
 def parse_assignments(items: list[str], option: str) -> dict[str, float]:
@@ -25,14 +30,66 @@ def parse_assignments(items: list[str], option: str) -> dict[str, float]:
     return values
 
 
-def output_dir(requested: str | None, default: Path, overwrite: bool) -> Path:
-    """The folder a command writes into; refuses to mix with a previous run's unless asked."""
+RUN_MARKER = ".flexair-run"  # written into every folder a command creates for its output
+
+
+def checked_flag(option: str, check: Callable[..., T], *args: Any, **kwargs: Any) -> T:
+    """A command-line value through ``flexair.checked`` (the bounds files use), one-line error."""
+    try:
+        return check(*args, **kwargs)
+    except checked.Invalid as error:
+        raise FlexairError(f"{option}: {error}") from None
+
+
+def output_dir(requested: str | None, default: Path, overwrite: bool, *,
+               inputs: Iterable[str | Path] = (), resume: bool = False) -> Path:
+    """The folder a command writes into; call it after every other argument is validated.
+
+    A new folder gets the marker ``.flexair-run``. An existing, non-empty folder is refused
+    unless ``overwrite`` is given *and* it carries the marker (a folder flexair made as a run:
+    nothing else is ever deleted), or ``resume`` is given and it carries the marker (a sweep
+    continues its table). A symbolic link, a file, and a folder holding one of the command's
+    ``inputs`` are refused whatever the flags."""
     out = Path(requested) if requested else default
-    if out.exists() and any(out.iterdir()) and not overwrite:
-        raise FlexairError(f"{out} already holds a previous run (use --overwrite or --out DIR)")
-    if out.exists() and overwrite:
+    option = "--out" if requested else "output folder"
+    if out.is_symlink():
+        raise FlexairError(f"{option} {out}: is a symbolic link (give the real folder)")
+    if out.exists() and not out.is_dir():
+        raise FlexairError(f"{option} {out}: is a file, not a folder")
+    resolved = out.resolve()
+    for item in inputs:
+        source = Path(item).resolve()
+        if source == resolved or resolved in source.parents:
+            raise FlexairError(f"{option} {out}: holds the input {item}; write elsewhere")
+    marked = (out / RUN_MARKER).is_file() and not (out / RUN_MARKER).is_symlink()
+    if out.exists() and any(out.iterdir()):
+        if resume and marked:
+            return out
+        if not overwrite:
+            raise FlexairError(f"{out} already holds a previous run (use --overwrite or "
+                               "--out DIR)" if marked else
+                               f"{out} is not empty and is not a flexair run folder")
+        if not marked:
+            raise FlexairError(f"{out}: not a flexair run folder (no {RUN_MARKER} marker): "
+                               "--overwrite replaces only folders flexair made; remove it "
+                               "yourself or give another --out")
         import shutil
 
         shutil.rmtree(out)
     out.mkdir(parents=True, exist_ok=True)
+    (out / RUN_MARKER).write_text("made by flexair: --overwrite may replace this folder\n",
+                                  encoding="utf-8")
     return out
+
+
+def output_file(requested: str | Path, inputs: Iterable[str | Path] = ()) -> Path:
+    """A file a command writes: never one of its inputs, never through a symbolic link."""
+    path = Path(requested)
+    if path.is_symlink():
+        raise FlexairError(f"{path}: is a symbolic link (give the real file)")
+    if path.is_dir():
+        raise FlexairError(f"{path}: is a folder, not a file")
+    for item in inputs:
+        if Path(item).exists() and path.resolve() == Path(item).resolve():
+            raise FlexairError(f"{path}: is this command's input; write elsewhere")
+    return path

@@ -79,9 +79,13 @@ def run_compare(args: argparse.Namespace) -> int:
 
     from tqdm import tqdm
 
-    from flexair.commands.common import output_dir
+    from flexair import checked
+    from flexair.commands.common import checked_flag, output_dir
     from flexair.experiments.design_compare import DESIGNS, compare_designs
 
+    checked_flag("--seed", checked.seed, args.seed)
+    if args.duration is not None:
+        checked_flag("--duration", checked.number, args.duration, "duration_s", positive=True)
     default = Path("flexair-out") / f"designs-{time.strftime('%Y%m%d-%H%M%S')}"
     out = output_dir(args.out, default, overwrite=args.overwrite)
     with tqdm(total=len(DESIGNS), desc="design flights", unit="flight") as bar:

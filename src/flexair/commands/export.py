@@ -46,8 +46,18 @@ def _description(source: str) -> Description:
 
 
 def run(args: argparse.Namespace) -> int:
+    from flexair.commands.common import output_file
+
     if not args.urdf and not args.mcap:
         raise FlexairError("nothing to export: give --urdf FILE and/or --mcap FILE")
+    source = Path(args.source)
+    inputs = [source, *(source / name for name in ("log.npz", "run.json", "log.mcap")
+                        if source.is_dir())]
+    for target in (args.urdf, args.mcap):
+        if target:
+            output_file(target, inputs)
+    if args.urdf and args.mcap and Path(args.urdf).resolve() == Path(args.mcap).resolve():
+        raise FlexairError("--urdf and --mcap name the same file")
     if args.urdf:
         from flexair.io.urdf import write_urdf
 

@@ -6,7 +6,8 @@ import argparse
 import time
 from pathlib import Path
 
-from flexair.commands.common import output_dir
+from flexair import checked
+from flexair.commands.common import checked_flag, output_dir
 from flexair.errors import FlexairError
 from flexair.experiments import EXPERIMENTS, reproduce
 
@@ -42,8 +43,6 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 def main(args: argparse.Namespace) -> int:
     # a new folder per run by default, so nothing of an earlier run is overwritten
-    default = Path("flexair-out") / f"reproduce-{time.strftime('%Y%m%d-%H%M%S')}"
-    out = output_dir(args.out, default, args.overwrite)
     from flexair.experiments.manipulation import MANIPULATION, reproduce_manipulation
 
     everything = [*EXPERIMENTS, *MANIPULATION, FAULTS]
@@ -52,6 +51,14 @@ def main(args: argparse.Namespace) -> int:
     if unknown:
         raise FlexairError(f"unknown experiment {unknown[0]!r} (experiments: "
                            f"{', '.join(everything)})")
+    checked_flag("--seed", checked.seed, args.seed)
+    if args.seeds is not None:
+        checked_flag("--seeds", checked.integer, args.seeds, 1, 1000)
+    if args.workers is not None:
+        checked_flag("--workers", checked.integer, args.workers, 1, 1024)
+    # validated first: a typo must not cost a previous run its folder
+    default = Path("flexair-out") / f"reproduce-{time.strftime('%Y%m%d-%H%M%S')}"
+    out = output_dir(args.out, default, args.overwrite)
     vibration = [n for n in names if n in EXPERIMENTS]
     manipulation = [n for n in names if n in MANIPULATION]
     started = time.perf_counter()

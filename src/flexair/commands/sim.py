@@ -8,7 +8,8 @@ from pathlib import Path
 
 from tqdm import tqdm
 
-from flexair.commands.common import output_dir
+from flexair import checked
+from flexair.commands.common import checked_flag, output_dir
 from flexair.control import ControllerSettings
 from flexair.description import load_robot
 from flexair.errors import FlexairError
@@ -43,35 +44,38 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 
 def main(args: argparse.Namespace) -> int:
+    from flexair.sim.scenario_file import check_scenario, load_scenario
+
+    seed = checked_flag("--seed", checked.seed, args.seed)
     description = load_robot(args.robot)
     scenarios = builtin_scenarios(description.name)
+    inputs = [p for p in (args.robot, args.scenario) if Path(p).is_file()]
     if args.scenario in scenarios:
         scenario = scenarios[args.scenario]
     elif args.scenario.endswith(".toml") or Path(args.scenario).is_file():
-        from flexair.sim.scenario_file import check_scenario, load_scenario
-
         scenario = load_scenario(args.scenario)
-        check_scenario(scenario, description)
     else:
         raise FlexairError(f"unknown scenario {args.scenario!r} for {description.name} "
                            f"(built-in: {', '.join(scenarios)}; or a scenario TOML file)")
     if args.duration is not None:
-        if not args.duration > 0:
-            raise FlexairError("--duration must be positive")
-        scenario = scenario.with_duration(args.duration)
+        duration = checked_flag("--duration", checked.number, args.duration, "duration_s",
+                                positive=True)
+        scenario = scenario.with_duration(duration)
+    check_scenario(scenario, description,
+                   source=None if args.scenario in scenarios else args.scenario)
     overrides = {}
     if args.objective:
         overrides["objective"] = args.objective
     if args.q_rate is not None:
-        if args.q_rate < 0:
-            raise FlexairError("--q-rate must be >= 0 (0: every control cycle)")
-        overrides["q_rate_hz"] = None if args.q_rate == 0 else args.q_rate
+        q_rate = checked_flag("--q-rate", checked.number, args.q_rate, "q_rate_hz",
+                              non_negative=True)
+        overrides["q_rate_hz"] = None if q_rate == 0 else q_rate
     controller = ControllerSettings.from_description(description, **overrides)
-    settings = RunSettings(controller=controller, seed=args.seed,
+    settings = RunSettings(controller=controller, seed=seed,
                            thrust5_pose_source=args.thrust5_pose, log_qpos=True,
                            checkpoint_s=2.0)
     out = output_dir(args.out, Path("flexair-out") / "sim" / f"{description.name}-{scenario.name}",
-                     args.overwrite)
+                     args.overwrite, inputs=inputs)
     with tqdm(total=scenario.duration_s, unit="sim-s", disable=args.json,
               bar_format="{l_bar}{bar}| {n:.1f}/{total:.1f} s [{elapsed}<{remaining}]") as bar:
         def progress(t: float) -> None:

@@ -60,6 +60,7 @@ def _listing() -> str:
 
 
 def main(args: argparse.Namespace) -> int:
+    from flexair.commands.common import output_dir
     from flexair.sweep import RESULTS_NAME, columns, load_spec, plot_sweep, run_sweep
 
     if args.list:
@@ -74,7 +75,8 @@ def main(args: argparse.Namespace) -> int:
     if args.address and args.backend != "ray":
         raise FlexairError("--address goes with --backend ray")
     spec = load_spec(args.spec)
-    out = Path(args.out) if args.out else Path("flexair-out") / "sweep" / spec.name
+    default = Path("flexair-out") / "sweep" / spec.name
+    out = Path(args.out) if args.out else default
     if args.dry_run:
         print(f"{spec.name}: {spec.n_points} points, {spec.scenario.duration_s:g} s each")
         for axis in spec.axes:
@@ -82,6 +84,9 @@ def main(args: argparse.Namespace) -> int:
         print(f"columns: {', '.join(columns(spec))}")
         print(f"table: {out / RESULTS_NAME}")
         return 0
+    # a sweep continues in its own folder (marked by flexair); --overwrite starts its table anew
+    out = output_dir(args.out, default, overwrite=False, resume=True,
+                     inputs=[args.spec] if Path(args.spec).is_file() else [])
     if args.overwrite and (out / RESULTS_NAME).exists():
         (out / RESULTS_NAME).unlink()
     summary = run_sweep(spec, out, backend=args.backend, workers=args.workers,

@@ -7,11 +7,10 @@ is wrong, e.g. ``robot.toml: thrusters[2].link: no link named 'link9'``.
 from __future__ import annotations
 
 import math
-import tomllib
-from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
+from flexair import checked
 from flexair.description.schema import (
     ControlSettings,
     Description,
@@ -25,184 +24,36 @@ from flexair.description.schema import (
     SensorSettings,
     Thruster,
 )
-from flexair.errors import DescriptionError
+from flexair.description.sim_settings import check_sim_table
+from flexair.tables import TableReader
 
 ROBOTS_DIR = Path(__file__).parent / "robots"
-MAX_SEGMENTS = 64  # more virtual joints than this is almost certainly a typo, and slow
-# No length (m), mass (kg), force (N), rate (Hz) or stiffness of a robot file is anywhere near
-# this; beyond it the squares and products of the model overflow (length**2 raises).
-MAX_MAGNITUDE = 1e6
+MAX_SEGMENTS = checked.MAX_SEGMENTS
+MAX_MAGNITUDE = checked.MAX_MAGNITUDE
 
 
 def builtin_robot_names() -> list[str]:
     return sorted(p.stem for p in ROBOTS_DIR.glob("*.toml"))
 
 
-def resolve_robot_path(robot: str | Path) -> Path:
+def resolve_robot_path(robot: str | Path, relative_to: Path | None = None) -> Path:
     """A built-in name (``loop-link``) or a path to a TOML file."""
-    if isinstance(robot, str) and robot in builtin_robot_names():
-        return ROBOTS_DIR / f"{robot}.toml"
-    path = Path(robot)
-    if not path.is_file():
-        names = ", ".join(builtin_robot_names())
-        raise DescriptionError(f"{robot}: no such robot file (built-in robots: {names})")
-    return path
+    return checked.resolve(robot, ROBOTS_DIR, "robot", relative_to)
 
 
 def load_robot(robot: str | Path) -> Description:
     """Load a built-in robot by name or a robot file by path, validated."""
     path = resolve_robot_path(robot)
-    text = path.read_text(encoding="utf-8")
-    return parse_robot(text, source=str(path))
+    return parse_robot(checked.read_text(path), source=str(path))
 
 
 def parse_robot(text: str, source: str = "<string>") -> Description:
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as error:
-        raise DescriptionError(f"{source}: not valid TOML: {error}") from None
-    return TableReader(source).description(data, text)
+    data = checked.parse_toml(text, Path(source).name)
+    return RobotReader(source).description(data, text)
 
 
-class TableReader:
-    """Reads tables strictly: unknown keys, missing keys and wrong types are errors.
-
-    Shared by every file format of flexair (robots, scenarios): each error is one line naming
-    the file, the field and the problem.
-    """
-
-    def __init__(self, source: str) -> None:
-        self.source = source
-
-    def fail(self, path: str, problem: str) -> DescriptionError:
-        return DescriptionError(f"{Path(self.source).name}: {path}: {problem}")
-
-    # -- primitive readers -------------------------------------------------------------------
-    def table(self, data: Any, path: str, allowed: set[str]) -> dict:
-        if not isinstance(data, dict):
-            raise self.fail(path, f"expected a table, got {type(data).__name__}")
-        unknown = sorted(set(data) - allowed)
-        if unknown:
-            raise self.fail(f"{path}.{unknown[0]}" if path else unknown[0], "unknown key")
-        return data
-
-    def number(
-        self,
-        data: dict,
-        key: str,
-        path: str,
-        default: float | None = None,
-        *,
-        positive: bool = False,
-        non_negative: bool = False,
-    ) -> float:
-        where = f"{path}.{key}" if path else key
-        if key not in data:
-            if default is None:
-                raise self.fail(where, "missing")
-            return float(default)
-        value = data[key]
-        if isinstance(value, bool) or not isinstance(value, int | float):
-            raise self.fail(where, f"expected a number, got {value!r}")
-        value = float(value)
-        if not math.isfinite(value):
-            raise self.fail(where, f"must be finite, got {value}")
-        if abs(value) > MAX_MAGNITUDE:
-            raise self.fail(where, f"must be at most {MAX_MAGNITUDE:g} in magnitude, got {value}")
-        if positive and value <= 0:
-            raise self.fail(where, f"must be positive, got {value}")
-        if non_negative and value < 0:
-            raise self.fail(where, f"must not be negative, got {value}")
-        return value
-
-    def integer(
-        self,
-        data: dict,
-        key: str,
-        path: str,
-        default: int | None = None,
-        low: int = 1,
-        high: int = MAX_SEGMENTS,
-    ) -> int:
-        where = f"{path}.{key}" if path else key
-        if key not in data:
-            if default is None:
-                raise self.fail(where, "missing")
-            return default
-        value = data[key]
-        if isinstance(value, bool) or not isinstance(value, int):
-            raise self.fail(where, f"expected an integer, got {value!r}")
-        if not low <= value <= high:
-            raise self.fail(where, f"must be between {low} and {high}, got {value}")
-        return value
-
-    def string(
-        self,
-        data: dict,
-        key: str,
-        path: str,
-        default: str | None = None,
-        choices: tuple[str, ...] | None = None,
-    ) -> str:
-        where = f"{path}.{key}" if path else key
-        if key not in data:
-            if default is None:
-                raise self.fail(where, "missing")
-            return default
-        value = data[key]
-        if not isinstance(value, str) or not value:
-            raise self.fail(where, f"expected a non-empty string, got {value!r}")
-        if choices and value not in choices:
-            raise self.fail(where, f"must be one of {', '.join(choices)}, got {value!r}")
-        return value
-
-    def vector(
-        self,
-        data: dict,
-        key: str,
-        path: str,
-        default=None,
-        *,
-        unit: bool = False,
-        non_negative: bool = False,
-    ) -> tuple[float, float, float]:
-        where = f"{path}.{key}" if path else key
-        if key not in data:
-            if default is None:
-                raise self.fail(where, "missing")
-            return tuple(float(v) for v in default)
-        value = data[key]
-        if (
-            not isinstance(value, list)
-            or len(value) != 3
-            or any(isinstance(v, bool) or not isinstance(v, int | float) for v in value)
-        ):
-            raise self.fail(where, f"expected a list of 3 numbers, got {value!r}")
-        vec = tuple(float(v) for v in value)
-        if not all(math.isfinite(v) for v in vec):
-            raise self.fail(where, f"must be finite, got {value!r}")
-        if any(abs(v) > MAX_MAGNITUDE for v in vec):
-            raise self.fail(where, f"must be at most {MAX_MAGNITUDE:g} in magnitude, got {value!r}")
-        if non_negative and any(v < 0 for v in vec):
-            raise self.fail(where, f"must not be negative, got {value!r}")
-        if unit:
-            norm = math.hypot(*vec)
-            if norm < 1e-9:
-                raise self.fail(where, "must not be the zero vector")
-            vec = tuple(v / norm for v in vec)
-        return vec
-
-    def items(
-        self, data: dict, key: str, read: Callable[[dict, str], Any], required: bool = True
-    ) -> tuple:
-        if key not in data:
-            if required:
-                raise self.fail(key, "missing")
-            return ()
-        value = data[key]
-        if not isinstance(value, list) or not all(isinstance(v, dict) for v in value):
-            raise self.fail(key, "expected an array of tables ([[...]])")
-        return tuple(read(item, f"{key}[{index}]") for index, item in enumerate(value))
+class RobotReader(TableReader):
+    """The robot file's sections, read with the shared strict primitives."""
 
     # -- sections ----------------------------------------------------------------------------
     def link(self, data: dict, path: str):
@@ -237,7 +88,7 @@ class TableReader:
             mass * (length**2 + width**2) / 12,
         )
         return RigidLink(
-            name=self.string(data, "name", path),
+            name=self.name(data, "name", path),
             length_m=length,
             mass_kg=mass,
             com_m=self.vector(data, "com_m", path, (length / 2, 0.0, 0.0)),
@@ -264,13 +115,13 @@ class TableReader:
                 "note",
             },
         )
-        name = self.string(data, "name", path)
+        name = self.name(data, "name", path)
         segments = self.integer(data, "model_segments", path, 2)
         names = data.get("joint_names", [f"{name}_v{i + 1}" for i in range(segments)])
         if (
             not isinstance(names, list)
             or len(names) != segments
-            or not all(isinstance(n, str) and n for n in names)
+            or not all(isinstance(n, str) and checked.NAME_PATTERN.fullmatch(n) for n in names)
         ):
             raise self.fail(
                 f"{path}.joint_names",
@@ -352,7 +203,7 @@ class TableReader:
         if revolute and not lower <= initial <= upper:
             raise self.fail(f"{path}.initial_rad", f"{initial} is outside [{lower}, {upper}]")
         return Joint(
-            name=self.string(data, "name", path),
+            name=self.name(data, "name", path),
             kind=kind,
             parent=self.string(data, "parent", path),
             child=self.string(data, "child", path),
@@ -397,10 +248,10 @@ class TableReader:
             raise self.fail(f"{path}.gimbal_axis", "only a vectoring thruster has a gimbal")
         low = self.number(data, "thrust_min_n", path, non_negative=True)
         high = self.number(data, "thrust_max_n", path, positive=True)
-        if low > high:
-            raise self.fail(f"{path}.thrust_min_n", f"lower bound {low} is above upper {high}")
-        return Thruster(
-            name=self.string(data, "name", path),
+        return self.build(
+            Thruster,
+            path,
+            name=self.name(data, "name", path),
             link=self.string(data, "link", path),
             position_m=self.vector(data, "position_m", path),
             kind=kind,
@@ -419,7 +270,7 @@ class TableReader:
     def point_mass(self, data: dict, path: str) -> PointMass:
         self.table(data, path, {"name", "link", "position_m", "mass_kg", "note"})
         return PointMass(
-            name=self.string(data, "name", path),
+            name=self.name(data, "name", path, mjcf=False),  # merged into its link's body
             link=self.string(data, "link", path),
             position_m=self.vector(data, "position_m", path),
             mass_kg=self.number(data, "mass_kg", path, positive=True),
@@ -527,7 +378,8 @@ class TableReader:
                 data, "accel_noise_m_s2", "sensors", 0.05, non_negative=True
             ),
             encoder_counts_per_rev=self.integer(
-                data, "encoder_counts_per_rev", "sensors", 4096, low=1, high=1 << 24
+                data, "encoder_counts_per_rev", "sensors", 4096, low=1,
+                high=checked.MAX_ENCODER_COUNTS
             ),
         )
 
@@ -559,6 +411,8 @@ class TableReader:
         sim = data.get("sim", {})
         if not isinstance(sim, dict):
             raise self.fail("sim", "expected a table")
+        check_sim_table(sim, links,
+                        lambda field, problem: self.fail(f"sim.{field}", problem))
 
         link_names = [link.name for link in links]
         self.unique(link_names, "links")
@@ -598,7 +452,7 @@ class TableReader:
                 raise self.fail("flexible_thruster", f"no thruster named {flexible_thruster!r}")
 
         return Description(
-            name=self.string(data, "name", ""),
+            name=self.name(data, "name", "", mjcf=False),
             summary=self.string(data, "summary", "", ""),
             source=self.source,
             text=text,
@@ -613,13 +467,6 @@ class TableReader:
             sensors=self.sensors(data.get("sensors")),
             sim=sim,
         )
-
-    def unique(self, names: list[str], what: str) -> None:
-        seen: set[str] = set()
-        for name in names:
-            if name in seen:
-                raise self.fail(what, f"the name {name!r} is used twice")
-            seen.add(name)
 
     def rigid_owner(self, name: str, by_name: dict, path: str) -> None:
         if name not in by_name:
@@ -671,3 +518,4 @@ def _design_stiffness(name: str, reader: TableReader, path: str):
         return builtin_stiffness(name)
     except (KeyError, FileNotFoundError, ValueError) as error:
         raise reader.fail(path, f"unknown leaf-spring design {name!r} ({error})") from None
+

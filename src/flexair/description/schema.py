@@ -105,6 +105,12 @@ class Thruster:
     thrust_max_n: float
     time_constant_s: float
 
+    def __post_init__(self) -> None:
+        # here rather than in the loader, so a sweep's edit is held to the robot file's rule
+        if self.thrust_min_n > self.thrust_max_n:
+            raise ValueError(f"thrust_min_n: lower bound {self.thrust_min_n} is above upper "
+                             f"{self.thrust_max_n}")
+
 
 @dataclass(frozen=True)
 class PointMass:

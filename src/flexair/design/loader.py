@@ -23,12 +23,10 @@ File layout (all lengths in metres)::
 
 from __future__ import annotations
 
-import math
-import tomllib
-from collections.abc import Callable
 from pathlib import Path
-from typing import Any, TypeVar
+from typing import Any
 
+from flexair import checked
 from flexair.design.material import (
     PLA_DENSITY_KG_M3,
     PLA_POISSON_RATIO,
@@ -44,8 +42,8 @@ from flexair.design.sections import (
 from flexair.design.spring import LeafSpringDesign
 from flexair.design.stiffness_table import BUILTIN_DESIGNS, DESIGNS_DIR
 from flexair.errors import DescriptionError
+from flexair.tables import TableReader
 
-T = TypeVar("T")
 _TOP_KEYS = {"name", "description", "length_m", "material", "section"}
 _MATERIAL_KEYS = {"name", "youngs_modulus_pa", "poisson_ratio", "shear_modulus_pa", "density_kg_m3"}
 _SHAPE_KEYS = {
@@ -66,67 +64,22 @@ def load_design(name_or_path: str | Path) -> LeafSpringDesign:
             raise DescriptionError(
                 f"{source}: no such design file (built-in designs: {', '.join(BUILTIN_DESIGNS)})"
             )
-    return parse_design(path.read_text(encoding="utf-8"), source=source, default_name=path.stem)
+    return parse_design(checked.read_text(path, source), source=source, default_name=path.stem)
 
 
 def parse_design(
     text: str, source: str = "<string>", default_name: str = "design"
 ) -> LeafSpringDesign:
     """Parse and validate a design file's text; ``source`` names it in error messages."""
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as error:
-        problem = " ".join(str(error).split())
-        raise DescriptionError(f"{source}: not valid TOML: {problem}") from None
-    return _Reader(source).design(data, default_name)
+    return _Reader(source).design(checked.parse_toml(text, Path(source).name), default_name)
 
 
-class _Reader:
-    """Strict reading: unknown keys, missing keys and wrong types are errors with their path."""
-
-    def __init__(self, source: str) -> None:
-        self.source = source
-
-    def fail(self, where: str, problem: str) -> DescriptionError:
-        return DescriptionError(f"{self.source}: {where}: {problem}")
-
-    def table(self, data: Any, where: str, allowed: set[str]) -> dict:
-        if not isinstance(data, dict):
-            raise self.fail(where, f"expected a table, got {data!r}")
-        unknown = sorted(set(data) - allowed)
-        if unknown:
-            prefix = f"{where}." if where else ""
-            expected = ", ".join(sorted(allowed))
-            raise self.fail(prefix + unknown[0], f"unknown key (expected one of {expected})")
-        return data
-
-    def number(self, data: dict, key: str, where: str, default: float | None = None) -> float:
-        field = f"{where}.{key}" if where else key
-        if key not in data:
-            if default is None:
-                raise self.fail(field, "missing")
-            return default
-        value = data[key]
-        if isinstance(value, bool) or not isinstance(value, int | float):
-            raise self.fail(field, f"expected a number, got {value!r}")
-        if not math.isfinite(value):
-            raise self.fail(field, f"must be finite, got {value}")
-        return float(value)
-
-    def string(self, data: dict, key: str, where: str, default: str | None = None) -> str:
-        field = f"{where}.{key}" if where else key
-        if key not in data:
-            if default is None:
-                raise self.fail(field, "missing")
-            return default
-        value = data[key]
-        if not isinstance(value, str):
-            raise self.fail(field, f"expected a string, got {value!r}")
-        return value
+class _Reader(TableReader):
+    """The design file's sections, read with the shared strict primitives."""
 
     def design(self, data: dict, default_name: str) -> LeafSpringDesign:
         self.table(data, "", _TOP_KEYS)
-        name = self.string(data, "name", "", default_name)
+        name = self.name(data, "name", "", default_name, mjcf=False)
         length = self.number(data, "length_m", "")
         material = self.material(data.get("material", {}))
         if "section" not in data:
@@ -184,11 +137,3 @@ class _Reader:
         self.table(data, where, set(keys))
         values = {key: self.number(data, key, where) for key in keys}
         return self.build(FlatStrip if shape == "flat" else FoldedStrip, where, **values)
-
-    def build(self, make: Callable[..., T], where: str, **values: Any) -> T:
-        """``make(**values)``, its ``"field: problem"`` ValueErrors reported against the file."""
-        try:
-            return make(**values)
-        except ValueError as error:  # SectionError and the dataclasses' own checks
-            field, _, problem = str(error).partition(": ")
-            raise self.fail(f"{where}.{field}" if where else field, problem) from None

@@ -25,22 +25,23 @@ What becomes what (frames as in ``flexair.description.schema``: x along a link, 
 - legs (capsules with a foot sphere) hang under the rigid links that sit on the ground, and a
   ground plane and the scenario's ``WorldObject``s make the world (contact classes: ``world``).
 
-The ``[sim]`` table of a robot file may override ``SimSettings`` (keys = field names).
+The ``[sim]`` table of a robot file may override ``SimSettings`` (keys = field names; typed and
+checked when the file is read, see ``flexair.description.sim_settings``).
 """
 
 from __future__ import annotations
 
 import math
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass, field, fields
+from dataclasses import dataclass, field
 
 import mujoco
 import numpy as np
 
 from flexair.description import Description, FlexibleLink, Joint, RigidLink, rpy_matrix
+from flexair.description.sim_settings import SimSettings
 from flexair.errors import DescriptionError, SimulationError
 from flexair.model.mass import combine_parts
-from flexair.sim.belt import BeltDrives, BeltSpec
 from flexair.sim.flexchain import FlexChain, FlexChainSpec, add_flex_chain
 from flexair.sim.physics import PhysicsOptions, apply_physics_options
 from flexair.sim.world import (
@@ -51,84 +52,6 @@ from flexair.sim.world import (
     add_world_object,
     rpy_quat,
 )
-
-
-@dataclass(frozen=True)
-class SimSettings:
-    """Plant details the description does not fix (all CHOSEN here; override in ``[sim]``)."""
-
-    joint_kp_n_m_rad: float = 300.0  # belt-driven joint servo stiffness
-    joint_dampratio: float = 1.0  # MuJoCo sets kv from the inertia at qpos0 (straight robot)
-    gimbal_kp_n_m_rad: float = 2.0  # gimbal servo: ~20 Hz with a 0.31 kg rotor unit
-    gimbal_dampratio: float = 1.0
-    gimbal_max_torque_n_m: float = 1.5
-    gimbal_min_mass_kg: float = 0.02  # taken from the link if no point mass rides on the gimbal
-    rotor_unit_radius_m: float = 0.03  # rotor unit as a solid cylinder: gimbal inertia
-    rotor_unit_height_m: float = 0.05
-    tendon_links: tuple[str, ...] | None = None  # None: flexible links outside the loop
-    tendon_kp_ratio: float = 50.0  # tendon servo stiffness / (EI_horizontal / L): 2 % droop
-    tendon_speed_rad_s: float = 1.0  # the plant rate-limits the bend target (servo speed)
-    tendon_max_moment_n_m: float = 3.0  # holding 1 rad on the composite spring takes ~0.9 N m
-    leg_links: tuple[str, ...] | None = None  # None: rigid links not carried by a flexible one
-    leg_length_m: float = 0.10
-    leg_radius_m: float = 0.008
-    # A near-rigid weld (30-40 urad, < 1 um at the cut). Under ``discrete`` equality rows are
-    # integrated implicitly and stay stable for a timeconst below the step.
-    weld_solref: tuple[float, float] = (0.0002, 1.0)
-    weld_solimp: tuple[float, ...] = (0.999, 0.9999, 0.001, 0.5, 2.0)
-    split_loop: bool = True  # cut the loop at a rigid unit (see _Split); False: weld at the tip
-    # per flexible link, a segment count replacing the description's sim_segments (speed studies)
-    sim_segments: dict | None = None
-    ground_friction: float = 0.8
-    robot_friction: float = 0.6
-    # timing-belt drives of rigid joints (``flexair.sim.belt``): {"joints": [...], "teeth": n,
-    # "skip_torque_n_m": T}; None: plain position servos. Their skip physics acts only with
-    # ``belt_skips`` (the impact scenario turns it on; see the robot file for why not always)
-    belt: dict | None = None
-    belt_skips: bool = False
-
-    @classmethod
-    def from_description(cls, description: Description, **overrides: object) -> SimSettings:
-        values: dict[str, object] = {}
-        known = {f.name for f in fields(cls)}
-        for key, value in {**description.sim, **overrides}.items():
-            if key not in known:
-                raise DescriptionError(f"{description.name}: sim.{key}: unknown key")
-            if isinstance(value, list):
-                value = tuple(value)
-            values[key] = value
-        return cls(**values)
-
-    def belt_drives(self, description: Description) -> BeltDrives | None:
-        """The belt-driven rigid joints (None if the robot has none); checked against it."""
-        if not self.belt or not self.belt_skips:
-            return None
-        belt = dict(self.belt)
-        unknown = set(belt) - {"joints", "teeth", "skip_torque_n_m"}
-        if unknown:
-            raise DescriptionError(f"{description.name}: sim.belt.{sorted(unknown)[0]}: "
-                                   "unknown key")
-        rigid = [j.name for j in description.rigid_joints]
-        names = list(belt.get("joints", rigid))
-        missing = [n for n in names if n not in rigid]
-        if missing:
-            raise DescriptionError(f"{description.name}: sim.belt.joints: no revolute joint "
-                                   f"{missing[0]!r}")
-        try:
-            spec = BeltSpec(int(belt["teeth"]), float(belt["skip_torque_n_m"]),
-                            float(self.joint_kp_n_m_rad))
-        except KeyError as error:
-            raise DescriptionError(f"{description.name}: sim.belt: missing "
-                                   f"{error.args[0]!r}") from None
-        except (TypeError, ValueError) as error:
-            raise DescriptionError(f"{description.name}: sim.belt: {error}") from None
-        by_name = {j.name: j for j in description.rigid_joints}
-        torque = [by_name[n].max_torque_n_m for n in names]
-        try:
-            return BeltDrives(np.array([rigid.index(n) for n in names]), [spec] * len(names),
-                              np.array(torque))
-        except ValueError as error:
-            raise DescriptionError(f"{description.name}: sim.belt: {error}") from None
 
 
 @dataclass

@@ -26,13 +26,13 @@ checked against the robot when the scenario is flown. Errors are one line naming
 from __future__ import annotations
 
 import math
-import tomllib
 from pathlib import Path
 
-from flexair.description.loader import TableReader
+from flexair import checked
 from flexair.errors import DescriptionError, FlexairError
 from flexair.sim.scenario import BendMove, JointMove, Scenario
 from flexair.sim.world import WorldObject
+from flexair.tables import TableReader
 
 _FIELDS = {"name", "summary", "duration_s", "start_on_ground", "start_height_m",
            "hover_height_m", "takeoff_start_s", "takeoff_duration_s", "land_at_s",
@@ -44,14 +44,11 @@ def load_scenario(path: str | Path) -> Scenario:
     path = Path(path)
     if not path.is_file():
         raise DescriptionError(f"{path}: no such scenario file")
-    return parse_scenario(path.read_text(encoding="utf-8"), source=str(path))
+    return parse_scenario(checked.read_text(path), source=str(path))
 
 
 def parse_scenario(text: str, source: str = "<string>") -> Scenario:
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as error:
-        raise DescriptionError(f"{source}: not valid TOML: {error}") from None
+    data = checked.parse_toml(text, Path(source).name)
     reader = TableReader(source)
     reader.table(data, "", _FIELDS)
     duration = reader.number(data, "duration_s", "", positive=True)
@@ -96,7 +93,7 @@ def parse_scenario(text: str, source: str = "<string>") -> Scenario:
         mass = reader.number(item, "mass_kg", path, positive=True) if "mass_kg" in item else None
         try:
             return WorldObject(
-                name=reader.string(item, "name", path),
+                name=reader.name(item, "name", path),
                 shape=reader.string(item, "shape", path,
                                     choices=("box", "cylinder", "sphere", "capsule")),
                 size_m=tuple(float(v) for v in size),
@@ -108,17 +105,16 @@ def parse_scenario(text: str, source: str = "<string>") -> Scenario:
         except ValueError as error:
             raise reader.fail(path, str(error)) from None
 
-    for key in ("start_on_ground",):
-        if key in data and not isinstance(data[key], bool):
-            raise reader.fail(key, f"expected true or false, got {data[key]!r}")
+    objects = reader.items(data, "objects", world_object, required=False)
+    reader.unique([o.name for o in objects], "objects")
     land = reader.number(data, "land_at_s", "", non_negative=True) if "land_at_s" in data \
         else None
     try:
         return Scenario(
-            name=reader.string(data, "name", ""),
+            name=reader.name(data, "name", "", mjcf=False),
             summary=reader.string(data, "summary", "", "a scenario from a file"),
             duration_s=duration,
-            start_on_ground=data.get("start_on_ground", True),
+            start_on_ground=reader.boolean(data, "start_on_ground", "", True),
             start_height_m=reader.number(data, "start_height_m", "", 1.0, positive=True),
             hover_height_m=reader.number(data, "hover_height_m", "", 1.0, positive=True),
             takeoff_start_s=reader.number(data, "takeoff_start_s", "", 0.5, non_negative=True),
@@ -129,7 +125,7 @@ def parse_scenario(text: str, source: str = "<string>") -> Scenario:
             initial_joints=angles(data.get("initial_joints", {}), "initial_joints"),
             settle_time_s=reader.number(data, "settle_time_s", "", 4.0, non_negative=True),
             analysis_window_s=window,
-            objects=reader.items(data, "objects", world_object, required=False),
+            objects=objects,
         )
     except FlexairError as error:
         if isinstance(error, DescriptionError):
@@ -137,21 +133,38 @@ def parse_scenario(text: str, source: str = "<string>") -> Scenario:
         raise DescriptionError(f"{Path(source).name}: {error}") from None
 
 
-def check_scenario(scenario: Scenario, description) -> None:
-    """Names in ``scenario`` must exist in the robot: one-line error before anything flies."""
-    rigid = {j.name for j in description.rigid_joints}
+def check_scenario(scenario: Scenario, description, source: str | None = None) -> None:
+    """Names and values of ``scenario`` must fit the robot: one-line error before anything flies.
+
+    Joints must exist and their targets lie within the joint's limits; flexible links must
+    exist; the motion-capture latency must be shorter than the flight (else the controller never
+    hears of the robot's pose)."""
+    label = Path(source).name if source else f"scenario {scenario.name}"
+    rigid = {j.name: j for j in description.rigid_joints}
     flexible = {link.name for link in description.flexible_links}
-    for index, move in enumerate(scenario.joint_moves):
-        for name in move.targets:
+
+    def fail(where: str, problem: str) -> DescriptionError:
+        return DescriptionError(f"{label}: {where}: {problem}")
+
+    def angles(targets: dict[str, float], where: str) -> None:
+        for name, angle in targets.items():
             if name not in rigid:
-                raise DescriptionError(f"scenario {scenario.name}: joint_moves[{index}].targets."
-                                       f"{name}: {description.name} has no rigid joint {name!r} "
-                                       f"(joints: {', '.join(sorted(rigid))})")
-    for name in scenario.initial_joints:
-        if name not in rigid:
-            raise DescriptionError(f"scenario {scenario.name}: initial_joints.{name}: "
-                                   f"{description.name} has no rigid joint {name!r}")
+                raise fail(f"{where}.{name}", f"{description.name} has no rigid joint {name!r} "
+                           f"(joints: {', '.join(sorted(rigid))})")
+            joint = rigid[name]
+            if not joint.lower_rad <= angle <= joint.upper_rad:
+                raise fail(f"{where}.{name}", f"{angle:g} rad is outside the joint's limits "
+                           f"[{joint.lower_rad:g}, {joint.upper_rad:g}]")
+
+    for index, move in enumerate(scenario.joint_moves):
+        angles(move.targets, f"joint_moves[{index}].targets")
+    angles(scenario.initial_joints, "initial_joints")
     for index, bend in enumerate(scenario.bend_moves):
         if bend.link not in flexible:
-            raise DescriptionError(f"scenario {scenario.name}: bend_moves[{index}].link: "
-                                   f"{description.name} has no flexible link {bend.link!r}")
+            raise fail(f"bend_moves[{index}].link",
+                       f"{description.name} has no flexible link {bend.link!r}")
+    latency = description.sensors.mocap_latency_s
+    if latency >= scenario.duration_s:
+        raise fail("duration_s", f"{scenario.duration_s:g} s is not longer than the robot's "
+                   f"motion-capture latency {latency:g} s (sensors.mocap_latency_s): the "
+                   "controller would never receive a pose")

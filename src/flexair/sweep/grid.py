@@ -13,7 +13,7 @@ from typing import Any
 from flexair.errors import FlexairError
 from flexair.sweep.evaluate import Point
 from flexair.sweep.params import Parameter
-from flexair.sweep.recipe import Recipe, settings_key
+from flexair.sweep.recipe import Recipe, description_of, settings_key
 from flexair.sweep.spec import SweepSpec
 
 
@@ -72,3 +72,30 @@ def expand(spec: SweepSpec, log_root: str | Path | None = None) -> list[Point]:
         points.append(Point(index=index, key=key, values=values, recipe=recipe,
                             metrics=spec.metrics, log_dir=log_dir))
     return points
+
+
+ROBOT_KINDS = ("spring", "thruster", "sensors")
+
+
+def robot_edit_combinations(spec: SweepSpec) -> int:
+    """Build the robot of every combination of the spec's robot-level values and check it
+    against the scenario; raises ``ValueError`` naming the values of the first one refused
+    (``thrust_min_n`` above ``thrust_max_n``, a latency as long as the flight). Returns how
+    many robots were checked (at most the sweep's points)."""
+    from flexair.sim.scenario_file import check_scenario
+
+    axes = [axis for axis in spec.axes if axis.parameter.kind in ROBOT_KINDS]
+    fixed = [(handler, value) for _, value, handler in spec.fixed
+             if handler.kind in ROBOT_KINDS]
+    count = 0
+    for combo in itertools.product(*(range(len(axis.values)) for axis in axes)):
+        chosen = list(zip(axes, combo, strict=True))
+        try:
+            description = description_of(recipe_for(
+                spec, fixed + [(axis.parameter, axis.normalised[i]) for axis, i in chosen]))
+            check_scenario(spec.scenario, description)
+        except (ValueError, FlexairError) as error:
+            values = ", ".join(f"{axis.path} = {axis.values[i]!r}" for axis, i in chosen)
+            raise ValueError(f"{values or 'the fixed values'}: {error}") from None
+        count += 1
+    return count

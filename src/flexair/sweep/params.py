@@ -21,11 +21,11 @@ Paths::
 
 from __future__ import annotations
 
-import math
 from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
+from flexair import checked
 from flexair.allocation import SOLVERS
 from flexair.description import Description
 
@@ -39,42 +39,30 @@ class ParameterError(ValueError):
 Check = Callable[[Any], Any]
 
 
-def _number(value: Any) -> float:
-    if isinstance(value, bool) or not isinstance(value, int | float):
-        raise ParameterError(f"expected a number, got {value!r}")
-    if not math.isfinite(value):
-        raise ParameterError(f"expected a finite number, got {value!r}")
-    return float(value)
+def quantity(field: str, *, positive: bool = False, non_negative: bool = False) -> Check:
+    """A number for ``field``, within the bound its unit has in every file format
+    (``flexair.checked``): a sweep cannot set what a robot file would refuse."""
+    def check(value: Any) -> float:
+        try:
+            return checked.number(value, field, positive=positive, non_negative=non_negative)
+        except checked.Invalid as error:
+            raise ParameterError(str(error)) from None
+
+    return check
 
 
-def positive(value: Any) -> float:
-    number = _number(value)
-    if number <= 0:
-        raise ParameterError(f"must be > 0, got {value!r}")
-    return number
-
-
-def non_negative(value: Any) -> float:
-    number = _number(value)
-    if number < 0:
-        raise ParameterError(f"must be >= 0, got {value!r}")
-    return number
-
-
-def finite(value: Any) -> float:
-    return _number(value)
-
-
-def positive_int(value: Any) -> int:
-    if isinstance(value, bool) or not isinstance(value, int) or value <= 0:
-        raise ParameterError(f"expected a positive integer, got {value!r}")
-    return value
+def encoder_counts(value: Any) -> int:
+    try:
+        return checked.integer(value, 1, checked.MAX_ENCODER_COUNTS)
+    except checked.Invalid as error:
+        raise ParameterError(str(error)) from None
 
 
 def seed_value(value: Any) -> int:
-    if isinstance(value, bool) or not isinstance(value, int) or value < 0:
-        raise ParameterError(f"expected an integer >= 0, got {value!r}")
-    return value
+    try:
+        return checked.seed(value)
+    except checked.Invalid as error:
+        raise ParameterError(str(error)) from None
 
 
 def choice(*options: str) -> Check:
@@ -92,37 +80,38 @@ def q_rate(value: Any) -> float | None:
         return None
     if isinstance(value, str):
         raise ParameterError(f"expected a rate in Hz, 0 or {EVERY_CYCLE!r}, got {value!r}")
-    return positive(value)
+    return quantity("q_rate_hz", positive=True)(value)
 
 
 CONTROLLER: dict[str, Check] = {
     "objective": choice("thrust", "thrust-difference"),
     "q_rate_hz": q_rate,
-    "rate_hz": positive,
+    "rate_hz": quantity("rate_hz", positive=True),
     "solver": choice(*SOLVERS),
-    "weight_y": positive,
-    "weight_z": positive,
-    "restoring_eps": non_negative,
+    "weight_y": quantity("weight_y", positive=True),
+    "weight_z": quantity("weight_z", positive=True),
+    "restoring_eps": quantity("restoring_eps", non_negative=True),
 }
 RUN: dict[str, Check] = {"thrust5_pose_source": choice("mocap", "model")}
-SPRING: dict[str, Check] = {"horizontal": positive, "vertical": positive, "torsion": positive}
+SPRING: dict[str, Check] = {axis: quantity(axis, positive=True)
+                            for axis in ("horizontal", "vertical", "torsion")}
 THRUSTER: dict[str, Check] = {
-    "time_constant_s": positive,
-    "thrust_max_n": positive,
-    "thrust_min_n": non_negative,
-    "gimbal_limit_rad": non_negative,
-    "gimbal_speed_rad_s": positive,
-    "sigma_m": finite,
+    "time_constant_s": quantity("time_constant_s", positive=True),
+    "thrust_max_n": quantity("thrust_max_n", positive=True),
+    "thrust_min_n": quantity("thrust_min_n", non_negative=True),
+    "gimbal_limit_rad": quantity("gimbal_limit_rad", positive=True),
+    "gimbal_speed_rad_s": quantity("gimbal_speed_rad_s", positive=True),
+    "sigma_m": quantity("sigma_m"),
 }
 SENSORS: dict[str, Check] = {
-    "mocap_rate_hz": positive,
-    "mocap_latency_s": non_negative,
-    "mocap_position_noise_m": non_negative,
-    "mocap_angle_noise_rad": non_negative,
-    "imu_rate_hz": positive,
-    "gyro_noise_rad_s": non_negative,
-    "accel_noise_m_s2": non_negative,
-    "encoder_counts_per_rev": positive_int,
+    "mocap_rate_hz": quantity("mocap_rate_hz", positive=True),
+    "mocap_latency_s": quantity("mocap_latency_s", non_negative=True),
+    "mocap_position_noise_m": quantity("mocap_position_noise_m", non_negative=True),
+    "mocap_angle_noise_rad": quantity("mocap_angle_noise_rad", non_negative=True),
+    "imu_rate_hz": quantity("imu_rate_hz", positive=True),
+    "gyro_noise_rad_s": quantity("gyro_noise_rad_s", non_negative=True),
+    "accel_noise_m_s2": quantity("accel_noise_m_s2", non_negative=True),
+    "encoder_counts_per_rev": encoder_counts,
 }
 
 

@@ -36,14 +36,15 @@ Dotted paths may be written bare (TOML nests them) or quoted (``"controller.weig
 from __future__ import annotations
 
 import math
-import tomllib
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
-from flexair.description import builtin_robot_names, load_robot
+from flexair import checked
+from flexair.description import load_robot
+from flexair.description.loader import resolve_robot_path
 from flexair.description.schema import Description
-from flexair.errors import DescriptionError, FlexairError
+from flexair.errors import DescriptionError
 from flexair.experiments.definitions import EXPERIMENTS
 from flexair.sim.scenario import Scenario, builtin_scenarios
 from flexair.sweep.metrics import DEFAULT_METRICS, METRICS
@@ -51,7 +52,6 @@ from flexair.sweep.params import Parameter, ParameterError, parameter
 
 BUILTIN_DIR = Path(__file__).parent / "builtin"
 DEFAULT_BAND_HZ = (1.0, 8.0)  # the paper's band of the links' first modes
-MAX_POINTS = 100_000
 TOP_LEVEL = {"name", "title", "experiment", "arm", "robot", "scenario", "duration_s",
              "analysis_window_s", "band_hz", "metrics", "axes", "fixed", "plot"}
 RANGE_KEYS = {"start", "stop", "step", "num", "scale", "count"}
@@ -115,28 +115,19 @@ def builtin_sweep_names() -> list[str]:
 
 def resolve_spec_path(spec: str | Path) -> Path:
     """A built-in sweep name (``q-rate``) or a path to a spec file."""
-    if isinstance(spec, str) and spec in builtin_sweep_names():
-        return BUILTIN_DIR / f"{spec}.toml"
-    path = Path(spec)
-    if not path.is_file():
-        raise FlexairError(f"{spec}: no such sweep spec file (built-in sweeps: "
-                           f"{', '.join(builtin_sweep_names())})")
-    return path
+    return checked.resolve(spec, BUILTIN_DIR, "sweep spec")
 
 
 def load_spec(spec: str | Path) -> SweepSpec:
     """Load and validate a built-in sweep by name or a spec file by path."""
     path = resolve_spec_path(spec)
-    return parse_spec(path.read_text(encoding="utf-8"), source=str(path))
+    return parse_spec(checked.read_text(path), source=str(path))
 
 
 def parse_spec(text: str, source: str = "<string>") -> SweepSpec:
     """Validate a spec's text; relative robot paths are taken from the spec file's folder."""
     label = Path(source).name
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as error:
-        raise DescriptionError(f"{label}: not valid TOML: {error}") from None
+    data = checked.parse_toml(text, label)
     return _Reader(label, Path(source).parent).spec(data, source)
 
 
@@ -180,12 +171,19 @@ class _Reader:
         if unknown:
             raise self.fail(unknown[0], f"unknown key (allowed: {', '.join(sorted(TOP_LEVEL))})")
         name = self.string(data, "name", Path(source).stem if source != "<string>" else "sweep")
+        try:
+            checked.name(name)  # it names the output folder
+        except checked.Invalid as error:
+            raise self.fail("name", str(error)) from None
         title = self.string(data, "title", name)
         base = self.base(data)
         description, scenario, band, controller, run, experiment, arm = base
         duration = data.get("duration_s")
         if duration is not None:
             scenario = scenario.with_duration(self.number(duration, "duration_s", positive=True))
+            if scenario.duration_s > checked.budget().flight_s:
+                raise self.fail("duration_s", f"{scenario.duration_s:g} s: "
+                                f"{checked.budget().hint('flight_s')}")
         window = self.pair(data, "analysis_window_s")
         if window is not None:
             if window[1] > scenario.duration_s + 1e-9:
@@ -201,9 +199,14 @@ class _Reader:
             robot_source=Path(description.source).name, robot_name=description.name,
             scenario=scenario, band_hz=band, base_controller=controller, base_run=run,
             axes=axes, fixed=fixed, metrics=metrics, experiment=experiment, arm=arm)
-        if spec.n_points > MAX_POINTS:
-            raise self.fail("axes", f"{spec.n_points} points (more than {MAX_POINTS}); "
-                            "split the sweep")
+        budget = checked.budget()
+        if spec.n_points > budget.sweep_points:
+            raise self.fail("axes", f"{spec.n_points} points: {budget.hint('sweep_points')}")
+        total_s = spec.n_points * scenario.duration_s
+        if total_s > budget.sweep_flight_s:
+            raise self.fail("axes", f"{spec.n_points} points of {scenario.duration_s:g} s: "
+                            f"{total_s:g} simulated s, {budget.hint('sweep_flight_s')}")
+        self.check_robot_edits(spec)
         return replace(spec, plot=self.plot(data.get("plot", {}), spec))
 
     def base(self, data: dict) -> tuple:
@@ -246,15 +249,21 @@ class _Reader:
         raise self.fail("experiment", "missing: give experiment + arm or robot + scenario")
 
     def robot(self, robot: str) -> Description:
-        if robot in builtin_robot_names():
-            return load_robot(robot)
-        path = Path(robot)
-        if not path.is_absolute():
-            path = self.folder / path
-        if not path.is_file():
-            raise self.fail("robot", f"no robot file {robot!r} (built-in robots: "
-                            f"{', '.join(builtin_robot_names())})")
+        try:
+            path = resolve_robot_path(robot, relative_to=self.folder)
+        except DescriptionError as error:
+            raise self.fail("robot", str(error)) from None
         return load_robot(path)
+
+    def check_robot_edits(self, spec: SweepSpec) -> None:
+        """Every combination of the robot-level values gives a robot the loader would accept
+        (cross-field rules such as thrust_min_n <= thrust_max_n), checked before flying."""
+        from flexair.sweep.grid import robot_edit_combinations
+
+        try:
+            robot_edit_combinations(spec)
+        except ValueError as error:
+            raise self.fail("axes", str(error)) from None
 
     def metrics(self, value: Any, where: str, allowed: set[str] | None = None
                 ) -> tuple[str, ...]:
@@ -336,6 +345,7 @@ class _Reader:
             count = table["count"]
             if isinstance(count, bool) or not isinstance(count, int) or count < 1:
                 raise self.fail(f"{where}.count", f"expected a positive integer, got {count!r}")
+            self.check_count(count, where)
             step = self.number(table.get("step", 1), f"{where}.step")
             values = [start + i * step for i in range(count)]
         elif "stop" not in table:
@@ -348,6 +358,7 @@ class _Reader:
                 num = table["num"]
                 if isinstance(num, bool) or not isinstance(num, int) or num < 1:
                     raise self.fail(f"{where}.num", f"expected a positive integer, got {num!r}")
+                self.check_count(num, where)
                 scale = table.get("scale", "linear")
                 if scale not in ("linear", "log"):
                     raise self.fail(f"{where}.scale", f"expected linear or log, got {scale!r}")
@@ -368,13 +379,19 @@ class _Reader:
                 if step == 0 or (stop - start) * step < 0:
                     raise self.fail(f"{where}.step", f"step {step:g} never reaches stop "
                                     f"{stop:g} from start {start:g}")
-                count = int(math.floor((stop - start) / step + 1e-9)) + 1
+                count = (stop - start) / step + 1e-9
+                self.check_count(count, where)
+                count = int(math.floor(count)) + 1
                 values = [start + i * step for i in range(count)]
-        if len(values) > MAX_POINTS:
-            raise self.fail(where, f"{len(values)} values (more than {MAX_POINTS})")
         if integral:
             return [int(round(v)) for v in values]
         return [round(v, 12) for v in values]
+
+    def check_count(self, count: float, where: str) -> None:
+        """A range's length, checked before its values are made (1e12 points must not be)."""
+        budget = checked.budget()
+        if count > budget.sweep_points:
+            raise self.fail(where, f"{count:.0f} values: {budget.hint('sweep_points')}")
 
     def fixed(self, table: Any, description: Description, axis_paths: set[str]
               ) -> tuple[tuple[str, Any, Parameter], ...]:
