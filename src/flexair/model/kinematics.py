@@ -119,7 +119,9 @@ def compile_kinematics(description: Description, planar_fast_path: bool = True) 
         rotation: np.ndarray,
         joint: int,
         axis: np.ndarray,
-    ) -> None:
+    ) -> list[tuple]:
+        """Add one link's bodies; returns its children's arguments (a stack, not recursion:
+        a chain of thousands of links must not exhaust Python's stack)."""
         link = description.link(name)
         if isinstance(link, RigidLink):
             mass, com, inertia = rigid_body_props(link)
@@ -142,6 +144,7 @@ def compile_kinematics(description: Description, planar_fast_path: bool = True) 
             link_tip[name] = (len(bodies) - 1, np.array([link.length_m, 0.0, 0.0]))
         else:
             add_flexible(link, parent_body, offset, rotation, joint, axis)
+        pending = []
         for child_joint in children.get(name, []):
             tip_body, tip_offset = link_tip[name]
             if isinstance(link, FlexibleLink):
@@ -151,14 +154,21 @@ def compile_kinematics(description: Description, planar_fast_path: bool = True) 
                 child_offset = np.array(child_joint.origin_m)
                 child_parent = link_base_body[name]
             index = rigid_names.index(child_joint.name) if child_joint.kind == "revolute" else -1
-            add_link(
+            pending.append((
                 child_joint.child,
                 child_parent,
                 child_offset,
                 rpy_matrix(child_joint.rpy_rad),
                 index,
                 np.array(child_joint.axis),
-            )
+            ))
+        return pending
+
+    def add_tree(*root: object) -> None:
+        """Depth first, children in file order: the bodies' order of the recursive walk."""
+        stack = [root]
+        while stack:
+            stack.extend(reversed(add_link(*stack.pop())))
 
     def add_flexible(
         link: FlexibleLink,
@@ -212,7 +222,7 @@ def compile_kinematics(description: Description, planar_fast_path: bool = True) 
                 link_base_body[link.name] = len(bodies) - 1
         link_tip[link.name] = (len(bodies) - 1, np.array([pieces[-1], 0.0, 0.0]))
 
-    add_link(description.base_link, -1, np.zeros(3), np.eye(3), -1, np.zeros(3))
+    add_tree(description.base_link, -1, np.zeros(3), np.eye(3), -1, np.zeros(3))
     return KinematicModel(
         planar=(_planar_tree(bodies, len(rigid_names) + len(virtual_names))
                 if planar_fast_path else None),
@@ -287,7 +297,8 @@ class Poses:
 
 
 def _planar_forward_kinematics(tree: PlanarTree, q: np.ndarray, poses: Poses) -> Poses:
-    turn = tree.fixed_yaw + tree.joint_sign * np.where(tree.joint >= 0, q[tree.joint], 0.0)
+    angle = q[tree.joint] if q.size else np.zeros(tree.joint.shape)  # a robot without joints
+    turn = tree.fixed_yaw + tree.joint_sign * np.where(tree.joint >= 0, angle, 0.0)
     heading = tree.ancestry @ turn
     parent_heading = heading[tree.parent]
     c, s = np.cos(parent_heading), np.sin(parent_heading)

@@ -248,7 +248,7 @@ class Plant:
             m.actuator_gainprm[b.thruster_act, 0] = 0.0
             for k in range(chunks):
                 mujoco.mj_step(m, d, chunk)
-                if k >= 4 and np.abs(d.qvel[b.base_dof + 6:]).max() < 1e-4:
+                if k >= 4 and np.all(np.abs(d.qvel[b.base_dof + 6:]) < 1e-4):  # 0 dofs: settled
                     break
             if not np.all(np.isfinite(d.qpos)):
                 raise SimulationError("the plant diverged while closing the loop")
