@@ -18,6 +18,7 @@ from flexair.analysis.summary import jsonable
 from flexair.control import ControllerSettings
 from flexair.description import load_robot, with_spring_scale
 from flexair.experiments.definitions import Arm, Experiment
+from flexair.experiments.shape import check_shape
 from flexair.sim.runner import RunSettings, run
 
 SIGNALS = ("lambda5", "psi_roll")
@@ -90,6 +91,9 @@ def run_arm(experiment: Experiment, arm: Arm, seed: int, duration_s: float | Non
         if inside.any() else None,
         "max_tilt_rad": result.max_tilt_rad,
     }
+    # a failed flight's shape is judged before its last second (the crash bends everything)
+    shape_window = window if result.status == "ok" else (window[0], window[1] - 1.0)
+    shape = check_shape(description, arrays, result.log.meta, shape_window)
     out = {
         "experiment": experiment.name,
         "arm": arm.label,
@@ -105,6 +109,7 @@ def run_arm(experiment: Experiment, arm: Arm, seed: int, duration_s: float | Non
         "window_s": list(window),
         "signals": analysis,
         "diagnostics": jsonable(diagnostics),
+        "shape": shape.to_dict(),
         "log_dir": str(out_dir) if out_dir else None,
     }
     if keep_series:

@@ -12,6 +12,7 @@ from pathlib import Path
 import numpy as np
 
 from flexair.analysis import amplitude_spectrum
+from flexair.experiments.shape import BEND_TOLERANCE_RAD, CHORD_TOLERANCE_M, JOINT_TOLERANCE_RAD
 from flexair.report import Report, Status
 from flexair.report.figures import arm_comparison_figure, bar_summary_figure
 
@@ -76,7 +77,21 @@ def _spread_text(spread: dict, digits: int = 3) -> str:
 
 def _status_cell(verdict: str) -> Status:
     return Status({"reproduced": "ok", "partial": "partial", "not-reproduced": "not-reproduced",
-                   "not-run": "skipped"}.get(verdict, "failed"), verdict)
+                   "invalid": "invalid", "not-run": "skipped"}.get(verdict, "failed"), verdict)
+
+
+def _shape_text(shapes: list[dict]) -> str:
+    """'5/5' reached, with the flown chord (median over seeds) beside the commanded one."""
+    if not shapes:
+        return "-"
+    reached = sum(bool(s.get("reached")) for s in shapes)
+    chords = [s["chord_m"] for s in shapes if s.get("chord_m") is not None]
+    target = next((s["chord_target_m"] for s in shapes if s.get("chord_target_m") is not None),
+                  None)
+    text = f"{reached}/{len(shapes)}"
+    if chords and target is not None:
+        text += f", chord {np.median(chords):.3f} m (commanded {target:.3f})"
+    return text
 
 
 def write_report(summary: dict, results: list[dict], out_dir: Path) -> dict:
@@ -140,10 +155,16 @@ def write_report(summary: dict, results: list[dict], out_dir: Path) -> dict:
                 _spread_text(arm["lambda5_mean"]),
                 _spread_text(arm["nullspace_norm_mean"]),
                 _spread_text(arm["saturated_fraction"], 2),
+                _shape_text(arm.get("shape", [])),
             ])
         report.table(["arm", "role", "flights", "failures", "lambda5 peak (N)",
                       "psi_roll peak (rad)", "lambda5 mean (N)", "null-space |.| (N)",
-                      "saturated"], arm_rows, caption=f"{name}: per arm, over seeds")
+                      "saturated", "shape reached"], arm_rows,
+                     caption=f"{name}: per arm, over seeds. Shape reached: every rigid joint "
+                     f"within {JOINT_TOLERANCE_RAD:g} rad and every tendon bend within "
+                     f"{BEND_TOLERANCE_RAD:g} rad of its target over the analysis window, and "
+                     f"the flexible section's flown chord within {CHORD_TOLERANCE_M:g} m of the "
+                     "commanded shape's.")
         figure = _comparison_figure(name, exp, results)
         if figure is not None:
             report.figure(figure, f"{name}-seed0",

@@ -206,6 +206,7 @@ def summarise_experiment(experiment: Experiment, runs: list[dict]) -> dict:
                                             for r in arm_runs]),
             "saturated_fraction": _spread([r["diagnostics"].get("saturated_fraction")
                                            for r in arm_runs]),
+            "shape": [r.get("shape") or {} for r in arm_runs],
         }
     reductions = {}
     for signal in SIGNALS:
@@ -308,6 +309,13 @@ def _verdict(experiment: Experiment, arms: dict, reductions: dict, by_arm: dict
     base_runs, prop_runs = by_arm[baseline.label], by_arm[proposed.label]
     if not base_runs or not prop_runs:
         return "not-run", "no runs"
+    # a run that flew to the end but not in the commanded shape compares nothing of the paper's
+    off_shape = [f"{r['arm']} seed {r['seed']}: {r['shape']['reason']}"
+                 for r in (*base_runs, *prop_runs)
+                 if r.get("status") == "ok" and not (r.get("shape") or {}).get("reached", False)]
+    if off_shape:
+        return "invalid", ("the commanded shape was not reached, so the arms compare nothing "
+                           "of the paper's: " + "; ".join(off_shape))
     if experiment.kind == "takeoff":
         hits = 0
         for b, p in zip(base_runs, prop_runs, strict=False):

@@ -22,7 +22,7 @@ from flexair import __version__
 from flexair.report.markup import inline_html, inline_md, md_cell, md_line, one_line
 from flexair.report.style import CSS
 
-STATES: tuple[str, ...] = ("ok", "partial", "failed", "not-reproduced", "skipped")
+STATES: tuple[str, ...] = ("ok", "partial", "failed", "not-reproduced", "invalid", "skipped")
 _PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
 _SAFE_NAME = re.compile(r"[^A-Za-z0-9_.-]+")
 
@@ -37,7 +37,7 @@ class SavableFigure(Protocol):
 
 @dataclass(frozen=True)
 class Status:
-    """An ok/partial/failed/not-reproduced/skipped badge, as a block or a table cell."""
+    """An ok/partial/failed/not-reproduced/invalid/skipped badge, as a block or a table cell."""
 
     state: str
     text: str | None = None

@@ -25,5 +25,6 @@ figcaption { color: var(--muted); font-size: 0.9rem; margin-top: 0.4em; }
 .status-partial { color: #7d4e00; background: #fff8c5; border-color: #d4a72c; }
 .status-failed { color: #cf222e; background: #ffebe9; border-color: #ff8182; }
 .status-not-reproduced { color: #8250df; background: #fbefff; border-color: #c297ff; }
+.status-invalid { color: #9a6700; background: #fff1e5; border-color: #e16f24; }
 .status-skipped { color: var(--muted); background: var(--bg-alt); border-color: var(--line); }
 """.strip()

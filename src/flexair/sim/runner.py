@@ -163,6 +163,7 @@ def run(
         "thrusters": list(model.layout.names),
         "lambda_columns": model.layout.column_labels(),
         "rigid_joints": rigid_names,
+        "tendon_links": list(built.tendon_links),
         "control_rate_hz": settings.controller.rate_hz,
     })
     status, reason = "ok", ""
@@ -220,7 +221,7 @@ def run(
                 ))
             truth = plant.true_state()
             _log_cycle(log, t, setpoint, estimate, truth, command, controller, reading,
-                       joint_target)
+                       joint_target, bend_target)
             if settings.log_qpos:
                 log.append(qpos=truth.qpos)
             plant.step(steps_per_cycle)
@@ -263,7 +264,7 @@ def run(
 
 
 def _log_cycle(log: FlightLog, t, setpoint, estimate, truth, command, controller, reading,
-               joint_target) -> None:
+               joint_target, bend_target) -> None:
     n_thrusters = controller.model.layout.n_thrusters
     n_columns = controller.model.layout.n_columns
     if command is None:
@@ -295,6 +296,8 @@ def _log_cycle(log: FlightLog, t, setpoint, estimate, truth, command, controller
         q_updated=q_updated,
         joints_measured=reading.joint_angles_rad,
         joints_target=joint_target,
+        bend_true=truth.bend_rad,  # tendon links' total bend (the shape check reads these)
+        bend_target=bend_target,
         psi_roll_true=truth.psi_roll_rad,
         psi_roll_mocap=float(np.arctan2(reading.thrust5_rotation[2, 1],
                                         reading.thrust5_rotation[2, 2])),
