@@ -41,6 +41,20 @@ def checked_flag(option: str, check: Callable[..., T], *args: Any, **kwargs: Any
         raise FlexairError(f"{option}: {error}") from None
 
 
+def controller_settings(description, args):
+    """ControllerSettings from the robot's defaults and the --objective/--q-rate options."""
+    from flexair.control import ControllerSettings
+
+    overrides = {}
+    if getattr(args, "objective", None):
+        overrides["objective"] = args.objective
+    if getattr(args, "q_rate", None) is not None:
+        q_rate = checked_flag("--q-rate", checked.number, args.q_rate, "q_rate_hz",
+                              non_negative=True)
+        overrides["q_rate_hz"] = None if q_rate == 0 else q_rate
+    return ControllerSettings.from_description(description, **overrides)
+
+
 def output_dir(requested: str | None, default: Path, overwrite: bool, *,
                inputs: Iterable[str | Path] = (), resume: bool = False) -> Path:
     """The folder a command writes into; call it after every other argument is validated.

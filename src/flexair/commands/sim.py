@@ -9,8 +9,8 @@ from pathlib import Path
 from tqdm import tqdm
 
 from flexair import checked
-from flexair.commands.common import checked_flag, output_dir
-from flexair.control import ControllerSettings
+from flexair.commands.common import checked_flag, controller_settings, output_dir
+from flexair.commands.serve import add_zenoh_arguments, zenoh_endpoints
 from flexair.description import load_robot
 from flexair.errors import FlexairError
 from flexair.sim.runner import RunSettings, run
@@ -40,6 +40,13 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--json", action="store_true", help="print the summary as JSON")
     parser.add_argument("--no-animation", action="store_true",
                         help="skip the animation (the MCAP log is always written)")
+    parser.add_argument("--bridge", action="store_true",
+                        help="the controller runs elsewhere: publish the state and apply the "
+                        "commands of a `flexair serve` process over Zenoh (the 'ros' extra; "
+                        "by default listening on tcp/127.0.0.1:PORT), paced at the control rate")
+    parser.add_argument("--no-realtime", action="store_true",
+                        help="with --bridge: do not pace the cycles on the wall clock")
+    add_zenoh_arguments(parser, "listen on")
     parser.set_defaults(func=main)
 
 
@@ -63,14 +70,7 @@ def main(args: argparse.Namespace) -> int:
         scenario = scenario.with_duration(duration)
     check_scenario(scenario, description,
                    source=None if args.scenario in scenarios else args.scenario)
-    overrides = {}
-    if args.objective:
-        overrides["objective"] = args.objective
-    if args.q_rate is not None:
-        q_rate = checked_flag("--q-rate", checked.number, args.q_rate, "q_rate_hz",
-                              non_negative=True)
-        overrides["q_rate_hz"] = None if q_rate == 0 else q_rate
-    controller = ControllerSettings.from_description(description, **overrides)
+    controller = controller_settings(description, args)
     settings = RunSettings(controller=controller, seed=seed,
                            thrust5_pose_source=args.thrust5_pose, log_qpos=True,
                            checkpoint_s=2.0)
@@ -81,9 +81,20 @@ def main(args: argparse.Namespace) -> int:
         def progress(t: float) -> None:
             bar.update(t - bar.n)
 
-        result = run(description, scenario, settings, out_dir=out, progress=progress)
+        if args.bridge:
+            from flexair.ros.bridge import fly_bridged
+
+            listen, connect = zenoh_endpoints(args, "listen on")
+            result, bridge = fly_bridged(
+                description, scenario, settings, listen=listen, connect=connect,
+                namespace=args.namespace, domain_id=args.domain_id,
+                realtime=not args.no_realtime, out_dir=out, progress=progress)
+        else:
+            result = run(description, scenario, settings, out_dir=out, progress=progress)
         bar.update(max(0.0, result.duration_s - bar.n))
     summary = result.summary()
+    if args.bridge:
+        summary["bridge"] = bridge
     from flexair.io.mcap_log import write_mcap
 
     summary["mcap"] = str(write_mcap(result.log, out / "log.mcap"))

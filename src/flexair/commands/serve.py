@@ -1,0 +1,83 @@
+"""``flexair serve ROBOT [--connect EP | --listen EP]``: the controller as a ROS 2 node (Zenoh)."""
+
+from __future__ import annotations
+
+import argparse
+import json
+
+from flexair.commands.common import controller_settings
+from flexair.description import load_robot
+from flexair.errors import FlexairError
+
+
+def add_zenoh_arguments(parser: argparse.ArgumentParser, default_role: str) -> None:
+    """--listen/--connect/--port/--namespace/--domain-id, shared with ``sim --bridge``."""
+    parser.add_argument("--port", type=int, default=7447,
+                        help="loopback port (default %(default)s): the default endpoint is "
+                        f"tcp/127.0.0.1:PORT, which this side will {default_role}")
+    parser.add_argument("--listen", action="append", default=None, metavar="ENDPOINT",
+                        help="Zenoh endpoint to listen on (repeatable; replaces the default)")
+    parser.add_argument("--connect", action="append", default=None, metavar="ENDPOINT",
+                        help="Zenoh endpoint to connect to (repeatable; replaces the default)")
+    parser.add_argument("--namespace", default="/flexair", help="ROS namespace of the topics")
+    parser.add_argument("--domain-id", type=int, default=0, help="ROS domain id (default 0)")
+
+
+def zenoh_endpoints(args: argparse.Namespace, default_role: str) -> tuple[tuple, tuple]:
+    from flexair.ros.zenoh_link import loopback
+
+    if not 0 < args.port < 65536:
+        raise FlexairError(f"--port {args.port}: expected 1-65535")
+    if args.listen is None and args.connect is None:
+        default = (loopback(args.port),)
+        return (default, ()) if default_role == "listen on" else ((), default)
+    return tuple(args.listen or ()), tuple(args.connect or ())
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    parser = subparsers.add_parser(
+        "serve", help="run the controller as a ROS 2 node over Zenoh (rmw_zenoh's key "
+        "expressions)",
+        description="Run ROBOT's controller as a ROS 2-compatible node over Zenoh (no ROS "
+        "install; the 'ros' extra). It steps once per nav_msgs/Odometry on NS/odom and "
+        "publishes sensor_msgs/JointState on NS/thrust_command (effort = thrust N, position = "
+        "gimbal rad) and diagnostic_msgs/DiagnosticArray on NS/controller_status (status and "
+        "loop timing). Topics: flexair.ros.messages. Zenoh: no scouting; by default it connects "
+        "to tcp/127.0.0.1:PORT (where flexair sim --bridge or a zenoh router listens).")
+    parser.add_argument("robot", help="built-in robot (loop-link, serial-link) or a TOML path")
+    parser.add_argument("--objective", choices=("thrust", "thrust-difference"), default=None)
+    parser.add_argument("--q-rate", type=float, default=None, metavar="HZ",
+                        help="Q update rate (default: the robot's; 0 = every control cycle)")
+    add_zenoh_arguments(parser, "connect to")
+    parser.add_argument("--max-cycles", type=int, default=None,
+                        help="stop after this many control cycles")
+    parser.add_argument("--duration", type=float, default=None, metavar="S",
+                        help="stop after this many seconds of wall time")
+    parser.add_argument("--idle-timeout", type=float, default=None, metavar="S",
+                        help="stop when no state arrived for this long (after the first)")
+    parser.add_argument("--json", action="store_true", help="print the loop timing as JSON")
+    parser.set_defaults(func=main)
+
+
+def main(args: argparse.Namespace) -> int:
+    from flexair.ros.node import serve
+
+    description = load_robot(args.robot)
+    settings = controller_settings(description, args)
+    listen, connect = zenoh_endpoints(args, "connect to")
+    for value, name in ((args.duration, "--duration"), (args.idle_timeout, "--idle-timeout")):
+        if value is not None and not value > 0:
+            raise FlexairError(f"{name} must be positive")
+    if not args.json:
+        print(f"flexair serve {description.name}: listen {list(listen)} connect "
+              f"{list(connect)}, topics under {args.namespace}", flush=True)
+    result = serve(description, settings, listen=listen, connect=connect,
+                   namespace=args.namespace, domain_id=args.domain_id,
+                   max_cycles=args.max_cycles, duration_s=args.duration,
+                   idle_timeout_s=args.idle_timeout)
+    if args.json:
+        print(json.dumps(result, indent=2))
+    else:
+        for key, value in result.items():
+            print(f"{key:>16}: {value}")
+    return 1 if "error" in result else 0

@@ -1,0 +1,168 @@
+"""The ROS 2 interface of ``flexair serve`` and ``flexair sim --bridge``: topics and messages.
+
+Standard message types only, so any ROS 2 system can talk to the controller without a flexair
+message package (names under the namespace, default ``/flexair``):
+
+- ``odom`` (nav_msgs/Odometry, in; each one triggers a control cycle): the base pose (world) and
+  its twist in the base frame (ROS convention: the ``child_frame_id`` frame).
+- ``joint_states`` (sensor_msgs/JointState, in): measured rigid joints (and commanded virtual
+  ones), rad.
+- ``thrust5/pose`` (geometry_msgs/PoseStamped, in, optional): thrust5's pose in the base frame
+  from motion capture (position = p5, z axis = u5); used for the cycle with the same stamp,
+  else the model's p5, u5 are used.
+- ``setpoint`` (geometry_msgs/PoseStamped, in): the CoG's target position (world) and yaw.
+- ``thrust_command`` (sensor_msgs/JointState, out, every cycle; stamp = the odometry's):
+  ``name`` = thrusters, ``effort`` = thrust (N), ``position`` = gimbal angle (rad, 0 if fixed).
+- ``controller_status`` (diagnostic_msgs/DiagnosticArray, out, every cycle, before the
+  command): allocation status (level 0 optimal, 1 saturated, 2 otherwise), Q updated, model and
+  estimate ok, the settings, and the loop timing (period jitter, compute time, deadline misses).
+- ``mocap/pose``, ``thrust5/mocap/pose`` (geometry_msgs/PoseStamped, published by the bridge):
+  world poses of the base and thrust5 for recording (bag mapping ``flexair``).
+
+Times in headers are the flight's clock (the simulator's time, or the robot's ROS time).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from scipy.spatial.transform import Rotation
+
+from flexair.ros.types import typestore
+from flexair.ros.zenoh_link import Topic
+
+STATUS_LEVEL = {"optimal": 0, "saturated": 1}  # DiagnosticStatus: 0 OK, 1 WARN, 2 ERROR
+
+
+def interface(namespace: str = "/flexair") -> dict[str, Topic]:
+    ns = "/" + namespace.strip("/") if namespace.strip("/") else ""
+    pose, joints = "geometry_msgs/msg/PoseStamped", "sensor_msgs/msg/JointState"
+    return {
+        "odom": Topic(f"{ns}/odom", "nav_msgs/msg/Odometry"),
+        "joint_states": Topic(f"{ns}/joint_states", joints),
+        "thrust5_pose": Topic(f"{ns}/thrust5/pose", pose),
+        "setpoint": Topic(f"{ns}/setpoint", pose),
+        "thrust_command": Topic(f"{ns}/thrust_command", joints),
+        "controller_status": Topic(f"{ns}/controller_status",
+                                   "diagnostic_msgs/msg/DiagnosticArray"),
+        "mocap_pose": Topic(f"{ns}/mocap/pose", pose),
+        "thrust5_mocap_pose": Topic(f"{ns}/thrust5/mocap/pose", pose),
+    }
+
+
+def _types():
+    return typestore(2).types
+
+
+def stamp(t: float):
+    sec = math.floor(t)
+    nanosec = min(int(round((t - sec) * 1e9)), 999_999_999)
+    return _types()["builtin_interfaces/msg/Time"](sec=int(sec), nanosec=nanosec)
+
+
+def seconds(time_msg) -> float:
+    return time_msg.sec + time_msg.nanosec * 1e-9
+
+
+def header(t: float, frame: str = "world"):
+    return _types()["std_msgs/msg/Header"](stamp=stamp(t), frame_id=frame)
+
+
+def _vector(v, kind: str = "geometry_msgs/msg/Vector3"):
+    return _types()[kind](x=float(v[0]), y=float(v[1]), z=float(v[2]))
+
+
+def _pose(position, rotation):
+    x, y, z, w = Rotation.from_matrix(np.asarray(rotation, dtype=float)).as_quat()
+    return _types()["geometry_msgs/msg/Pose"](
+        position=_vector(position, "geometry_msgs/msg/Point"),
+        orientation=_types()["geometry_msgs/msg/Quaternion"](x=x, y=y, z=z, w=w))
+
+
+def rotation_of(q) -> np.ndarray:
+    return Rotation.from_quat([q.x, q.y, q.z, q.w]).as_matrix()
+
+
+def xyz(v) -> np.ndarray:
+    return np.array([v.x, v.y, v.z], dtype=float)
+
+
+def pose_stamped(t: float, position, rotation, frame: str = "world"):
+    return _types()["geometry_msgs/msg/PoseStamped"](header=header(t, frame),
+                                                      pose=_pose(position, rotation))
+
+
+def axis_rotation(axis) -> np.ndarray:
+    """A rotation whose z axis is ``axis`` (the smallest one from z): u5 as an orientation."""
+    a = np.asarray(axis, dtype=float)
+    a = a / np.linalg.norm(a)
+    z = np.array([0.0, 0.0, 1.0])
+    v = np.cross(z, a)
+    s, c = np.linalg.norm(v), float(np.dot(z, a))
+    if s < 1e-12:
+        return np.eye(3) if c > 0 else np.diag([1.0, -1.0, -1.0])
+    return Rotation.from_rotvec(v / s * math.atan2(s, c)).as_matrix()
+
+
+def odometry(t: float, position, rotation, velocity_world, angular_velocity_base,
+             frame: str = "world", child_frame: str = "base_link"):
+    T = _types()
+    rotation = np.asarray(rotation, dtype=float)
+    twist = T["geometry_msgs/msg/Twist"](
+        linear=_vector(rotation.T @ np.asarray(velocity_world, dtype=float)),
+        angular=_vector(angular_velocity_base))
+    return T["nav_msgs/msg/Odometry"](
+        header=header(t, frame), child_frame_id=child_frame,
+        pose=T["geometry_msgs/msg/PoseWithCovariance"](pose=_pose(position, rotation),
+                                                        covariance=np.zeros(36)),
+        twist=T["geometry_msgs/msg/TwistWithCovariance"](twist=twist, covariance=np.zeros(36)))
+
+
+def read_odometry(message) -> tuple[float, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """(t, position, rotation, velocity in the world, angular velocity in the base frame)."""
+    pose, twist = message.pose.pose, message.twist.twist
+    rotation = rotation_of(pose.orientation)
+    return (seconds(message.header.stamp), xyz(pose.position), rotation,
+            rotation @ xyz(twist.linear), xyz(twist.angular))
+
+
+def joint_state(t: float, names, position, effort=None):
+    return _types()["sensor_msgs/msg/JointState"](
+        header=header(t, ""), name=[str(n) for n in names],
+        position=np.asarray(position, dtype=np.float64),
+        velocity=np.zeros(0, dtype=np.float64),
+        effort=np.asarray([] if effort is None else effort, dtype=np.float64))
+
+
+def diagnostics(t: float, name: str, status: str, values: dict[str, object]):
+    T = _types()
+    level = STATUS_LEVEL.get(status, 2)
+    entry = T["diagnostic_msgs/msg/DiagnosticStatus"](
+        level=level, name=name, message=status, hardware_id="flexair",
+        values=[T["diagnostic_msgs/msg/KeyValue"](key=str(k), value=str(v))
+                for k, v in values.items()])
+    return T["diagnostic_msgs/msg/DiagnosticArray"](header=header(t, ""), status=[entry])
+
+
+def read_diagnostics(message) -> tuple[float, str, dict[str, str]]:
+    entry = message.status[0]
+    return seconds(message.header.stamp), entry.message, {kv.key: kv.value
+                                                           for kv in entry.values}
+
+
+__all__ = [
+    "axis_rotation",
+    "diagnostics",
+    "header",
+    "interface",
+    "joint_state",
+    "odometry",
+    "pose_stamped",
+    "read_diagnostics",
+    "read_odometry",
+    "rotation_of",
+    "seconds",
+    "stamp",
+    "xyz",
+]

@@ -1,0 +1,201 @@
+"""``flexair serve``: the Controller as a ROS 2 node over Zenoh (topics: ``flexair.ros.messages``).
+
+One control cycle per received Odometry (the estimator's rate is the loop's rate): the latest
+joint states and setpoint, and thrust5's motion-capture pose if it carries the same stamp, go to
+``Controller.step``; the status (with the loop's timing) and then the command are published.
+The cycle runs on Zenoh's receiving thread, so nothing queues between a state and its command.
+
+Loop timing, measured every cycle and published in the status: the period between successive
+states and its jitter (|period - 1/rate|), the compute time from a state's arrival to its command
+being handed to Zenoh, and deadline misses (compute time above one control period).
+
+The controller never imports the simulator: this module sees only plain arrays and messages.
+"""
+
+from __future__ import annotations
+
+import threading
+import time
+from collections import deque
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from flexair.control import Controller, ControllerSettings, Setpoint, StateEstimate
+from flexair.description import Description
+from flexair.model import MeasuredThrusterPose
+from flexair.ros import messages as msg
+from flexair.ros.zenoh_link import RosNode, loopback, open_session
+
+WINDOW = 1000  # cycles the timing percentiles are taken over
+SUMMARY_EVERY = 200  # cycles between two timing summaries in the status (1 s at 200 Hz)
+
+
+@dataclass
+class LoopTiming:
+    """Period, jitter, compute time and deadline misses of a control loop, in seconds."""
+
+    period_s: float
+    periods: deque = field(default_factory=lambda: deque(maxlen=WINDOW))
+    computes: deque = field(default_factory=lambda: deque(maxlen=WINDOW))
+    cycles: int = 0
+    deadline_misses: int = 0
+    _last_start: float | None = None
+
+    def start(self) -> float:
+        now = time.perf_counter()
+        if self._last_start is not None:
+            self.periods.append(now - self._last_start)
+        self._last_start = now
+        return now
+
+    def finish(self, started: float) -> float:
+        compute = time.perf_counter() - started
+        self.computes.append(compute)
+        self.cycles += 1
+        if compute > self.period_s:
+            self.deadline_misses += 1
+        return compute
+
+    def latest(self) -> dict[str, str]:
+        """The previous cycle's compute time and period, and the counts so far."""
+        return {"cycles": str(self.cycles), "deadline_misses": str(self.deadline_misses),
+                "compute_ms": f"{1e3 * self.computes[-1]:.4f}" if self.computes else "nan",
+                "period_ms": f"{1e3 * self.periods[-1]:.4f}" if self.periods else "nan"}
+
+    def summary(self) -> dict[str, float]:
+        def pct(values, q):
+            return float(np.percentile(values, q)) if len(values) else float("nan")
+
+        jitter = np.abs(np.asarray(self.periods) - self.period_s)
+        return {
+            "cycles": self.cycles,
+            "deadline_misses": self.deadline_misses,
+            "compute_p50_ms": 1e3 * pct(self.computes, 50),
+            "compute_p99_ms": 1e3 * pct(self.computes, 99),
+            "compute_max_ms": 1e3 * (max(self.computes) if self.computes else float("nan")),
+            "period_p50_ms": 1e3 * pct(self.periods, 50),
+            "jitter_p99_ms": 1e3 * pct(jitter, 99),
+        }
+
+
+class ControllerNode:
+    """Subscribes to the state, publishes the thrust and gimbal command and the status."""
+
+    def __init__(self, description: Description, settings: ControllerSettings, session,
+                 namespace: str = "/flexair", domain_id: int = 0) -> None:
+        self.controller = Controller(description, settings)
+        self.settings = settings
+        self.topics = msg.interface(namespace)
+        self.node = RosNode(session, "flexair_controller", namespace, domain_id)
+        self.timing = LoopTiming(1.0 / settings.rate_hz)
+        self.thrusters = list(self.controller.model.layout.names)
+        self.flexible = description.flexible_thruster
+        self._lock = threading.Lock()
+        self._joints: dict[str, float] = dict(description.initial_joint_angles())
+        self._setpoint: Setpoint | None = None
+        self._thrust5: tuple[float, MeasuredThrusterPose] | None = None
+        self.last_state_wall: float | None = None
+        self.error: str | None = None
+        self.done = threading.Event()
+        self.max_cycles: int | None = None
+        self._status_pub = self.node.publisher(self.topics["controller_status"])
+        self._command_pub = self.node.publisher(self.topics["thrust_command"])
+        self.node.subscribe(self.topics["joint_states"], self._on_joints)
+        self.node.subscribe(self.topics["setpoint"], self._on_setpoint)
+        self.node.subscribe(self.topics["thrust5_pose"], self._on_thrust5)
+        self.node.subscribe(self.topics["odom"], self._on_odometry)
+
+    # -- inputs ----------------------------------------------------------------------------
+    def _on_joints(self, message, _payload) -> None:
+        with self._lock:
+            self._joints.update(zip(message.name, (float(v) for v in message.position),
+                                    strict=False))
+
+    def _on_setpoint(self, message, _payload) -> None:
+        rotation = msg.rotation_of(message.pose.orientation)
+        with self._lock:
+            self._setpoint = Setpoint(position_m=msg.xyz(message.pose.position),
+                                      yaw_rad=float(np.arctan2(rotation[1, 0], rotation[0, 0])))
+
+    def _on_thrust5(self, message, _payload) -> None:
+        pose = MeasuredThrusterPose(msg.xyz(message.pose.position),
+                                    msg.rotation_of(message.pose.orientation)[:, 2])
+        with self._lock:
+            self._thrust5 = (msg.seconds(message.header.stamp), pose)
+
+    # -- one cycle -------------------------------------------------------------------------
+    def _on_odometry(self, message, _payload) -> None:
+        if self.done.is_set():
+            return
+        started = self.timing.start()
+        self.last_state_wall = started
+        try:
+            t, position, rotation, velocity, omega = msg.read_odometry(message)
+            with self._lock:
+                joints = dict(self._joints)
+                setpoint = self._setpoint or Setpoint(position_m=position.copy())
+                measured = None
+                if (self.flexible and self._thrust5 is not None
+                        and abs(self._thrust5[0] - t) < 1e-6):
+                    measured = {self.flexible: self._thrust5[1]}
+            command = self.controller.step(t, StateEstimate(position, rotation, velocity, omega),
+                                           joints, setpoint, measured)
+            values = {
+                "q_updated": int(command.q_updated), "model_ok": int(command.model_ok),
+                "estimate_ok": int(command.estimate_ok),
+                "objective": self.settings.objective,
+                "q_rate_hz": self.settings.q_rate_hz or 0.0,
+                "rate_hz": self.settings.rate_hz,
+                **self.timing.latest(),
+            }
+            if self.timing.cycles % SUMMARY_EVERY == 0:  # percentiles cost more than a cycle
+                values.update({k: f"{v:.6g}" for k, v in self.timing.summary().items()})
+            self._status_pub.put(msg.diagnostics(t, "flexair/controller", command.status,
+                                                 values))
+            self._command_pub.put(msg.joint_state(t, self.thrusters, command.gimbal_rad,
+                                                  command.thrust_n))
+        except Exception as error:  # reported by serve(); the node stops commanding
+            self.error = f"{type(error).__name__}: {error}"
+            self.done.set()
+            return
+        self.timing.finish(started)
+        if self.max_cycles is not None and self.timing.cycles >= self.max_cycles:
+            self.done.set()
+
+    def close(self) -> None:
+        self.done.set()
+        self.node.close()
+
+
+def serve(description: Description, settings: ControllerSettings, *,
+          listen: tuple[str, ...] = (), connect: tuple[str, ...] = (loopback(),),
+          namespace: str = "/flexair", domain_id: int = 0, max_cycles: int | None = None,
+          duration_s: float | None = None, idle_timeout_s: float | None = None,
+          on_ready=None) -> dict:
+    """Run the node until ``max_cycles`` cycles, ``duration_s`` of wall time, or no state for
+    ``idle_timeout_s`` after the first one; returns the loop timing (and an error, if any)."""
+    session = open_session(listen, connect)
+    try:
+        node = ControllerNode(description, settings, session, namespace, domain_id)
+        node.max_cycles = max_cycles
+        if on_ready is not None:
+            on_ready(node)
+        start = time.perf_counter()
+        while not node.done.wait(0.05):
+            now = time.perf_counter()
+            if duration_s is not None and now - start >= duration_s:
+                break
+            if (idle_timeout_s is not None and node.last_state_wall is not None
+                    and now - node.last_state_wall > idle_timeout_s):
+                break
+        node.close()
+        result = node.timing.summary()
+        if node.error:
+            result["error"] = node.error
+        return result
+    finally:
+        session.close()
+
+
+__all__ = ["ControllerNode", "LoopTiming", "serve"]
