@@ -1,4 +1,4 @@
-"""``flexair bench allocation|model|controller|sim``: speed, always beside a baseline.
+"""``flexair bench allocation|model|controller|sim|bridge``: speed, always beside a baseline.
 
 Each target prints a table (or ``--json``) with ratios against a baseline measured in the same
 run, never an absolute time to compare across machines.
@@ -42,6 +42,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         ("controller", "the whole controller step, Q at 20 Hz vs every cycle", run_controller),
         ("sim", "simulation real-time factor per robot (physics 1 kHz, control 200 Hz)",
          run_sim),
+        ("bridge", "a 10 s loop-link hover in-process vs controller in a `flexair serve` "
+         "process over Zenoh on loopback (the 'ros' extra): loop latency, missed deadlines",
+         run_bridge),
     ):
         target = targets.add_parser(name, help=help_text)
         target.add_argument("--json", action="store_true", help="print the report as JSON")
@@ -92,6 +95,20 @@ def run_sim(args: argparse.Namespace) -> int:
 
     report = run_sim_benchmark()
     return _print(report, format_sim_benchmark(report), args.json)
+
+
+def run_bridge(args: argparse.Namespace) -> int:
+    from flexair.control import ControllerSettings
+    from flexair.description import load_robot
+    from flexair.ros.benchmark import compare_flights, format_comparison
+    from flexair.sim.runner import RunSettings
+    from flexair.sim.scenario import builtin_scenarios
+
+    description = load_robot("loop-link")
+    scenario = builtin_scenarios("loop-link")["hover"].with_duration(10.0)
+    settings = RunSettings(controller=ControllerSettings.from_description(description))
+    report = compare_flights("loop-link", description, scenario, settings)
+    return _print(report, format_comparison(report), args.json)
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -1,0 +1,125 @@
+"""ROS 2 over Zenoh: rmw_zenoh's key expressions and attachments, CDR bytes as ROS 2 writes."""
+
+import socket
+import struct
+import threading
+
+import numpy as np
+import pytest
+
+zenoh = pytest.importorskip("zenoh")
+pytest.importorskip("rosbags")
+
+from flexair.ros import messages as msg  # noqa: E402
+from flexair.ros.types import typestore  # noqa: E402
+from flexair.ros.zenoh_link import (  # noqa: E402
+    RosNode,
+    Topic,
+    decode_attachment,
+    encode_attachment,
+    loopback,
+    open_session,
+    session_config,
+    topic_keyexpr,
+)
+
+
+def free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def test_topic_key_expression_is_rmw_zenohs():
+    store = typestore(2)
+    digest = store.hash_rihs01("geometry_msgs/msg/PoseStamped")
+    assert digest.startswith("RIHS01_") and len(digest) == 7 + 64
+    assert (topic_keyexpr(0, "/flexair/setpoint", "geometry_msgs/msg/PoseStamped", digest)
+            == f"0/flexair/setpoint/geometry_msgs::msg::dds_::PoseStamped_/{digest}")
+
+
+def test_attachment_is_zenohs_serialisation_of_sequence_timestamp_gid():
+    from zenoh.ext import Int64, z_serialize
+
+    gid = bytes(range(16))
+    ours = encode_attachment(7, 1_700_000_000_123_456_789, gid)
+    assert ours == z_serialize((Int64(7), Int64(1_700_000_000_123_456_789), gid)).to_bytes()
+    assert decode_attachment(ours) == (7, 1_700_000_000_123_456_789, gid)
+
+
+def test_sessions_never_scout_and_use_only_the_given_endpoints():
+    import json
+
+    data = json.loads(session_config(listen=[loopback(7999)]).get_json("scouting"))
+    assert data["multicast"]["enabled"] is False and data["gossip"]["enabled"] is False
+    assert json.loads(session_config(listen=[loopback(7999)]).get_json("listen/endpoints")) \
+        == ["tcp/127.0.0.1:7999"]
+    assert json.loads(session_config().get_json("connect/endpoints")) == []
+
+
+def _pose_stamped_bytes(sec, nanosec, frame, p, q) -> bytes:
+    """geometry_msgs/PoseStamped in ROS 2's CDR, written from the spec (XCDR1, little endian):
+    4-byte encapsulation header; int32 sec, uint32 nanosec; string = uint32 length with the NUL,
+    bytes, NUL; doubles aligned to 8 counted from after the encapsulation header."""
+    body = struct.pack("<iI", sec, nanosec)
+    text = frame.encode() + b"\0"
+    body += struct.pack("<I", len(text)) + text
+    body += b"\0" * (-len(body) % 8)
+    body += struct.pack("<7d", *p, *q)
+    return b"\x00\x01\x00\x00" + body
+
+
+def test_bytes_on_the_wire_are_ros2_cdr():
+    port = free_port()
+    a = open_session(listen=[loopback(port)])
+    b = open_session(connect=[loopback(port)])
+    got, arrived = [], threading.Event()
+    try:
+        topic = Topic("/test/pose", "geometry_msgs/msg/PoseStamped")
+        receiver = RosNode(b, "receiver", "/test")
+        raw = b.declare_subscriber(receiver.keyexpr(topic), lambda s: (
+            got.append((s.payload.to_bytes(), s.attachment.to_bytes())), arrived.set()))
+        sender = RosNode(a, "sender", "/test")
+        publisher = sender.publisher(topic)
+        rotation = np.array([[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]])  # yaw 90 deg
+        message = msg.pose_stamped(12.25, [1.0, -2.0, 0.5], rotation, "world")
+        for _ in range(100):  # until the subscription has propagated (bounded: 100 x 50 ms)
+            publisher.put(message)
+            if arrived.wait(0.05):
+                break
+        payload, attachment = got[0]
+        q = message.pose.orientation
+        assert (q.x, q.y, q.z, q.w) == pytest.approx((0.0, 0.0, np.sqrt(0.5), np.sqrt(0.5)))
+        assert payload == _pose_stamped_bytes(12, 250_000_000, "world", (1.0, -2.0, 0.5),
+                                              (q.x, q.y, q.z, q.w))
+        assert payload == bytes(typestore(2).serialize_cdr(message,
+                                                           "geometry_msgs/msg/PoseStamped"))
+        sequence, _, gid = decode_attachment(attachment)
+        assert sequence >= 1 and gid == publisher.gid
+        raw.undeclare()
+        receiver.close()
+        sender.close()
+    finally:
+        a.close()
+        b.close()
+
+
+def test_nodes_declare_rmw_zenoh_liveliness_tokens():
+    port = free_port()
+    a = open_session(listen=[loopback(port)])
+    try:
+        node = RosNode(a, "flexair_controller", "/flexair")
+        node.publisher(Topic("/flexair/thrust_command", "sensor_msgs/msg/JointState"))
+        tokens = [str(r.ok.key_expr) for r in a.liveliness().get("@ros2_lv/0/**", timeout=2.0)
+                  if r.ok is not None]
+        zid = str(a.zid())
+        assert f"@ros2_lv/0/{zid}/{node.node_id}/0/NN/%/%flexair/flexair_controller" in tokens
+        publisher = [t for t in tokens if "/MP/" in t]
+        assert len(publisher) == 1
+        digest = typestore(2).hash_rihs01("sensor_msgs/msg/JointState")
+        assert publisher[0].endswith(
+            f"/MP/%/%flexair/flexair_controller/%flexair%thrust_command/"
+            f"sensor_msgs::msg::dds_::JointState_/{digest}/::,10:,:,:,,")
+        node.close()
+    finally:
+        a.close()
