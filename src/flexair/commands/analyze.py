@@ -10,7 +10,8 @@ from flexair.io.flight import DEFAULT_BAND_HZ, analyse_flight, load_flight
 
 def register(subparsers: argparse._SubParsersAction) -> None:
     parser = subparsers.add_parser(
-        "analyze", help="FFT peaks of lambda5 and psi_roll of a flight (run folder, MCAP, ROS bag)",
+        "analyze",
+        help="FFT peaks of lambda5 and psi_roll of a flight (run folder, MCAP or ROS bag)",
         description="Analyse a flight as the paper does (Sec. VI-B): the Hann-windowed amplitude "
         "spectrum of thrust5's command lambda5 and its roll psi_roll over a time window, and the "
         "dominant peak in a frequency band. LOG is a run folder (flexair sim) or an MCAP file, "

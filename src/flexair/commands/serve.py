@@ -36,8 +36,7 @@ def zenoh_endpoints(args: argparse.Namespace, default_role: str) -> tuple[tuple,
 
 def register(subparsers: argparse._SubParsersAction) -> None:
     parser = subparsers.add_parser(
-        "serve", help="run the controller as a ROS 2 node over Zenoh (rmw_zenoh's key "
-        "expressions)",
+        "serve", help="run the controller as a ROS 2 node over Zenoh (for sim --bridge or a robot)",
         description="Run ROBOT's controller as a ROS 2-compatible node over Zenoh (no ROS "
         "install; the 'ros' extra). It steps once per nav_msgs/Odometry on NS/odom and "
         "publishes sensor_msgs/JointState on NS/thrust_command (effort = thrust N, position = "
