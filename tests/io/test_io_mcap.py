@@ -121,3 +121,19 @@ def test_not_an_mcap_is_a_one_line_error(tmp_path, capsys, cli):
     bad.write_bytes(b"not an mcap at all")
     assert cli(["analyze", str(bad)]) == 2
     assert "not a readable MCAP" in capsys.readouterr().err
+
+
+def test_the_mcap_of_a_run_does_not_depend_on_the_wall_clock(tmp_path):
+    """Determinism covers the inputs and the seed; the machine's speed stays in run.json."""
+    def log(wall_s: float) -> FlightLog:
+        flight = FlightLog(meta={"robot": "x", "control_rate_hz": 200.0,
+                                 "result": {"status": "ok", "wall_time": wall_s,
+                                            "realtime_factor": 1.0 / wall_s}})
+        for k in range(50):
+            flight.append(t=k * 0.005, lambda5=float(k), psi_roll_true=0.0)
+        return flight
+
+    first = write_mcap(log(1.25), tmp_path / "a.mcap").read_bytes()
+    second = write_mcap(log(7.5), tmp_path / "b.mcap").read_bytes()
+    assert first == second
+    assert "wall_time" not in read_mcap(tmp_path / "a.mcap").meta["result"]

@@ -41,7 +41,7 @@ def test_a_killed_flight_leaves_its_log_up_to_the_last_checkpoint(tmp_path):
         stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     try:
         deadline = time.time() + 60
-        while time.time() < deadline and not (out / "log.npz").exists():
+        while time.time() < deadline and not FlightLog.saved_in(out):
             time.sleep(0.2)
         time.sleep(1.0)
         process.kill()  # SIGKILL: no Python exit path runs

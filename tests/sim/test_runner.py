@@ -95,3 +95,19 @@ def test_hooks_can_swap_the_controller_and_stop_the_run(serial):
     assert swapped["at"] == pytest.approx(0.5, abs=0.006)
     assert result.status == "failed" and result.reason == "stopped by hook"
     assert result.log.array("t")[-1] == pytest.approx(1.0, abs=0.006)
+
+
+def test_a_control_rate_the_physics_step_cannot_keep_is_refused_before_flying():
+    from flexair.control import ControllerSettings
+    from flexair.description import load_robot
+    from flexair.errors import SimulationError
+    from flexair.sim.runner import RunSettings, run
+    from flexair.sim.scenario import builtin_scenarios
+
+    description = load_robot("serial-link")
+    scenario = builtin_scenarios(description.name)["hover"].with_duration(1.0)
+    for rate in (2000.0, 300.0):  # above the 1 kHz physics, and not 1 kHz / a whole number
+        settings = RunSettings(controller=ControllerSettings.from_description(
+            description, rate_hz=rate))
+        with pytest.raises(SimulationError, match="physics rate"):
+            run(description, scenario, settings)

@@ -29,8 +29,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 
 def _run_dir(source: str) -> Path | None:
+    from flexair.sim.log import FlightLog
+
     path = Path(source)
-    return path if path.is_dir() and (path / "log.npz").is_file() else None
+    return path if path.is_dir() and FlightLog.saved_in(path) else None
 
 
 def _description(source: str) -> Description:

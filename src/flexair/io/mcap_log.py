@@ -37,7 +37,9 @@ Channels (``{a, b}`` = an object keyed by name, in the log's order; ``xyz`` = ``
   column is lost when the simulator logs more.
 
 Attachments: ``robot.toml`` (the robot description text, ``application/toml``) and ``run.json``
-(the run's whole ``meta``: scenario, settings, result; ``application/json``). Metadata record
+(the run's whole ``meta``: scenario, settings, result; ``application/json``) without the
+wall-clock facts (``wall_time``, ``realtime_factor``; the run folder's ``run.json`` keeps them),
+so the MCAP of a run is the same file, byte for byte, for the same inputs and seed. Metadata record
 ``flexair``: ``robot``, ``flexible_thruster``, ``control_rate_hz``, ``format_version`` and, as
 JSON text, ``thrusters``, ``lambda_columns``, ``rigid_joints`` and ``scenario``.
 """
@@ -313,13 +315,14 @@ def _write_messages(writer, arrays: dict, meta: dict, channels: dict, pose: int 
 
 
 def _write_context(writer, meta: dict) -> None:
-    from flexair.sim.log import _jsonable
+    from flexair.sim.log import _jsonable, without_wall_clock
 
     text = meta.get("description_text")
     if text:
         writer.add_attachment(0, 0, "robot.toml", "application/toml", text.encode())
     writer.add_attachment(0, 0, "run.json", "application/json",
-                          json.dumps(meta, indent=2, default=_jsonable).encode())
+                          json.dumps(without_wall_clock(meta), indent=2,
+                                     default=_jsonable).encode())
     record = {
         "format_version": FORMAT_VERSION,
         "robot": str(meta.get("robot", "")),

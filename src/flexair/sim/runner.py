@@ -23,7 +23,7 @@ from flexair.control import (
     Setpoint,
 )
 from flexair.description import Description
-from flexair.errors import FlexairError
+from flexair.errors import FlexairError, SimulationError
 from flexair.model import MeasuredThrusterPose
 from flexair.sim.log import FlightLog
 from flexair.sim.plant import Command as PlantCommand
@@ -145,6 +145,10 @@ def run(
         plant.reset(joints, on_ground=False, position_m=(0.0, 0.0, scenario.start_height_m))
     control_period = 1.0 / settings.controller.rate_hz
     steps_per_cycle = max(1, int(round(control_period / plant.dt)))
+    if abs(steps_per_cycle * plant.dt - control_period) > 1e-9 * control_period + 1e-12:
+        # else the loop would fly at another rate than the one it logs
+        raise SimulationError(f"controller rate {settings.controller.rate_hz:g} Hz is not the "
+                              f"physics rate {1.0 / plant.dt:g} Hz divided by a whole number")
     truth0 = plant.true_state()
     ground_cog_z = float(truth0.com_position_m[2])
     setpoint = Setpoint(position_m=truth0.com_position_m.copy())
@@ -242,7 +246,7 @@ def run(
             if (out_dir is not None and settings.checkpoint_s
                     and t - last_checkpoint >= settings.checkpoint_s):
                 log.meta["result"] = {"status": "running", "reason": "", "duration": t}
-                log.save(out_dir)
+                log.checkpoint(out_dir)
                 last_checkpoint = t
         t = min(scenario.duration_s, (k + 1) * control_period) if n_cycles else 0.0
     except KeyboardInterrupt:
