@@ -8,8 +8,11 @@ import json
 import numpy as np
 import pytest
 
-from flexair.allocation import Objective
-from flexair.bench.allocation import format_benchmark_table, run_allocation_benchmark
+from flexair.bench.allocation import (
+    OBJECTIVES,
+    format_benchmark_table,
+    run_allocation_benchmark,
+)
 from flexair.bench.synthetic import robot, synthetic_stream
 from flexair.commands import bench
 from flexair.errors import AllocationError
@@ -30,7 +33,7 @@ def test_synthetic_stream_changes_q_every_tenth_cycle_and_is_feasible_near_hover
 def test_benchmark_reports_every_arm_with_errors_against_daqp():
     report = run_allocation_benchmark(cycles=60, kind="serial-link", warmup=5, block=20)
     arms = {(row["arm"], row["objective"]) for row in report["arms"]}
-    for objective in Objective:
+    for objective in OBJECTIVES:  # the paper's two: the baselines implement those
         for arm in ("daqp", "osqp", "fast", "osqp-once", "osqp-naive"):
             assert (arm, objective.value) in arms
     for row in report["arms"]:

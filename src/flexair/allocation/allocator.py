@@ -34,6 +34,11 @@ SOLVERS = ("daqp", "osqp", "fast")
 # trusted (exact solvers reach ~1e-13; this only catches answers that ignore the equalities).
 EQUALITY_CHECK = 1e-7
 
+# A controlled wrench row beyond this many times the farthest reachable one is out of reach by
+# far: it is scaled down to that (direction kept) before the best effort is computed.
+DEMAND_REACH = 1e3
+MAX_DEMAND = 1e150
+
 OPTIMAL = AllocationStatus.OPTIMAL
 _NAN6 = np.full(6, np.nan)
 _NAN6.setflags(write=False)
@@ -75,6 +80,16 @@ class Allocator:
     squares of ``fallback.py`` (status SATURATED). A back-end that fails otherwise gets an exact
     second opinion from DAQP (``solver == "daqp-rescue"``).
 
+    ``Objective.REGULATED_DIFFERENCE`` (flexair's default): ``min (lambda - r)^T W (lambda - r)``
+    where the reference ``r`` moves each solve a fraction ``reference_gain`` (``1 - exp(-dt /
+    tau)``) of the way toward the minimum-norm thrust ``K w`` of the current Q and wrench
+    (``prev=None`` restarts it there). Thrust-difference minimisation targets the last answer, so
+    the part of it in Q's null space is an integrator that every change of Q feeds; here the
+    target is a low-pass of minimum-thrust answers, a function of (w, Q) history only: no
+    integrator, the null-space part stays within the recent minimum-thrust solutions, and below
+    1/(2 pi tau) the allocation is minimum thrust (what the baseline flies) while above it a
+    change of Q gets the least change, to first order the thrust-difference answer.
+
     ``Allocation.solver`` says who produced each answer, ``status`` what kind of answer it is.
     """
 
@@ -84,6 +99,7 @@ class Allocator:
         objective: Objective = Objective.THRUST_DIFFERENCE,
         solver: str = "daqp",
         restoring_eps: float = 0.0,
+        reference_gain: float = 1.0,
     ) -> None:
         if not isinstance(structure, AllocationStructure):
             raise AllocationError("structure must be an AllocationStructure")
@@ -91,6 +107,8 @@ class Allocator:
             raise AllocationError(f"objective must be an Objective, got {objective!r}")
         if not (math.isfinite(restoring_eps) and restoring_eps >= 0.0):
             raise AllocationError("restoring_eps must be finite and >= 0")
+        if not (math.isfinite(reference_gain) and 0.0 < reference_gain <= 1.0):
+            raise AllocationError("reference_gain must be in (0, 1]")
         self.structure = structure
         self.objective = objective
         self.solver = solver
@@ -106,6 +124,9 @@ class Allocator:
         self._upper = structure.upper
         self._tolerance = structure.tolerance
         self._difference = objective is Objective.THRUST_DIFFERENCE
+        self._regulated = objective is Objective.REGULATED_DIFFERENCE
+        self.reference_gain = float(reference_gain)
+        self._reference: np.ndarray | None = None
         self._shrink = 1.0 / (1.0 + self.restoring_eps)
         self._q: np.ndarray | None = None
         self._updated = False
@@ -114,6 +135,8 @@ class Allocator:
         self._projector: np.ndarray | None = None
         self._last: np.ndarray | None = None
         self._rest = np.minimum(np.maximum(np.zeros(self._size), self._lower), self._upper)
+        self._demand_bound = math.inf  # max |wrench row| beyond which a demand is rescaled
+        self._demand_limit = math.inf  # its square: the cheap per-cycle test on |w|^2
         self._rest.setflags(write=False)
 
     # -- low rate ---------------------------------------------------------------------------
@@ -155,8 +178,20 @@ class Allocator:
         self._fallback.update(prepared.controlled, prepared.operator)
         self._q = prepared.q
         self._controlled = prepared.controlled
+        self._demand_bound = self._reach_bound(prepared.controlled)
+        self._demand_limit = self._demand_bound * self._demand_bound
         self._q_valid = True
         return True
+
+    def _reach_bound(self, controlled: np.ndarray) -> float:
+        """DEMAND_REACH x the largest |wrench row| any thrust within bounds can produce (at most
+        MAX_DEMAND, so squares of it stay finite)."""
+        extent = np.maximum(np.abs(self._lower), np.abs(self._upper))
+        with np.errstate(invalid="ignore", over="ignore"):
+            reach = float(np.max(np.abs(controlled) @ extent))
+        if not math.isfinite(reach):
+            return MAX_DEMAND
+        return min(DEMAND_REACH * reach + 1.0, MAX_DEMAND)
 
     @property
     def operator(self) -> MinNormOperator | None:
@@ -171,7 +206,7 @@ class Allocator:
         w = np.asarray(wrench, dtype=float)
         if w.shape != (6,):
             raise AllocationError(f"wrench must have shape (6,), got {w.shape}")
-        check = w.dot(w)  # NaN/inf anywhere makes this non-finite
+        check = demand = w.dot(w)  # NaN/inf anywhere makes this non-finite (1e300 too)
         target = None
         if prev is not None:
             prev = np.asarray(prev, dtype=float)
@@ -180,13 +215,24 @@ class Allocator:
             check += prev.dot(prev)
             if self._difference:
                 target = prev if self._shrink == 1.0 else prev * self._shrink
-            else:
+            elif not self._regulated:
                 prev = None
+        elif self._regulated:
+            self._reference = None
         if not (self._q_valid and math.isfinite(check)):
             if not self._updated:
                 raise AllocationError("call update(Q) before solve()")
-            return self._invalid(w)
+            if not (self._q_valid and self._finite_overflow(w, demand, check)):
+                return self._invalid(w)
         rhs = w if self._all_rows else w[self._row_index]
+        if check > self._demand_limit:  # rare: maybe a demand far beyond any reachable wrench
+            scaled = self._scaled_demand(rhs)
+            if scaled is not None:
+                if self._regulated:  # the reference is not moved toward an absurd demand
+                    target = prev = self._reference
+                return self._best_effort(w, scaled, target, prev, True)
+        if self._regulated:
+            target = prev = self._regulate(rhs)
         x, outcome, name = self._backend.solve(rhs, target)
         if outcome == SOLVED:
             result = self._accept(x, w, check, name, prev)
@@ -201,6 +247,41 @@ class Allocator:
                 if result is not None:
                     return result
         return self._best_effort(w, rhs, target, prev, outcome == INFEASIBLE)
+
+    @staticmethod
+    def _finite_overflow(w: np.ndarray, demand: float, check: float) -> bool:
+        """True if only the wrench's square overflowed (|w| ~ 1e155 or more, every entry
+        finite and prev fine): an unreachable demand, not an invalid one."""
+        if math.isfinite(demand) or not np.isfinite(w).all():
+            return False
+        return math.isinf(check) and demand == check
+
+    def _scaled_demand(self, rhs: np.ndarray) -> np.ndarray | None:
+        """``rhs`` scaled down to DEMAND_REACH x the farthest reachable wrench if it is beyond
+        that (direction kept), else None. Far outside the wrench space the ranked best effort
+        depends on the direction only, so every larger magnitude gets this same answer instead
+        of a least squares whose tolerances scale with 1e11 N (it used to return zero thrust)."""
+        largest = float(np.max(np.abs(rhs)))
+        if not largest > self._demand_bound:
+            return None
+        return rhs * (self._demand_bound / largest)
+
+    def _regulate(self, rhs: np.ndarray) -> np.ndarray | None:
+        """Move the reference toward the minimum-norm thrust of this wrench; the first solve, or
+        one after ``prev=None``, starts there. Targeting ``K w`` itself is exactly the
+        minimum-thrust QP, bounds included (on Q lambda = w, lambda^T W K w is constant).
+        None (minimum thrust, reference restarted) if K w overflows (a wrench near 1e300)."""
+        minimum = self._operator.gain.dot(rhs)  # type: ignore[union-attr]
+        if not math.isfinite(minimum.dot(minimum)):
+            self._reference = None
+            return None
+        reference = self._reference
+        if reference is None:
+            reference = minimum
+        else:
+            reference = reference + self.reference_gain * (minimum - reference)
+        self._reference = reference
+        return reference
 
     def _accept(self, x: np.ndarray, w: np.ndarray, check: float, name: str,
                 prev: np.ndarray | None) -> Allocation | None:
@@ -218,11 +299,11 @@ class Allocator:
     def min_thrust(self, wrench: np.ndarray) -> Allocation:
         """The exact bounded minimum-thrust allocation (eq. 7-9), whatever the objective: the
         reference the null-space drift of the thrust-difference objective is measured from."""
-        last = self._last
+        last, reference = self._last, self._reference
         try:
             return self.solve(wrench)
         finally:
-            self._last = last
+            self._last, self._reference = last, reference
 
     # -- rare paths ---------------------------------------------------------------------------
 

@@ -28,10 +28,18 @@ class Objective(Enum):
     ``min lambda^T W lambda``. THRUST_DIFFERENCE is the paper's proposal, eq. 11-13:
     ``min (lambda - lambda_prev)^T W (lambda - lambda_prev)``, which answers only the wrench change
     and so does not feed configuration noise back into thrust redistributions.
+    REGULATED_DIFFERENCE (below) keeps that in the band of the structural modes and is minimum
+    thrust below it.
     """
 
     THRUST = "thrust"
     THRUST_DIFFERENCE = "thrust-difference"
+    REGULATED_DIFFERENCE = "regulated-difference"
+    """flexair's default: ``min (lambda - r)^T W (lambda - r)`` with the reference ``r`` a first
+    order low-pass (time constant ``tau``) of the minimum-norm thrust ``K w``. Above 1/(2 pi tau)
+    it answers a change of Q as thrust-difference minimisation does (the least change); below it
+    it is minimum thrust, so the thrust distribution inside Q's null space cannot drift (see
+    ``allocator.py`` and README "Null-space regulation")."""
 
 
 class AllocationStatus(Enum):

@@ -9,6 +9,7 @@ import numpy as np
 
 from flexair.allocation import AllocationStructure, Allocator, Objective
 from flexair.allocation.allocator import SOLVERS
+from flexair.analysis.summary import jsonable
 from flexair.commands.common import parse_assignments
 from flexair.description import load_robot
 from flexair.errors import FlexairError
@@ -54,7 +55,8 @@ def main(args: argparse.Namespace) -> int:
     wrench = np.array(args.wrench)
     if not np.all(np.isfinite(wrench)):
         raise FlexairError("--wrench values must be finite")
-    result = allocator.solve(wrench, prev=prev)
+    with np.errstate(over="ignore"):  # |wrench|^2 of a 1e300 demand: handled by the allocator
+        result = allocator.solve(wrench, prev=prev)
     total, phi = thrust_commands(layout, result.lambda_full)
     thrusters = [{"name": name, "lambda_total": float(total[i]),
                   "phi": float(phi[i]) if layout.vectoring[i] else None}
@@ -72,10 +74,13 @@ def main(args: argparse.Namespace) -> int:
         "controllable_rows": list(model.controllable_rows),
     }
     if args.json:
-        print(json.dumps(out, indent=2))
+        # strict JSON: a non-finite number (an invalid input's residual) is written as null
+        print(json.dumps(jsonable(out), indent=2, allow_nan=False))
         return 0
+    with np.errstate(over="ignore"):
+        residual = np.linalg.norm(result.residual)
     print(f"status {out['status']} ({args.objective}, {result.solver}), residual "
-          f"{np.linalg.norm(result.residual):.2e}")
+          f"{residual:.2e}")
     for t in thrusters:
         phi_text = f"  phi {t['phi']:+.4f} rad" if t["phi"] is not None else ""
         print(f"  {t['name']:<9} lambda {t['lambda_total']:8.4f} N{phi_text}")

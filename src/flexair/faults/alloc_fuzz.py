@@ -16,7 +16,7 @@ import numpy as np
 
 from flexair.allocation import SOLVERS, AllocationStatus, AllocationStructure, Allocator, Objective
 
-OBJECTIVES = (Objective.THRUST, Objective.THRUST_DIFFERENCE)
+OBJECTIVES = tuple(Objective)
 STATUSES = frozenset(AllocationStatus)
 # Values a wrench, prev or Q entry may be replaced with: the poison and the extremes.
 SPECIAL = np.array([np.nan, np.inf, -np.inf, 1e300, -1e300, 1e150, 1e-300, 0.0, -0.0])
@@ -204,3 +204,140 @@ def fuzz(inputs: int, seed: int = 0, solves_per_q: int = 20, q_per_structure: in
                     last[k] = result.lambda_full
     counts.seconds = time.perf_counter() - start
     return counts
+
+
+# -- unreachable demands: one direction, every magnitude -------------------------------------
+
+MAGNITUDES = 10.0 ** np.arange(-12, 301, dtype=float)
+# Progress along the demand (see ``progress``) may fall below a smaller saturated demand's by at
+# most this fraction of the robot's reach in that metric: the least squares' eps term and its
+# 1e-4 snap (measured: <= 4e-4).
+PROGRESS_SLACK = 1e-3
+
+
+@dataclass
+class MagnitudeCounts:
+    """Tallies of :func:`magnitude_sweep`; ``violations`` must stay 0."""
+
+    directions: int = 0
+    solves: int = 0
+    nan_outputs: int = 0
+    out_of_bounds: int = 0
+    exceptions: int = 0
+    regressions: int = 0  # saturated answers going less far along d than a smaller demand's
+    saturated: int = 0
+    zero_thrust: int = 0  # every thrust at its floor (the old 1e11 N failure; legitimate for a
+    # demand pointing down), for the report
+    changed_far_out: int = 0  # answers that differ between magnitudes far beyond reach
+    worst_regression: float = 0.0  # as a fraction of the reach
+    examples: list = field(default_factory=list)
+
+    @property
+    def violations(self) -> int:
+        return (self.nan_outputs + self.out_of_bounds + self.exceptions + self.regressions
+                + self.changed_far_out)
+
+
+def progress(structure: AllocationStructure, achieved: np.ndarray, direction: np.ndarray
+             ) -> float:
+    """How far the achieved wrench goes along the demanded direction, in the saturated
+    fallback's own metric: sum over controlled rows of priority x achieved x direction. For a
+    least-squares fallback this is what grows with the demand (a projection onto a convex set is
+    monotone); the angle between achieved and demanded wrench is not (it shrinks as a larger
+    demand pulls the answer along the boundary of the wrench space)."""
+    rows = list(structure.rows)
+    return float((structure.priority[rows] * achieved[rows]).dot(direction[rows]))
+
+
+def _reach(structure: AllocationStructure, q: np.ndarray) -> float:
+    rows = list(structure.rows)
+    extent = np.maximum(np.abs(structure.lower), np.abs(structure.upper))
+    return float(np.sum(structure.priority[rows] * (np.abs(q[rows]) @ extent)))
+
+
+def _realistic_case(rng: np.random.Generator) -> tuple[AllocationStructure, np.ndarray]:
+    """A prototype's structure and Q at a random shape (both robots, random joints and twist)."""
+    from flexair.bench.synthetic import (
+        LOOP_LINK,
+        SERIAL_LINK,
+        loop_link_q,
+        robot,
+        serial_link_q,
+    )
+
+    if rng.random() < 0.5:
+        joints = rng.uniform(0.3, 2.0, 3)
+        return robot(LOOP_LINK).structure, loop_link_q(joints, twist=rng.normal(0, 0.1))
+    joints = rng.uniform(0.5, 1.6, 3)
+    return robot(SERIAL_LINK).structure, serial_link_q(joints, bend=rng.uniform(0, 1.2),
+                                                       twist=rng.normal(0, 0.1))
+
+
+def magnitude_sweep(directions: int, seed: int = 0, magnitudes: np.ndarray = MAGNITUDES,
+                    solvers: tuple[str, ...] = SOLVERS,
+                    objectives: tuple[Objective, ...] = OBJECTIVES) -> MagnitudeCounts:
+    """Demands ``s d`` for random directions d (prototype robots at random shapes) and ``s``
+    over ``magnitudes`` (1e-12 to 1e300 N), through every solver and objective
+    (thrust-difference from an in-box prev). Counts NaN and out-of-bounds thrusts; saturated
+    answers that go less far along d (``progress``) than a smaller demand's saturated answer;
+    saturated answers with every thrust at its floor; and answers that change between
+    magnitudes beyond 1e12 N, where every demand is far out of reach and must get the same
+    ranked best effort."""
+    rng = np.random.default_rng(seed)
+    counts = MagnitudeCounts()
+    for _ in range(directions):
+        structure, q = _realistic_case(rng)
+        direction = rng.normal(size=6)
+        direction /= np.linalg.norm(direction)
+        floor = np.maximum(structure.lower, 0.0)
+        prev = rng.uniform(floor, structure.upper)
+        slack = PROGRESS_SLACK * _reach(structure, q)
+        counts.directions += 1
+        for solver in solvers:
+            for objective in objectives:
+                allocator = Allocator(structure, objective=objective, solver=solver)
+                allocator.update(q)
+                best = -np.inf
+                far_out = None
+                for magnitude in magnitudes:
+                    counts.solves += 1
+                    context = (solver, objective.value, float(magnitude))
+                    try:
+                        with np.errstate(over="ignore"):
+                            result = allocator.solve(magnitude * direction, prev=prev)
+                    except Exception as error:  # noqa: BLE001 - any exception is a finding
+                        counts.exceptions += 1
+                        _example(counts, context + (repr(error),))
+                        continue
+                    lam = result.lambda_full
+                    if not np.isfinite(lam).all():
+                        counts.nan_outputs += 1
+                        _example(counts, context + ("nan",))
+                        continue
+                    if np.any(lam < structure.lower) or np.any(lam > structure.upper):
+                        counts.out_of_bounds += 1
+                        _example(counts, context + ("out of bounds",))
+                    if result.status is not AllocationStatus.SATURATED:
+                        continue
+                    counts.saturated += 1
+                    if np.array_equal(lam, floor):
+                        counts.zero_thrust += 1
+                        _example(counts, context + ("zero thrust",))
+                    score = progress(structure, q @ lam, direction)
+                    if score < best - slack:
+                        counts.regressions += 1
+                        counts.worst_regression = max(counts.worst_regression,
+                                                      (best - score) / (slack / PROGRESS_SLACK))
+                        _example(counts, context + (best, score))
+                    best = max(best, score)
+                    if magnitude > 1e12:
+                        if far_out is not None and not np.allclose(lam, far_out, atol=1e-9):
+                            counts.changed_far_out += 1
+                            _example(counts, context + ("changed far out",))
+                        far_out = lam
+    return counts
+
+
+def _example(counts: MagnitudeCounts, example: tuple) -> None:
+    if len(counts.examples) < 5:
+        counts.examples.append(example)

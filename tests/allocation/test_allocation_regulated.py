@@ -1,0 +1,98 @@
+"""The regulated-difference objective: least change in the modes' band, minimum thrust below it.
+
+``lambda_k = argmin |lambda - r_k|_W`` with ``r_k`` a first-order low-pass of the minimum-norm
+thrust ``K w``: no state integrates in Q's null space, so the thrust distribution returns to the
+minimum-thrust one after every disturbance, at the reference's time constant.
+"""
+
+import numpy as np
+import pytest
+
+from flexair.allocation import Allocator, Objective
+from flexair.errors import AllocationError
+
+from .reference import exact_allocation
+from .robots import LOOP, feasible_problem
+
+REGULATED = Objective.REGULATED_DIFFERENCE
+
+
+def _twisted(q: np.ndarray, amount: float) -> np.ndarray:
+    out = q.copy()
+    out[:, 8] = q[:, 8] + amount * np.concatenate([[0.6, -1.0, 0.0], [0.1, 0.2, 0.0]])
+    return out
+
+
+def test_the_first_solve_and_a_restart_are_the_exact_minimum_thrust():
+    rng = np.random.default_rng(3)
+    q, wrench = feasible_problem(LOOP, rng)
+    allocator = Allocator(LOOP.structure, objective=REGULATED, reference_gain=0.01)
+    allocator.update(q)
+    expected = exact_allocation(q, wrench, LOOP.structure)
+    np.testing.assert_allclose(allocator.solve(wrench).lambda_full, expected, atol=1e-6)
+    allocator.update(_twisted(q, 0.05))
+    allocator.solve(wrench, prev=expected)
+    allocator.update(q)
+    np.testing.assert_allclose(allocator.solve(wrench, prev=None).lambda_full, expected,
+                               atol=1e-6)
+
+
+def test_a_sudden_change_of_q_gets_the_least_change_like_thrust_difference():
+    rng = np.random.default_rng(4)
+    q, wrench = feasible_problem(LOOP, rng)
+    start = exact_allocation(q, wrench, LOOP.structure)
+    twisted = _twisted(q, 0.05)
+    steps = {}
+    for objective in (REGULATED, Objective.THRUST_DIFFERENCE, Objective.THRUST):
+        allocator = Allocator(LOOP.structure, objective=objective, reference_gain=0.005)
+        allocator.update(q)
+        allocator.solve(wrench)
+        allocator.update(twisted)
+        change = allocator.solve(wrench, prev=start).lambda_full - start
+        steps[objective] = float(change @ (LOOP.structure.weights * change))
+    assert steps[REGULATED] <= steps[Objective.THRUST_DIFFERENCE] * 1.05 + 1e-9
+    assert steps[REGULATED] < 0.5 * steps[Objective.THRUST]
+
+
+def test_after_a_change_of_q_the_distribution_returns_to_minimum_thrust_at_its_rate():
+    rng = np.random.default_rng(5)
+    q, wrench = feasible_problem(LOOP, rng)
+    gain = 0.02
+    allocator = Allocator(LOOP.structure, objective=REGULATED, reference_gain=gain)
+    allocator.update(q)
+    lam = allocator.solve(wrench).lambda_full
+    twisted = _twisted(q, 0.05)
+    allocator.update(twisted)
+    minimum = exact_allocation(twisted, wrench, LOOP.structure)
+    distances = []
+    for _ in range(200):
+        lam = allocator.solve(wrench, prev=lam).lambda_full
+        distances.append(float(np.linalg.norm(lam - minimum)))
+    assert distances[0] > 1e-3  # the change was absorbed, not redistributed at once
+    ratio = distances[100] / distances[0]
+    assert ratio == pytest.approx((1 - gain) ** 100, rel=0.05)
+    assert distances[-1] < 0.05 * distances[0]
+
+
+def test_thrust_difference_keeps_what_regulated_difference_forgets():
+    """The paper's objective has no restoring term: the absorbed redistribution stays."""
+    rng = np.random.default_rng(5)
+    q, wrench = feasible_problem(LOOP, rng)
+    twisted = _twisted(q, 0.05)
+    minimum = exact_allocation(twisted, wrench, LOOP.structure)
+    allocator = Allocator(LOOP.structure, objective=Objective.THRUST_DIFFERENCE)
+    allocator.update(q)
+    lam = allocator.solve(wrench).lambda_full
+    allocator.update(twisted)
+    first = allocator.solve(wrench, prev=lam).lambda_full
+    lam = first
+    for _ in range(200):
+        lam = allocator.solve(wrench, prev=lam).lambda_full
+    assert np.linalg.norm(lam - minimum) == pytest.approx(np.linalg.norm(first - minimum),
+                                                          rel=1e-6)
+
+
+@pytest.mark.parametrize("gain", [0.0, -0.1, 1.5, float("nan")])
+def test_a_reference_gain_outside_0_1_is_refused(gain):
+    with pytest.raises(AllocationError, match="reference_gain"):
+        Allocator(LOOP.structure, objective=REGULATED, reference_gain=gain)
