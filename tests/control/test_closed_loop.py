@@ -36,7 +36,7 @@ def fly(robot: str, objective: str, seconds: float = 6.0, step_m=(0.3, -0.2, 0.5
 
 
 @pytest.mark.parametrize("robot", ["loop-link", "serial-link"])
-@pytest.mark.parametrize("objective", ["thrust", "thrust-difference"])
+@pytest.mark.parametrize("objective", ["thrust", "thrust-difference", "regulated-difference"])
 def test_hover_and_position_step(robot, objective):
     log, setpoint = fly(robot, objective, seconds=8.0 if robot == "serial-link" else 6.0)
     hover = [cog for t, cog, _ in log if t < 1.0]

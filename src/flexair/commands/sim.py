@@ -9,12 +9,15 @@ from pathlib import Path
 from tqdm import tqdm
 
 from flexair import checked
+from flexair.allocation import Objective
 from flexair.commands.common import checked_flag, controller_settings, output_dir
 from flexair.commands.serve import add_zenoh_arguments, zenoh_endpoints
 from flexair.description import load_robot
 from flexair.errors import FlexairError
 from flexair.sim.runner import RunSettings, run
 from flexair.sim.scenario import builtin_scenarios
+
+OBJECTIVES = tuple(o.value for o in Objective)
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -26,7 +29,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--scenario", default="hover",
                         help="hover, takeoff, land, morph (loop-link), bend (serial-link), or "
                         "a scenario TOML file (see flexair.sim.scenario_file)")
-    parser.add_argument("--objective", choices=("thrust", "thrust-difference"), default=None)
+    parser.add_argument("--objective", choices=OBJECTIVES, default=None)
     parser.add_argument("--q-rate", type=float, default=None, metavar="HZ",
                         help="Q update rate (default: the robot's; 0 = every control cycle)")
     parser.add_argument("--duration", type=float, default=None, metavar="S")

@@ -12,12 +12,14 @@ against MuJoCo or a real robot.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping
 from dataclasses import dataclass, replace
 
 import numpy as np
 
 from flexair.allocation import AllocationStructure, Allocator, Objective
+from flexair.allocation.regulation import null_time_constant_s
 from flexair.control.model_update import ModelUpdate, ModelUpdater
 from flexair.control.pose import MassProperties, PoseController
 from flexair.control.types import Command, Setpoint, StateEstimate
@@ -30,7 +32,9 @@ from flexair.model import MeasuredThrusterPose, ModelState, RobotModel, thrust_c
 class ControllerSettings:
     """What the paper's comparisons vary; everything else comes from the robot description."""
 
-    objective: str = "thrust-difference"  # "thrust" (baseline, eq. 7-9) | "thrust-difference"
+    # "regulated-difference" (default: thrust-difference in the structural modes' band, minimum
+    # thrust below it) | "thrust-difference" (the paper's eq. 11-13) | "thrust" (eq. 7-9)
+    objective: str = "regulated-difference"
     q_rate_hz: float | None = 20.0  # None: Q every control cycle
     rate_hz: float = 200.0
     solver: str = "daqp"
@@ -40,6 +44,8 @@ class ControllerSettings:
     # "inline" (simulation: bit-identical for a seed) | "thread" (real-time: the model update
     # runs on a worker thread and is handed over at a later cycle; see control.model_update)
     model_update: str = "inline"
+    # regulated-difference: the reference's time constant (s); None: from the model
+    null_time_constant_s: float | None = None
 
     @classmethod
     def from_description(cls, description: Description, **overrides) -> ControllerSettings:
@@ -65,10 +71,10 @@ class Controller:
     ) -> None:
         self.description = description
         self.settings = settings or ControllerSettings.from_description(description)
-        if self.settings.objective not in ("thrust", "thrust-difference"):
+        objectives = tuple(o.value for o in Objective)
+        if self.settings.objective not in objectives:
             raise FlexairError(
-                f"unknown objective {self.settings.objective!r} "
-                "(choose thrust or thrust-difference)"
+                f"unknown objective {self.settings.objective!r} (choose {', '.join(objectives)})"
             )
         if self.settings.q_rate_hz is not None and not 0 < self.settings.q_rate_hz:
             raise FlexairError("q_rate_hz must be positive (or None for every cycle)")
@@ -87,6 +93,7 @@ class Controller:
             objective=Objective(self.settings.objective),
             solver=self.settings.solver,
             restoring_eps=self.settings.restoring_eps,
+            reference_gain=self._reference_gain(),
         )
         self.pose = PoseController(
             description.control, fully_actuated=len(self.model.controllable_rows) == 6
@@ -100,6 +107,14 @@ class Controller:
         self._last_command: Command | None = None
         self._model_ok = True
         self._saturated = False
+
+    def _reference_gain(self) -> float:
+        tau = self.settings.null_time_constant_s
+        if tau is None:
+            tau = null_time_constant_s(self.description)
+        if not (math.isfinite(tau) and tau > 0):
+            raise FlexairError("null_time_constant_s must be positive")
+        return -math.expm1(-1.0 / (self.settings.rate_hz * tau))
 
     def reset(self) -> None:
         self.pose.reset()

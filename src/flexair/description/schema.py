@@ -149,7 +149,7 @@ class PidGains:
 class ControlSettings:
     rate_hz: float
     q_rate_hz: float
-    objective: str  # "thrust" | "thrust-difference"
+    objective: str  # "thrust" | "thrust-difference" | "regulated-difference"
     weight_z: float
     weight_y: float
     xy: PidGains

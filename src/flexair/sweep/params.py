@@ -6,12 +6,13 @@ typo or an out-of-range value is caught when the spec is read, not half-way thro
 
 Paths::
 
-    controller.objective                 "thrust" | "thrust-difference"
+    controller.objective                 "thrust" | "thrust-difference" | "regulated-difference"
     controller.q_rate_hz                 > 0, or 0 / "every-cycle" for Q every control cycle
     controller.rate_hz                   > 0
     controller.solver                    one of flexair.allocation.SOLVERS
     controller.weight_y, .weight_z       > 0
     controller.restoring_eps             >= 0
+    controller.null_time_constant_s      > 0 (regulated-difference's reference, s)
     run.thrust5_pose_source              "mocap" | "model"
     robot.spring_scale.horizontal|vertical|torsion     > 0 (via with_spring_scale)
     robot.thrusters.<name|*>.<field>     time_constant_s, thrust_max_n, thrust_min_n, ...
@@ -84,13 +85,14 @@ def q_rate(value: Any) -> float | None:
 
 
 CONTROLLER: dict[str, Check] = {
-    "objective": choice("thrust", "thrust-difference"),
+    "objective": choice("thrust", "thrust-difference", "regulated-difference"),
     "q_rate_hz": q_rate,
     "rate_hz": quantity("rate_hz", positive=True),
     "solver": choice(*SOLVERS),
     "weight_y": quantity("weight_y", positive=True),
     "weight_z": quantity("weight_z", positive=True),
     "restoring_eps": quantity("restoring_eps", non_negative=True),
+    "null_time_constant_s": quantity("null_time_constant_s", positive=True),
 }
 RUN: dict[str, Check] = {"thrust5_pose_source": choice("mocap", "model")}
 SPRING: dict[str, Check] = {axis: quantity(axis, positive=True)
