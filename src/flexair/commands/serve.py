@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import json
 
+from flexair.allocation import Objective
 from flexair.commands.common import controller_settings
 from flexair.description import load_robot
 from flexair.errors import FlexairError
@@ -44,7 +45,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "loop timing). Topics: flexair.ros.messages. Zenoh: no scouting; by default it connects "
         "to tcp/127.0.0.1:PORT (where flexair sim --bridge or a zenoh router listens).")
     parser.add_argument("robot", help="built-in robot (loop-link, serial-link) or a TOML path")
-    parser.add_argument("--objective", choices=("thrust", "thrust-difference"), default=None)
+    parser.add_argument("--objective", choices=tuple(o.value for o in Objective), default=None)
     parser.add_argument("--q-rate", type=float, default=None, metavar="HZ",
                         help="Q update rate (default: the robot's; 0 = every control cycle)")
     add_zenoh_arguments(parser, "connect to")
