@@ -26,7 +26,8 @@ Channels (``{a, b}`` = an object keyed by name, in the log's order; ``xyz`` = ``
   ``status`` (0 optimal, 1 saturated, 2 solver failure, 3 invalid input, -1 not flying),
   ``nullspace_norm``, ``q_updated`` (1 when Q was rebuilt this cycle).
 - ``/flexair/joints`` (``flexair.Joints``): ``measured_rad`` and ``target_rad`` {joint: rad} for
-  the rigid joints.
+  the rigid joints; ``bend_true_rad`` and ``bend_target_rad`` {link: rad}, the tendon links'
+  total bend (empty objects for a robot without tendon links).
 - ``/flexair/pose`` (``foxglove.PoseInFrame``): the base link's true pose in ``world``
   (``pose.position`` xyz m, ``pose.orientation`` quaternion xyzw): Foxglove's 3D panel shows it.
 - ``/flexair/state`` (``flexair.State``): ``setpoint``, ``position_est``, ``position_true``,
@@ -106,6 +107,8 @@ CHANNELS: dict[str, tuple[str, tuple[Field, ...]]] = {
     JOINTS: ("flexair.Joints", (
         Field("joints_measured", "measured_rad", "named", "rigid_joints"),
         Field("joints_target", "target_rad", "named", "rigid_joints"),
+        Field("bend_true", "bend_true_rad", "named", "tendon_links"),
+        Field("bend_target", "bend_target_rad", "named", "tendon_links"),
     )),
     STATE: ("flexair.State", (
         Field("setpoint", "setpoint", "xyz"),
