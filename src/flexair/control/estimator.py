@@ -15,6 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from flexair.control.pose import norm
 from flexair.control.types import StateEstimate
 
 GRAVITY = np.array([0.0, 0.0, -9.80665])
@@ -30,7 +31,7 @@ class EstimatorSettings:
 
 def exp_so3(w: np.ndarray) -> np.ndarray:
     """Rotation matrix of the rotation vector ``w`` (Rodrigues)."""
-    angle = float(np.linalg.norm(w))
+    angle = norm(w)
     if angle < 1e-12:
         return np.eye(3)
     k = w / angle
@@ -53,7 +54,7 @@ class Estimator:
 
     @property
     def initialised(self) -> bool:
-        return bool(np.all(np.isfinite(self.position_m)))
+        return bool(np.isfinite(self.position_m).all())
 
     def mocap_age_s(self) -> float:
         return float("inf") if self.time_s is None else self.time_s - self.last_mocap_time_s
@@ -63,19 +64,19 @@ class Estimator:
                mocap_rotation: np.ndarray) -> StateEstimate:
         dt = 0.0 if self.time_s is None else max(t_s - self.time_s, 0.0)
         self.time_s = t_s
-        if np.all(np.isfinite(gyro_rad_s)):
+        if np.isfinite(gyro_rad_s).all():
             self.angular_velocity_rad_s = np.asarray(gyro_rad_s, dtype=float).copy()
         if dt > 0:  # between samples the attitude follows the gyro
             self.rotation = self.rotation @ exp_so3(self.angular_velocity_rad_s * dt)
         if self.initialised and dt > 0:
-            if self.settings.use_accelerometer and np.all(np.isfinite(accel_m_s2)):
+            if self.settings.use_accelerometer and np.isfinite(accel_m_s2).all():
                 acceleration = self.rotation @ np.asarray(accel_m_s2) + GRAVITY
                 self.position_m += self.velocity_m_s * dt + 0.5 * acceleration * dt * dt
                 self.velocity_m_s += acceleration * dt
             else:
                 self.position_m += self.velocity_m_s * dt
         fresh = (np.isfinite(mocap_time_s) and mocap_time_s > self.last_mocap_time_s
-                 and np.all(np.isfinite(mocap_position_m)) and np.all(np.isfinite(mocap_rotation)))
+                 and np.isfinite(mocap_position_m).all() and np.isfinite(mocap_rotation).all())
         if fresh:
             measured = np.asarray(mocap_position_m, dtype=float)
             if not self.initialised:
@@ -83,7 +84,7 @@ class Estimator:
                 self.velocity_m_s[:] = 0.0
             else:
                 innovation = measured - self.position_m
-                if np.linalg.norm(innovation) > self.settings.outlier_m:
+                if norm(innovation) > self.settings.outlier_m:
                     self.rejected += 1
                 else:
                     self.position_m += self.settings.position_gain * innovation

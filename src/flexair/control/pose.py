@@ -9,6 +9,7 @@ collective thrust along the body z axis is commanded.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -23,9 +24,15 @@ POSITION_INTEGRATION_BAND_M = 0.15  # the position integral runs only this close
 
 def cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """3-vector cross product (np.cross costs ~10 us on tiny arrays; this runs every cycle)."""
-    a0, a1, a2 = a
-    b0, b1, b2 = b
+    a0, a1, a2 = a.tolist()  # Python floats: the same IEEE products, without numpy scalars
+    b0, b1, b2 = b.tolist()
     return np.array([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0])
+
+
+def norm(v: np.ndarray) -> float:
+    """|v| of a small 1-D vector: what np.linalg.norm computes (sqrt of v.v), without its
+    dispatch (several microseconds, every cycle)."""
+    return math.sqrt(v.dot(v))
 
 
 def attitude_error(rotation: np.ndarray, desired: np.ndarray) -> np.ndarray:
@@ -36,11 +43,15 @@ def attitude_error(rotation: np.ndarray, desired: np.ndarray) -> np.ndarray:
 
 def desired_rotation(thrust_direction: np.ndarray, yaw_rad: float) -> np.ndarray:
     """The rotation whose z axis is ``thrust_direction`` and whose heading is ``yaw_rad``."""
-    z = thrust_direction / np.linalg.norm(thrust_direction)
+    z = thrust_direction / norm(thrust_direction)
     heading = np.array([np.cos(yaw_rad), np.sin(yaw_rad), 0.0])
     y = cross(z, heading)
-    y /= np.linalg.norm(y)
-    return np.column_stack([cross(y, z), y, z])
+    y /= norm(y)
+    rotation = np.empty((3, 3))  # the columns x, y, z (np.column_stack costs 3x more)
+    rotation[:, 0] = cross(y, z)
+    rotation[:, 1] = y
+    rotation[:, 2] = z
+    return rotation
 
 
 @dataclass
@@ -99,11 +110,12 @@ class PoseController:
             desired = self._level
             force = R.T @ force_world
         else:
-            direction = force_world / max(np.linalg.norm(force_world), 1e-9)
-            tilt = np.arccos(np.clip(direction[2], -1.0, 1.0))
+            direction = force_world / max(norm(force_world), 1e-9)
+            cos_tilt = float(direction[2])  # clipped to [-1, 1] (NaN kept), as np.clip would
+            tilt = np.arccos(cos_tilt if cos_tilt != cos_tilt else max(-1.0, min(1.0, cos_tilt)))
             limit = self.settings.max_tilt_command_rad
             if tilt > limit:  # keep the horizontal direction, bound the tilt
-                horizontal = direction[:2] / max(np.linalg.norm(direction[:2]), 1e-12)
+                horizontal = direction[:2] / max(norm(direction[:2]), 1e-12)
                 direction = np.array([*(np.sin(limit) * horizontal), np.cos(limit)])
             desired = desired_rotation(direction, setpoint.yaw_rad)
             force = np.array([0.0, 0.0, max(force_world @ R[:, 2], 0.0)])

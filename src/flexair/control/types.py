@@ -22,10 +22,10 @@ class StateEstimate:
 
     def is_finite(self) -> bool:
         return bool(
-            np.all(np.isfinite(self.position_m))
-            and np.all(np.isfinite(self.rotation))
-            and np.all(np.isfinite(self.velocity_m_s))
-            and np.all(np.isfinite(self.angular_velocity_rad_s))
+            np.isfinite(self.position_m).all()
+            and np.isfinite(self.rotation).all()
+            and np.isfinite(self.velocity_m_s).all()
+            and np.isfinite(self.angular_velocity_rad_s).all()
         )
 
 

@@ -145,7 +145,7 @@ def thrust_commands(layout: ThrustLayout, lambda_full: np.ndarray
     """
     finite = np.where(np.isfinite(lambda_full), lambda_full, 0.0)
     commands = thruster_commands_unchecked(finite, layout.n_vectoring, layout.total_max_n)
-    total = np.clip(commands.lambda_total, layout.total_min_n, layout.total_max_n)
+    total = np.minimum(np.maximum(commands.lambda_total, layout.total_min_n), layout.total_max_n)
     return total, commands.phi
 
 

@@ -88,6 +88,13 @@ def thruster_commands_unchecked(values: np.ndarray, vectoring_count: int,
                                 limit: np.ndarray | None) -> ThrusterCommands:
     """The arithmetic of ``to_thruster_commands`` for inputs already checked (the control loop
     calls it every cycle with a layout validated once)."""
+    if vectoring_count == 0:  # fixed thrusters only (every cycle of such a robot): no pairs
+        total = values.copy()
+        phi = np.zeros(total.size)
+        if limit is None:
+            return ThrusterCommands(total, phi, np.zeros(total.size, dtype=bool))
+        clipped = total > limit
+        return ThrusterCommands(np.where(clipped, limit, total), phi, clipped)
     pairs = values[: 2 * vectoring_count].reshape(vectoring_count, 2)
     fixed = values[2 * vectoring_count :]
     total = np.concatenate([np.hypot(pairs[:, 0], pairs[:, 1]), fixed])

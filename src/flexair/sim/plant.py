@@ -131,6 +131,12 @@ class Plant:
         self._thrust = np.zeros(len(b.thrusters))
         self._t5_site = b.thruster_site[b.flexible_thruster] if b.flexible_thruster >= 0 else -1
         self._t5_body = int(self.model.site_bodyid[self._t5_site]) if self._t5_site >= 0 else -1
+        # what true_state and failure read every cycle, indexed once
+        self._robot_bodies = np.flatnonzero(self.model.body_rootid == b.base_body)
+        self._bend_index = [(b.chains[n].horizontal_sign, b.chains[n].qpos["horizontal"])
+                            for n in b.tendon_links]
+        self._robot_not_leg = np.asarray(b.robot_geom, dtype=bool) & ~np.asarray(b.leg_geom,
+                                                                                  dtype=bool)
         flex = [dof for c in b.chains.values() for dof in c.dof.values()]
         self._flex_dofs = np.concatenate(flex) if flex else np.zeros(0, dtype=int)
         sensor_options = self.options.sensors or SensorOptions.from_settings(description.sensors)
@@ -318,7 +324,7 @@ class Plant:
         thrust = np.asarray(command.thrust_n, dtype=float)
         if thrust.shape != (len(b.thrusters),):
             raise SimulationError(f"thrust_n must have {len(b.thrusters)} values")
-        if not np.all(np.isfinite(thrust)):
+        if not np.isfinite(thrust).all():
             raise SimulationError(f"non-finite thrust command {thrust}")
         self._thrust = thrust.copy()
         self.data.ctrl[b.thruster_act] = thrust  # MuJoCo clamps to ctrlrange
@@ -469,20 +475,18 @@ class Plant:
         return out
 
     def true_state(self) -> TrueState:
-        d, b, m = self.data, self.built, self.model
+        d, b = self.data, self.built
+        masses = self.model.body_mass[self._robot_bodies]  # read now: a fault may add a payload
         base_rot = d.xmat[b.base_body].reshape(3, 3).copy()
         base_pos = d.xpos[b.base_body].copy()
-        robot_bodies = m.body_rootid == b.base_body
-        masses = m.body_mass[robot_bodies]
-        com = (d.xipos[robot_bodies] * masses[:, None]).sum(axis=0) / masses.sum()
+        com = (d.xipos[self._robot_bodies] * masses[:, None]).sum(axis=0) / masses.sum()
         if self._t5_site >= 0:
             p5 = d.site_xpos[self._t5_site].copy()
             r5 = d.site_xmat[self._t5_site].reshape(3, 3).copy()
         else:
             p5, r5 = np.full(3, np.nan), np.full((3, 3), np.nan)
         err_m, err_rad = self.loop_closure_error()
-        bend = np.array([b.chains[n].horizontal_sign * d.qpos[b.chains[n].qpos["horizontal"]].sum()
-                         for n in b.tendon_links])
+        bend = np.array([sign * d.qpos[index].sum() for sign, index in self._bend_index])
         return TrueState(
             t_s=self.time_s,
             base_position_m=base_pos,
@@ -514,13 +518,14 @@ class Plant:
         vertical.
         """
         d, b = self.data, self.built
-        if self._diverged or not np.all(np.isfinite(d.qpos)):
+        if self._diverged or not np.isfinite(d.qpos).all():
             return "diverged"
         if d.xmat[b.base_body][8] < math.cos(self.options.tilt_limit_rad):
             return "tilt"
-        for i in range(d.ncon):
-            g1, g2 = int(d.contact[i].geom[0]), int(d.contact[i].geom[1])
-            other = g2 if g1 == b.ground_geom else g1 if g2 == b.ground_geom else -1
-            if other >= 0 and b.robot_geom[other] and not b.leg_geom[other]:
+        if d.ncon:
+            pairs = d.contact.geom
+            on_ground = pairs == b.ground_geom
+            others = np.concatenate([pairs[on_ground[:, 0], 1], pairs[on_ground[:, 1], 0]])
+            if self._robot_not_leg[others].any():
                 return "ground_hit"
         return None

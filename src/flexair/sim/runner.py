@@ -100,7 +100,7 @@ class RunHooks:
 
 def base_tilt_rad(rotation: np.ndarray) -> float:
     """Angle between the base's z axis and the world's (the failure checks' tilt)."""
-    return float(np.arccos(np.clip(rotation[2, 2], -1.0, 1.0)))
+    return float(np.arccos(max(-1.0, min(1.0, float(rotation[2, 2])))))  # (np.clip: 5x slower)
 
 
 def run(
@@ -209,7 +209,7 @@ def run(
             measured_angles.update(commanded_virtual)
             measured = None
             if (settings.thrust5_pose_source == "mocap" and flexible_thruster
-                    and np.all(np.isfinite(reading.u5_base))):
+                    and np.isfinite(reading.u5_base).all()):
                 measured = {flexible_thruster: MeasuredThrusterPose(
                     reading.thrust5_position_base_m, reading.u5_base)}
             if not estimator.initialised:

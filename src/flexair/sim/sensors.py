@@ -100,30 +100,55 @@ def _rotvec_matrix(v: np.ndarray) -> np.ndarray:
 class _CounterNoise:
     """Random numbers as a pure function of (seed, stream, sample index), cheaply.
 
-    One PCG64 stream per sensor; sample k owns the 32 draws from position 32 k (jumped to with
-    ``advance``). Normals come from Box-Muller on those uniforms, so every sample uses a fixed
-    number of draws and samples never share one.
+    One PCG64 stream per sensor; sample k owns the 32 draws from position 32 k. Normals come from
+    Box-Muller on those uniforms, so every sample uses a fixed number of draws and samples never
+    share one. The draws are made for ``BLOCK`` consecutive samples at a time (one generator call
+    and one vectorised Box-Muller; elementwise, so each sample's numbers are the ones it would get
+    alone) and a read picks its row.
     """
 
     PER_SAMPLE = 32
+    BLOCK = 512
 
     def __init__(self, seed: int, stream: int) -> None:
         self._bits = np.random.PCG64([seed, stream])
         self._start = self._bits.state
         self._gen = np.random.Generator(self._bits)
+        self._position = 0  # the generator's position, in draws
+        self._block_start = -1
+        self._layout = (-1, -1)
+        self._normal = np.zeros((0, 0))
+        self._uniform = np.zeros((0, 0))
 
     def draw(self, sample: int, n_normal: int, n_uniform: int = 0) -> tuple[np.ndarray,
                                                                            np.ndarray]:
+        row = sample - self._block_start
+        if not (0 <= row < self.BLOCK and self._layout == (n_normal, n_uniform)):
+            self._fill(sample, n_normal, n_uniform)
+            row = 0
+        return self._normal[row], self._uniform[row]
+
+    def _fill(self, sample: int, n_normal: int, n_uniform: int) -> None:
         pairs = (n_normal + 1) // 2
         if 2 * pairs + n_uniform > self.PER_SAMPLE:
             raise ValueError("too many draws for one sample")
-        self._bits.state = self._start
-        self._bits.advance(self.PER_SAMPLE * sample)
-        u = self._gen.random(2 * pairs + n_uniform)
-        radius = np.sqrt(-2.0 * np.log1p(-u[:pairs]))  # 1 - u in (0, 1]
-        angle = 2.0 * np.pi * u[pairs:2 * pairs]
-        normal = np.concatenate([radius * np.cos(angle), radius * np.sin(angle)])[:n_normal]
-        return normal, u[2 * pairs:]
+        target = self.PER_SAMPLE * sample
+        if target < self._position:
+            self._bits.state = self._start
+            self._position = 0
+        if target > self._position:
+            self._bits.advance(target - self._position)
+        u = self._gen.random(self.PER_SAMPLE * self.BLOCK).reshape(self.BLOCK, self.PER_SAMPLE)
+        self._position = target + self.PER_SAMPLE * self.BLOCK
+        radius = np.sqrt(-2.0 * np.log1p(-u[:, :pairs]))  # 1 - u in (0, 1]
+        angle = 2.0 * np.pi * u[:, pairs:2 * pairs]
+        normal = np.concatenate([radius * np.cos(angle), radius * np.sin(angle)], axis=1)
+        self._normal = np.ascontiguousarray(normal[:, :n_normal])
+        self._uniform = np.ascontiguousarray(u[:, 2 * pairs:2 * pairs + n_uniform])
+        self._normal.setflags(write=False)
+        self._uniform.setflags(write=False)
+        self._block_start = sample
+        self._layout = (n_normal, n_uniform)
 
 
 def _steps(period_s: float, dt: float) -> int:
@@ -214,11 +239,14 @@ class SensorSuite:
         if mocap is None:
             nan33 = np.full((3, 3), np.nan)
             mt, pb, rb, p5, r5 = np.nan, nan3, nan33, nan3, nan33
+            p5_base, u5_base = rb.T @ (p5 - pb), rb.T @ r5[:, 2]
         else:
             mt = mocap[0] * self.dt
-            if self._mocap_cache[0] != mocap[0]:
-                self._mocap_cache = (mocap[0], self._noisy_mocap(mocap[0], mocap[1]))
-            pb, rb, p5, r5 = self._mocap_cache[1]
+            if self._mocap_cache[0] != mocap[0]:  # a new sample: noise and base frame once
+                pb, rb, p5, r5 = self._noisy_mocap(mocap[0], mocap[1])
+                self._mocap_cache = (mocap[0], (pb, rb, p5, r5, rb.T @ (p5 - pb),
+                                                rb.T @ r5[:, 2]))
+            pb, rb, p5, r5, p5_base, u5_base = self._mocap_cache[1]
         quantum = 2.0 * np.pi / self.o.encoder_counts_per_rev
         return SensorReading(
             t_s=step * self.dt,
@@ -230,8 +258,8 @@ class SensorSuite:
             base_rotation=rb,
             thrust5_position_m=p5,
             thrust5_rotation=r5,
-            thrust5_position_base_m=rb.T @ (p5 - pb),
-            u5_base=rb.T @ r5[:, 2],
+            thrust5_position_base_m=p5_base,
+            u5_base=u5_base,
             joint_angles_rad=np.round(joints / quantum) * quantum,
             gimbal_angles_rad=np.round(gimbals / quantum) * quantum,
         )
