@@ -32,6 +32,27 @@ Hook = Callable[[float, Plant], dict]
 
 
 @dataclass(frozen=True)
+class Grip:
+    """Close joints until a contact force, not to a position (a force-controlled grasp).
+
+    From ``start_s`` the joints move toward ``limits`` (rad; the servos' speed limit applies)
+    while the contact force between the robot and the plan's free objects (the sum of the
+    contact-force magnitudes, as tactile skins on the links would measure it) is below
+    ``force_n``; at or above it they hold where their servos are; below ``resume_ratio`` x
+    ``force_n`` they close again.
+    """
+
+    start_s: float
+    limits: tuple[tuple[str, float], ...]
+    force_n: float
+    resume_ratio: float = 0.8
+
+    def __post_init__(self) -> None:
+        if not self.force_n > 0:
+            raise ValueError("the grip force must be positive")
+
+
+@dataclass(frozen=True)
 class FlightPlan:
     duration_s: float
     profile: Profile
@@ -41,6 +62,7 @@ class FlightPlan:
     objects: tuple[WorldObject, ...] = ()
     initial_joints: dict = field(default_factory=dict)
     model_switch_s: float | None = None  # from then on the controller uses ``model_after``
+    grip: Grip | None = None
 
 
 @dataclass
@@ -94,6 +116,24 @@ def with_payload(description: Description, link: str, position_m: tuple[float, f
                    summary=f"{description.summary} [+{mass_kg:g} kg {name}]")
 
 
+def _grip(grip: Grip, ctx: CycleContext, objects: set[str], state: dict) -> None:
+    """One cycle of the force-controlled grasp (see ``Grip``): edits the joint targets."""
+    force = sum(float(np.linalg.norm(c.force_on_robot_n)) for c in ctx.plant.contact_forces()
+                if c.other_geom.split("_geom")[0] in objects)
+    ctx.log.append(grip_force_n=force, grip_holding=float(state["holding"]))
+    if ctx.t < grip.start_s - 1e-9:
+        return
+    if force >= grip.force_n:
+        state["holding"] = True
+    elif force < grip.resume_ratio * grip.force_n:
+        state["holding"] = False
+    names = list(ctx.plant.built.rigid_joints)
+    servo = ctx.plant.servo_targets_rad()
+    for name, limit in grip.limits:
+        i = names.index(name)
+        ctx.joint_target[i] = servo[i] if state["holding"] else limit
+
+
 def fly(plant_description: Description, plan: FlightPlan, settings: ControllerSettings,
         *, model_description: Description | None = None, seed: int = 0,
         hook: Hook | None = None, plant_options: PlantOptions | None = None,
@@ -113,7 +153,9 @@ def fly(plant_description: Description, plan: FlightPlan, settings: ControllerSe
         start_on_ground=plan.start_on_ground, start_height_m=plan.start_height_m,
         joint_moves=tuple(JointMove(t, dict(targets)) for t, targets in plan.joint_moves),
         initial_joints=dict(plan.initial_joints), settle_time_s=0.0, objects=tuple(plan.objects))
-    state = {"switch_at": plan.model_switch_s if model_after is not None else None}
+    state = {"switch_at": plan.model_switch_s if model_after is not None else None,
+             "holding": False}
+    grasped = {o.name for o in plan.objects if o.is_free}
 
     def setpoint(t: float, origin: np.ndarray) -> Setpoint:
         offset, velocity, acceleration = plan.profile(t)
@@ -130,6 +172,8 @@ def fly(plant_description: Description, plan: FlightPlan, settings: ControllerSe
             ctx.controller = switched
             ctx.log.meta["model_switched_at_s"] = ctx.t
             state["switch_at"] = None
+        if plan.grip is not None:
+            _grip(plan.grip, ctx, grasped, state)
 
     def after(ctx: CycleContext) -> None:
         if hook is None:

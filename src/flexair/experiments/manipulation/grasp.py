@@ -35,10 +35,13 @@ from flexair.experiments.manipulation.common import (
     PARTIAL,
     REPRODUCED,
     out_path,
+    seeds_for,
     status_cell,
+    worst_over_seeds,
 )
 from flexair.experiments.manipulation.flight import (
     FlightPlan,
+    Grip,
     fly,
     vertical_profile,
     with_payload,
@@ -46,6 +49,7 @@ from flexair.experiments.manipulation.flight import (
 )
 from flexair.report import Report
 from flexair.report.figures import new_figure
+from flexair.sim.builder import SimSettings
 from flexair.sim.plant import PlantOptions
 from flexair.sim.world import WORLD_CONTACT, WorldObject
 
@@ -58,6 +62,10 @@ CLOSE_TO_RAD = 1.5  # commanded q1 = q3 (the paper's morphing angle)
 LIFT_M = 0.5
 LIFT_DURATION_S = 3.0
 MASS_KNOWN_BEFORE_LIFT_S = 1.0  # the object's mass enters the model this long before the lift
+# The grasp closes q1 = q3 until a contact force, not to a position (``flight.Grip``): the
+# force that holds the object's known weight by friction with a margin,
+# GRIP_SAFETY x m g / mu, mu the robot's friction (the lower of the two surfaces'). CHOSEN: 2.
+GRIP_SAFETY = 2.0
 
 
 @dataclass(frozen=True)
@@ -67,6 +75,7 @@ class GraspCase:
     objects: tuple[WorldObject, ...]
     paper_outcome: str
     close_s: float = 6.0  # from CLOSE_AT_S to the lift
+    # the joints the grasp closes and how far at most (the grip force stops them before)
     close_joints: tuple[tuple[str, float], ...] = (("q1", CLOSE_TO_RAD), ("q3", CLOSE_TO_RAD))
     # extra box geoms rigidly attached to an object's body, to build compound shapes (an L):
     # (object name, half sizes, offset from the object's centre, mass kg)
@@ -224,11 +233,13 @@ def run_grasp(case: GraspCase, out_dir: str | Path, quick: bool = False, seed: i
     hold_s = 2.0 if quick else 5.0
     lift_at = CLOSE_AT_S + case.close_s
     duration = lift_at + LIFT_DURATION_S + hold_s
+    friction = SimSettings.from_description(full).robot_friction
+    grip_force = GRIP_SAFETY * total * 9.81 / friction
     plan = FlightPlan(duration, vertical_profile(((TAKEOFF_S[0], TAKEOFF_S[1], HOVER_RISE_M),
                                                   (lift_at, LIFT_DURATION_S, LIFT_M))),
-                      joint_moves=((CLOSE_AT_S, dict(case.close_joints)),),
                       start_on_ground=True, objects=case.objects,
-                      model_switch_s=lift_at - MASS_KNOWN_BEFORE_LIFT_S)
+                      model_switch_s=lift_at - MASS_KNOWN_BEFORE_LIFT_S,
+                      grip=Grip(CLOSE_AT_S, case.close_joints, grip_force))
     body_ids: list[int] = []
     inside_names = [n for n in names if case.container and n != case.container[0]]
 
@@ -287,6 +298,9 @@ def run_grasp(case: GraspCase, out_dir: str | Path, quick: bool = False, seed: i
     measurements = {
         "robot_status": result.status,
         "robot_reason": result.reason,
+        "grip_force_target_n": grip_force,
+        "grip_force_hold_median_n": float(np.median(log.array("grip_force_n")[during]))
+        if during.any() else None,
         "flown_s": result.duration_s,
         "object_mass_kg": total,
         "lifted_and_held": lifted,
@@ -332,7 +346,9 @@ def run_grasp(case: GraspCase, out_dir: str | Path, quick: bool = False, seed: i
               "slip": (np.linalg.norm(rel - rel[grasped][-1], axis=2).max(axis=1).tolist()
                        if grasped.any() else [])}
     return {"name": case.name, "title": case.title, "status": "ok",
-            "criterion": (f"lifted: every object's bottom > {LIFT_OK_M} m above the ground at "
+            "criterion": (f"grasp closed until a contact force of {grip_force:.1f} N "
+                          f"({GRIP_SAFETY:g} x m g / mu); "
+                          f"lifted: every object's bottom > {LIFT_OK_M} m above the ground at "
                           f"the end of a {hold_s:g} s hold, robot not failed"
                           + (f", {', '.join(inside_names)} still inside {case.container[0]}"
                              if case.container else "")
@@ -364,37 +380,43 @@ def grasp_verdict(m: dict) -> tuple[str, str]:
                         f"({m['flex_contact_geoms_hold_median']:.0f} on the flexible section)")
 
 
+def run_over_seeds(case: GraspCase, out_dir: str | Path, quick: bool = False) -> dict:
+    seeds = seeds_for(quick)
+    return worst_over_seeds([run_grasp(case, out_dir, quick, seed=seed) for seed in seeds],
+                            seeds)
+
+
 def run_grasp_box(out_dir: str | Path, quick: bool = False) -> dict:
-    return run_grasp(box_case(), out_dir, quick)
+    return run_over_seeds(box_case(), out_dir, quick)
 
 
 def run_multi_object(out_dir: str | Path, quick: bool = False) -> dict:
-    return run_grasp(multi_case(), out_dir, quick)
+    return run_over_seeds(multi_case(), out_dir, quick)
 
 
 def run_grasp_l_shape(out_dir: str | Path, quick: bool = False) -> dict:
-    return run_grasp(l_case(), out_dir, quick)
+    return run_over_seeds(l_case(), out_dir, quick)
 
 
-BAG_SEEDS = (0, 1, 2, 3, 4)  # bottle placements flown in the full run (quick: the first only)
 _RANK = {NOT_REPRODUCED: 0, PARTIAL: 1, REPRODUCED: 2}
 
 
 def run_grasp_bag(out_dir: str | Path, quick: bool = False,
                   seeds: Sequence[int] | None = None) -> dict:
-    """The bag with a loose bottle, for several random bottle placements.
+    """The bag with a loose bottle, for several random bottle placements (seed = placement and
+    sensor noise; the scenarios' seeds).
 
     The first placement's flight is the result's measurements and figure; the verdict is the
     worst over all placements (the paper's bottle was placed at random, so one lucky placement
     is not enough). Quick: the first placement only.
     """
-    seeds = tuple(seeds) if seeds is not None else (BAG_SEEDS[:1] if quick else BAG_SEEDS)
+    seeds = tuple(seeds) if seeds is not None else seeds_for(quick)
     if not seeds:
         raise ValueError("at least one bottle placement (seed) is needed")
     runs = []
     for seed in seeds:
         case = bag_case(seed)
-        result = run_grasp(case, out_dir, quick)
+        result = run_grasp(case, out_dir, quick, seed=seed)
         m = result["measurements"]
         bottle = case.objects[1]
         runs.append({"seed": seed, "bottle_xy_m": [float(v) for v in bottle.position_m[:2]],

@@ -30,7 +30,9 @@ from flexair.experiments.manipulation.common import (
     NOT_REPRODUCED,
     PARTIAL,
     REPRODUCED,
+    seeds_for,
     status_cell,
+    worst_over_seeds,
 )
 from flexair.experiments.manipulation.flight import FlightPlan, fly, smooth_step
 from flexair.report import Report
@@ -66,11 +68,13 @@ def _profile(hold_s: float):
 
 
 def run_painting(out_dir: str | Path, quick: bool = False, friction: float = 0.3,
-                 seed: int = 0, compare_friction: float | None = 0.05) -> dict:
-    """Press, stroke, back off; with ``compare_friction`` a second run at that friction."""
-    result = _run_painting(quick, friction, seed)
+                 compare_friction: float | None = 0.05) -> dict:
+    """Press, stroke, back off, over the seeds; with ``compare_friction`` a second run at that
+    friction (first seed)."""
+    seeds = seeds_for(quick)
+    result = worst_over_seeds([_run_painting(quick, friction, seed) for seed in seeds], seeds)
     if compare_friction is not None:
-        other = _run_painting(quick, compare_friction, seed)
+        other = _run_painting(quick, compare_friction, seeds[0])
         result["friction_comparison"] = other["measurements"]
     return result
 

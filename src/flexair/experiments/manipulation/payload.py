@@ -1,10 +1,10 @@
 """Paper Sec. VI-D: "grasp-and-transport of payloads up to 683 g" (with thrust5).
 
 The grasp-box manoeuvre repeated with heavier boxes (same carton, mass varied), with and
-without thrust5. The heaviest payload is the largest mass whose run meets the grasp criterion
-(lifted, held, slip < 5 cm). What limits it is read from the runs: allocator saturation and
-tilt point to thrust, a box left on the ground with a flying robot to the grip (friction times
-the squeeze the torque-limited joints make).
+without thrust5. The heaviest payload is the largest mass whose runs meet the grasp criterion
+(lifted, held, slip < 5 cm) for every seed. What limits it is read from the runs: allocator
+saturation and tilt point to thrust, a box left on the ground with a flying robot to the grip
+(friction times the squeeze).
 
 Verdict: *reproduced* if 683 g is lifted with thrust5; *partial* if lifted but the heaviest
 payload with thrust5 is no heavier than without it (the paper credits thrust5 for the
@@ -21,14 +21,16 @@ from flexair.experiments.manipulation.common import (
     NOT_REPRODUCED,
     PARTIAL,
     REPRODUCED,
+    seeds_for,
     status_cell,
+    worst_over_seeds,
 )
 from flexair.experiments.manipulation.grasp import box_case, run_grasp
 from flexair.report import Report
 from flexair.report.figures import BASELINE_COLOR, PROPOSED_COLOR, new_figure
 
 PAPER_KG = 0.683
-FULL_MASSES = (0.3, 0.5, 0.683, 0.9, 1.2, 1.5)
+FULL_MASSES = (0.3, 0.683, 0.9, 1.2)
 QUICK_MASSES = (0.683,)
 
 
@@ -52,10 +54,13 @@ def payload_verdict(with_rows: list[dict], without_rows: list[dict]) -> tuple[st
 
 def run_payload(out_dir: str | Path, quick: bool = False) -> dict:
     masses = QUICK_MASSES if quick else FULL_MASSES
+    seeds = seeds_for(quick)
     arms: dict[str, list[dict]] = {"with thrust5": [], "without thrust5": []}
     for mass in masses:
         for label, removed in (("with thrust5", ()), ("without thrust5", ("thrust5",))):
-            result = run_grasp(box_case(mass), out_dir, quick=True, remove_thrusters=removed)
+            result = worst_over_seeds([run_grasp(box_case(mass), out_dir, quick=True, seed=seed,
+                                                 remove_thrusters=removed) for seed in seeds],
+                                      seeds)
             m = result["measurements"]
             arms[label].append({
                 "mass_kg": mass, "verdict": result["verdict"], "reason": result["reason"],

@@ -2,8 +2,15 @@
 during an upward acceleration; with thrust5 it flies.
 
 Both robots (the description with and without thrust5; the unit's mass stays on the link) start
-hovering at 1 m, hold 3 s, then the CoG setpoint rises 1 m along a smoothstep in ``rise_s``
-seconds with velocity and acceleration feed-forward (peak 6 / rise_s^2 m/s^2: 6 m/s^2 for 1 s).
+hovering at 1 m, hold 3 s, then rise 1 m the way the paper's flight did. The paper does not
+give the rise; its robot flies the authors' public navigator (jsk_aerial_robot,
+``aerial_robot_control`` BaseNavigator), which changes altitude in hover from the joystick: the
+target z velocity jumps to the stick's share of ``max_teleop_z_vel`` (default 0.5 m/s) and the
+target position is integrated from it, without acceleration feed-forward. So the stated
+manoeuvre is a full-stick climb: the CoG setpoint moves up at ``RISE_SPEED_M_S`` = 0.5 m/s for
+2 s (velocity feed-forward 0.5 m/s, none for acceleration). Beyond it (full runs, not used for
+the verdict): smoothstep rises of 1 m in ``rise_s`` s with velocity and acceleration
+feed-forward (peak 6 / rise_s^2 m/s^2).
 
 Criteria, fixed before running:
 - **crash**: the plant's failure test (base tilt > 1 rad, a non-leg geom on the ground,
@@ -30,7 +37,9 @@ from flexair.experiments.manipulation.common import (
     fmt,
     margins,
     out_path,
+    seeds_for,
     status_cell,
+    worst_over_seeds,
 )
 from flexair.experiments.manipulation.flight import (
     FlightPlan,
@@ -45,12 +54,36 @@ CRASH_DROP_M = 0.5
 LOSS_M = 0.5
 HOVER_S = 3.0
 RISE_M = 1.0
+RISE_SPEED_M_S = 0.5  # jsk_aerial_robot navigator: max_teleop_z_vel (default), full stick
+
+
+def teleop_rise(t0: float, distance: float, speed: float):
+    """The authors' navigator's climb: target z velocity steps to ``speed`` (no acceleration
+    feed-forward) and the target position integrates it, until ``distance`` is covered."""
+    duration = distance / speed
+
+    def profile(t: float):
+        inside = t0 <= t < t0 + duration
+        z = min(max(t - t0, 0.0), duration) * speed
+        return (np.array([0.0, 0.0, z]), np.array([0.0, 0.0, speed if inside else 0.0]),
+                np.zeros(3))
+
+    return profile
 PAPER_OUTCOME = ("without thrust5 the loop-link robot is near thrust saturation even at hover "
                  "and crashed during an upward acceleration; with thrust5 it flew")
 
 
-def _fly_case(description, rise_s: float, hold_s: float, seed: int) -> dict:
-    plan = FlightPlan(HOVER_S + rise_s + hold_s, vertical_profile(((HOVER_S, rise_s, RISE_M),)))
+def _fly_case(description, rise_s: float | None, hold_s: float, seed: int) -> dict:
+    """``rise_s`` None: the stated teleop climb; a number: a smoothstep rise in that time."""
+    if rise_s is None:
+        duration = RISE_M / RISE_SPEED_M_S
+        profile = teleop_rise(HOVER_S, RISE_M, RISE_SPEED_M_S)
+        peak = None
+    else:
+        duration = rise_s
+        profile = vertical_profile(((HOVER_S, rise_s, RISE_M),))
+        peak = 6.0 * RISE_M / rise_s**2
+    plan = FlightPlan(HOVER_S + duration + hold_s, profile)
     start_z: list[float] = []
 
     def hook(t, plant) -> dict:
@@ -76,7 +109,8 @@ def _fly_case(description, rise_s: float, hold_s: float, seed: int) -> dict:
         "crashed": result.status != "ok",
         "lost_control": bool(deviation.max() > LOSS_M) if len(t) else True,
         "flown_s": result.duration_s,
-        "peak_feedforward_m_s2": 6.0 * RISE_M / rise_s**2,
+        "rise": ("teleop climb at 0.5 m/s" if rise_s is None else f"smoothstep {rise_s:g} s"),
+        "peak_feedforward_m_s2": peak,
         "saturated_fraction_hover": float(np.mean(status[~after] == 1)) if (~after).any() else None,
         "saturated_fraction_rise": float(np.mean(status[after] == 1)) if after.any() else None,
         "saturated_cycles": int(np.sum(status == 1)),
@@ -112,27 +146,36 @@ def verdict(with_t5: dict, without_t5: dict) -> tuple[str, str]:
                             "simulated rotors have enough reserve for this manoeuvre")
 
 
-def run_without_thrust5(out_dir: str | Path, quick: bool = False, seed: int = 0) -> dict:
+def run_without_thrust5(out_dir: str | Path, quick: bool = False) -> dict:
+    seeds = seeds_for(quick)
+    return worst_over_seeds([run_without_thrust5_seed(out_dir, quick, seed, sweep=seed == seeds[0])
+                             for seed in seeds], seeds)
+
+
+def run_without_thrust5_seed(out_dir: str | Path, quick: bool = False, seed: int = 0,
+                             sweep: bool = True) -> dict:
     """Fly the upward acceleration with and without thrust5; margins from the model."""
     out_path(out_dir, "without-thrust5")
     full = load_robot("loop-link")
     reduced = without_thruster(full, "thrust5")
     hold_s = 2.0 if quick else 5.0
-    cases = {"with thrust5": _fly_case(full, 1.0, hold_s, seed),
-             "without thrust5": _fly_case(reduced, 1.0, hold_s, seed)}
-    sweep = []
-    for rise_s in (() if quick else (2.0, 1.5, 1.2, 0.8)):
+    cases = {"with thrust5": _fly_case(full, None, hold_s, seed),
+             "without thrust5": _fly_case(reduced, None, hold_s, seed)}
+    sweep_rows = []
+    for rise_s in (() if quick or not sweep else (1.0, 0.8)):
         for label, description in (("with thrust5", full), ("without thrust5", reduced)):
             case = _fly_case(description, rise_s, 3.0, seed)
-            sweep.append({"arm": label, "rise_s": rise_s,
-                          **{k: v for k, v in case.items() if k != "series"}})
+            sweep_rows.append({"arm": label, "rise_s": rise_s,
+                               **{k: v for k, v in case.items() if k != "series"}})
+    sweep = sweep_rows
     grade, reason = verdict(cases["with thrust5"], cases["without thrust5"])
     crashes = [s for s in sweep if s["arm"] == "without thrust5" and s["crashed"]]
     if crashes:
         hard = min(crashes, key=lambda s: s["peak_feedforward_m_s2"])
         twin = [s for s in sweep if s["arm"] == "with thrust5" and s["rise_s"] == hard["rise_s"]]
         reason += (f". Beyond the stated manoeuvre (not used for the verdict): a faster rise "
-                   f"({hard['rise_s']:g} s, peak {hard['peak_feedforward_m_s2']:.1f} m/s^2) "
+                   f"(smoothstep {hard['rise_s']:g} s, peak {hard['peak_feedforward_m_s2']:.1f} "
+                   "m/s^2) "
                    f"crashed without thrust5 ({hard['reason']})"
                    + (f", while with thrust5 it {'flew' if not twin[0]['crashed'] else 'crashed'}"
                       if twin else ""))
@@ -166,7 +209,8 @@ def report_without_thrust5(report: Report, result: dict) -> None:
                  caption="Wrench-space margins at hover (model, hover shape)")
     rows = []
     for label, c in result["cases"].items():
-        rows.append([label, c["status"] + (f" ({c['reason']})" if c["reason"] else ""),
+        rows.append([f"{label}, {c['rise']}",
+                     c["status"] + (f" ({c['reason']})" if c["reason"] else ""),
                      c["peak_feedforward_m_s2"], c["saturated_fraction_rise"],
                      c["max_height_error_m"], c["max_horizontal_error_m"], c["max_tilt_rad"],
                      " / ".join(fmt(v, 3) for v in c["max_thrust_n"])])
@@ -179,7 +223,8 @@ def report_without_thrust5(report: Report, result: dict) -> None:
     report.table(["flight", "status", "peak feed-forward (m/s^2)", "saturated fraction after step",
                   "max height error (m)", "max horizontal error (m)", "max tilt (rad)",
                   "max thrust per rotor (N)"], rows,
-                 caption="Hover, then +1 m CoG step (smoothstep); main row: 1 s rise")
+                 caption="Hover, then +1 m: main rows the teleop climb at 0.5 m/s, then "
+                         "smoothstep rises (beyond the stated manoeuvre)")
     report.figure(_figure(result), "without-thrust5",
                   "Tracking error, tilt and allocator saturation (shaded) after the 1 m step")
 
