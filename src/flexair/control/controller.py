@@ -116,6 +116,11 @@ class Controller:
             raise FlexairError("null_time_constant_s must be positive")
         return -math.expm1(-1.0 / (self.settings.rate_hz * tau))
 
+    @property
+    def last_command(self) -> Command | None:
+        """The command of the last cycle (None before the first)."""
+        return self._last_command
+
     def reset(self) -> None:
         self.pose.reset()
         self._last_q_time = None

@@ -457,21 +457,27 @@ class Plant:
         return dp, _rotation_angle(r)
 
     def contact_forces(self) -> list[ContactForce]:
-        """Contacts between the robot and the world, with the force on the robot (world frame)."""
+        """Contacts between the robot and the world, with the force on the robot (world frame).
+
+        A contact with a flex (a soft bag, ``flexair.sim.flexbag``) names the flex as its
+        ``other_geom``."""
         m, d, b = self.model, self.data, self.built
         out = []
         wrench = np.zeros(6)
         for i in range(d.ncon):
             c = d.contact[i]
             g1, g2 = int(c.geom[0]), int(c.geom[1])
-            if b.robot_geom[g1] == b.robot_geom[g2]:
+            robot1, robot2 = g1 >= 0 and b.robot_geom[g1], g2 >= 0 and b.robot_geom[g2]
+            if robot1 == robot2:
                 continue
             mujoco.mj_contactForce(m, d, i, wrench)
             frame = c.frame.reshape(3, 3)
             force_on_2 = frame.T @ wrench[:3]  # contact force acts on geom2 along +normal
-            robot, other, force = (g2, g1, force_on_2) if b.robot_geom[g2] else (g1, g2,
-                                                                                 -force_on_2)
-            out.append(ContactForce(m.geom(robot).name, m.geom(other).name, c.pos.copy(), force))
+            robot, other, k, force = ((g2, g1, 0, force_on_2) if robot2
+                                      else (g1, g2, 1, -force_on_2))
+            name = (m.geom(other).name if other >= 0
+                    else mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_FLEX, int(c.flex[k])))
+            out.append(ContactForce(m.geom(robot).name, name, c.pos.copy(), force))
         return out
 
     def true_state(self) -> TrueState:

@@ -80,6 +80,10 @@ def reproduce_manipulation(names: Sequence[str] | None, out_dir: str | Path,
             report.status("failed", "error", str(error))
         else:
             add_section(report, result)
+            if len(result.get("seeds", [])) > 1:
+                report.table(["seed", "verdict", "outcome"],
+                             [[r["seed"], r["verdict"], r["reason"]] for r in result["seeds"]],
+                             caption=f"{name}: every seed (verdict = the worst)")
         result["wall_time_s"] = time.perf_counter() - started
         results[name] = result
     summary = {"quick": quick, "experiments": _strip_series(results)}

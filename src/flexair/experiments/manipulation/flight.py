@@ -18,6 +18,7 @@ from flexair.control import Controller, ControllerSettings, Setpoint
 from flexair.description import Description
 from flexair.description.schema import PointMass
 from flexair.errors import FlexairError
+from flexair.model.wrench_space import wrench_margins
 from flexair.sim.log import FlightLog
 from flexair.sim.plant import Plant, PlantOptions
 from flexair.sim.runner import CycleContext, RunHooks, RunSettings, run
@@ -53,6 +54,37 @@ class Grip:
 
 
 @dataclass(frozen=True)
+class Press:
+    """A force-controlled press (admittance): the CoG setpoint moves along ``direction``
+    (world, unit) at v = clip(admittance x (force_n - F), +-max_speed), F the contact force the
+    robot feels from ``surface`` along -direction (a force sensor at the tool; here the
+    plant's contact force); from the first contact the press force enters the setpoint as
+    acceleration feed-forward force_n / m along ``direction`` (ramped in over ``ramp_s``), so
+    the position loop does not have to be pushed off its setpoint to press. From ``start_s``;
+    from ``release_s`` the feed-forward is dropped and the offset returns to zero at max_speed.
+    While pressing, the wrench space's margins beyond the commanded wrench are computed every
+    ``margin_every_s`` from the controller's Q and logged.
+    """
+
+    start_s: float
+    release_s: float
+    direction: tuple[float, float, float]
+    force_n: float
+    surface: str  # the geom pressed on
+    admittance_m_s_n: float = 0.01  # CHOSEN: 1 s force time constant on ~100 N/m contact
+    max_speed_m_s: float = 0.1
+    margin_every_s: float = 0.25
+    ramp_s: float = 1.0
+    contact_n: float = 0.5  # contact force that counts as touching
+
+    def __post_init__(self) -> None:
+        if not self.force_n > 0 or not self.release_s > self.start_s:
+            raise ValueError("a press needs a positive force and release after start")
+        if abs(np.linalg.norm(self.direction) - 1.0) > 1e-6:
+            raise ValueError("the press direction must be a unit vector")
+
+
+@dataclass(frozen=True)
 class FlightPlan:
     duration_s: float
     profile: Profile
@@ -63,6 +95,8 @@ class FlightPlan:
     initial_joints: dict = field(default_factory=dict)
     model_switch_s: float | None = None  # from then on the controller uses ``model_after``
     grip: Grip | None = None
+    grip_names: tuple[str, ...] = ()  # more contact names the grip counts (a bag's flex)
+    press: Press | None = None
 
 
 @dataclass
@@ -134,6 +168,54 @@ def _grip(grip: Grip, ctx: CycleContext, objects: set[str], state: dict) -> None
         ctx.joint_target[i] = servo[i] if state["holding"] else limit
 
 
+def _press(p: Press, ctx: CycleContext, state: dict, dt: float) -> None:
+    """One cycle of the admittance press (see ``Press``): updates the setpoint offset."""
+    direction = np.array(p.direction)
+    force = -sum(float(c.force_on_robot_n @ direction) for c in ctx.plant.contact_forces()
+                 if c.other_geom == p.surface)
+    pressing = p.start_s <= ctx.t < p.release_s
+    if pressing and state["touched_at"] is None and force >= p.contact_n:
+        state["touched_at"] = ctx.t
+    if ctx.t < p.start_s:
+        speed = 0.0
+    elif pressing:
+        speed = float(np.clip(p.admittance_m_s_n * (p.force_n - force), -p.max_speed_m_s,
+                              p.max_speed_m_s))
+    else:
+        speed = -float(np.clip(state["offset"] / dt, -p.max_speed_m_s, p.max_speed_m_s))
+    state["offset"] += speed * dt
+    state["speed"] = speed
+    touched = state["touched_at"]
+    ramp = min((ctx.t - touched) / p.ramp_s, 1.0) if pressing and touched is not None else 0.0
+    state["accel"] = ramp * p.force_n / ctx.controller.model.total_mass_kg
+    if pressing and ctx.t >= state["next_margin"] and ctx.controller.last_command is not None:
+        state["margins"] = _margins_beyond(ctx, direction)
+        state["next_margin"] = ctx.t + p.margin_every_s
+    m = state["margins"] if pressing else None
+    ctx.log.append(press_force_n=force, press_offset_m=state["offset"],
+                   margin_press_direction_n=m[0] if m else np.nan,
+                   margin_min_force_n=m[1] if m else np.nan,
+                   margin_min_torque_n_m=m[2] if m else np.nan)
+
+
+def _margins_beyond(ctx: CycleContext, direction_world: np.ndarray
+                    ) -> tuple[float, float, float]:
+    """Wrench-space margins beyond the wrench commanded now (the controller's Q and bounds):
+    along the press direction (in the base frame, its dominant axis), and the smallest force
+    and torque margins."""
+    controller = ctx.controller
+    layout = controller.model.layout
+    result = wrench_margins(controller.state.Q, layout.lower_n, layout.upper_n,
+                            controller.model.controllable_rows,
+                            controller.last_command.wrench)
+    if not result.hover_feasible:  # the commanded wrench is already beyond the thrusters
+        return (0.0, 0.0, 0.0)
+    local = ctx.plant.true_state().base_rotation.T @ direction_world
+    axis = int(np.argmax(np.abs(local[:3])))
+    label = f"f{'xyz'[axis]}{'+' if local[axis] > 0 else '-'}"
+    return (result.margins.get(label) or 0.0, result.min_force_n, result.min_torque_n_m)
+
+
 def fly(plant_description: Description, plan: FlightPlan, settings: ControllerSettings,
         *, model_description: Description | None = None, seed: int = 0,
         hook: Hook | None = None, plant_options: PlantOptions | None = None,
@@ -155,10 +237,17 @@ def fly(plant_description: Description, plan: FlightPlan, settings: ControllerSe
         initial_joints=dict(plan.initial_joints), settle_time_s=0.0, objects=tuple(plan.objects))
     state = {"switch_at": plan.model_switch_s if model_after is not None else None,
              "holding": False}
-    grasped = {o.name for o in plan.objects if o.is_free}
+    grasped = {o.name for o in plan.objects if o.is_free} | set(plan.grip_names)
+    press = {"offset": 0.0, "speed": 0.0, "accel": 0.0, "margins": None, "next_margin": 0.0,
+             "touched_at": None}
 
     def setpoint(t: float, origin: np.ndarray) -> Setpoint:
         offset, velocity, acceleration = plan.profile(t)
+        if plan.press is not None:
+            direction = np.array(plan.press.direction)
+            offset = offset + press["offset"] * direction
+            velocity = velocity + press["speed"] * direction
+            acceleration = acceleration + press["accel"] * direction
         return Setpoint(position_m=origin + offset, velocity_m_s=velocity,
                         acceleration_m_s2=acceleration)
 
@@ -174,6 +263,8 @@ def fly(plant_description: Description, plan: FlightPlan, settings: ControllerSe
             state["switch_at"] = None
         if plan.grip is not None:
             _grip(plan.grip, ctx, grasped, state)
+        if plan.press is not None:
+            _press(plan.press, ctx, press, 1.0 / settings.rate_hz)
 
     def after(ctx: CycleContext) -> None:
         if hook is None:

@@ -50,6 +50,7 @@ from flexair.experiments.manipulation.flight import (
 from flexair.report import Report
 from flexair.report.figures import new_figure
 from flexair.sim.builder import SimSettings
+from flexair.sim.flexbag import BAG_PHYSICS, PREFIX, FlexBag, bag_vertices
 from flexair.sim.plant import PlantOptions
 from flexair.sim.world import WORLD_CONTACT, WorldObject
 
@@ -81,9 +82,9 @@ class GraspCase:
     # (object name, half sizes, offset from the object's centre, mass kg)
     extra_boxes: tuple[tuple[str, tuple[float, float, float], tuple[float, float, float],
                              float], ...] = ()
-    # an object that holds the others (a bag): (its name, inner half sizes, inner centre in
-    # its body frame); the others must still be inside it at the end of the hold
-    container: tuple[str, tuple[float, float, float], tuple[float, float, float]] | None = None
+    # a soft bag (flex film) holding the objects: they must still be inside it at the end of
+    # the hold (inside its vertices' bounding box)
+    soft_bag: FlexBag | None = None
 
 
 def box_case(mass_kg: float = 0.3) -> GraspCase:
@@ -129,53 +130,42 @@ def l_case() -> GraspCase:
 
 BAG_MASS_KG = 0.05
 BOTTLE_MASS_KG = 0.5
-BAG_HALF_M = (0.44, 0.175, 0.15)  # outer half sizes: the grasp-box carton's, so it spans the O
-BAG_CENTRE_M = (0.14, 0.425, 0.15)
-BAG_WALL_M = 0.004  # half thickness of the floor and walls
+BAG_SIZE_M = (0.70, 0.22, 0.12)  # the closed bag's edge lengths (collapsed: about the O's size)
+BAG_CENTRE_M = (0.14, 0.425, 0.07)
+BAG_COUNT = (8, 3, 3)  # film vertices along each edge
 BOTTLE_RADIUS_M = 0.04
 BOTTLE_HALF_LENGTH_M = 0.09  # cylindrical part; 0.26 m long in all
 
 
 def bag_case(seed: int = 0, close_rad: float = 2.0) -> GraspCase:
-    """A light open-top bag (0.05 kg) with a loose 0.5 kg bottle lying at a random place in it.
+    """A 0.05 kg plastic bag closed around a loose 0.5 kg bottle lying at a random place in it.
 
-    Approximated: the bag is one rigid free body, a thin-walled open-top box (floor and four
-    8 mm thick walls, the grasp-box carton's outer size) - it does not crumple or drape, so the
-    loop grasps it as it grasps the carton, only hollow and light. The bottle is a separate free
-    capsule (0.08 m across, 0.26 m long) lying on the bag's floor at a seeded random position and
-    yaw, held only by contact with the floor and walls, so it can roll and slide inside the bag;
-    its slip in the robot's base frame is measured like the bag's. q1 = q3 are commanded to
-    ``close_rad`` (2.0 rad, as for the L and the three boxes: the joints stall against the bag
-    at about 1.55 rad and squeeze it; at 1.5 rad the bag slipped more).
+    The bag is a soft film (``flexair.sim.flexbag``: a closed 0.70 x 0.22 x 0.12 m box of flex
+    triangles with inextensible edges and no bending stiffness) that settles, drapes over the
+    bottle and crumples when the loop closes on it. The bottle is a free capsule (0.08 m across,
+    0.26 m long) at a seeded random position and yaw inside it, held only by contact with the
+    film, so it can roll and slide inside the bag; its slip in the robot's base frame is
+    measured like the bag's (the bag's position: its vertices' centroid). q1 = q3 close toward
+    ``close_rad`` until the grip force.
     """
     rng = np.random.default_rng(seed)
-    hx, hy, hz = BAG_HALF_M
+    sx, sy, sz = BAG_SIZE_M
     cx, cy, cz = BAG_CENTRE_M
-    w = BAG_WALL_M
-    bottom = cz - hz
-    # the floor is the bag's own geom; the walls are rigidly attached to it
-    floor = WorldObject("bag", "box", (hx, hy, w), (cx, cy, bottom + w), mass_kg=0.02,
-                        rgba=(0.85, 0.85, 0.9, 1.0))
-    wall_z = hz - w  # wall centres relative to the floor's centre
-    wall_mass = (BAG_MASS_KG - floor.mass_kg) / 4.0
-    walls = (("bag", (hx, w, hz), (0.0, hy - w, wall_z), wall_mass),
-             ("bag", (hx, w, hz), (0.0, -(hy - w), wall_z), wall_mass),
-             ("bag", (w, hy - 2 * w, hz), (hx - w, 0.0, wall_z), wall_mass),
-             ("bag", (w, hy - 2 * w, hz), (-(hx - w), 0.0, wall_z), wall_mass))
+    bag = FlexBag("bag", BAG_SIZE_M, BAG_CENTRE_M, mass_kg=BAG_MASS_KG, count=BAG_COUNT)
     yaw = float(rng.uniform(-0.6, 0.6))
     reach = (BOTTLE_HALF_LENGTH_M + BOTTLE_RADIUS_M) * abs(np.cos(yaw)) + BOTTLE_RADIUS_M
-    x = cx + float(rng.uniform(-1.0, 1.0)) * (hx - 2 * w - reach - 0.01)
+    x = cx + float(rng.uniform(-1.0, 1.0)) * max(sx / 2 - reach - 0.02, 0.0)
     span_y = (BOTTLE_HALF_LENGTH_M + BOTTLE_RADIUS_M) * abs(np.sin(yaw)) + BOTTLE_RADIUS_M
-    y = cy + float(rng.uniform(-1.0, 1.0)) * max(hy - 2 * w - span_y - 0.01, 0.0)
+    y = cy + float(rng.uniform(-1.0, 1.0)) * max(sy / 2 - span_y - 0.02, 0.0)
     bottle = WorldObject("bottle", "capsule", (BOTTLE_RADIUS_M, BOTTLE_HALF_LENGTH_M),
-                         (float(x), float(y), bottom + 2 * w + BOTTLE_RADIUS_M + 0.002),
-                         rpy_rad=(0.0, float(np.pi / 2), yaw), mass_kg=BOTTLE_MASS_KG, friction=0.5,
-                         rgba=(0.3, 0.6, 0.9, 1.0))
-    inner = ((hx - 2 * w, hy - 2 * w, hz - w), (0.0, 0.0, hz))
-    return GraspCase("grasp-bag", "Grasping a bag holding a loose bottle", (floor, bottle),
+                         (float(x), float(y), cz - sz / 2 + bag.radius_m + BOTTLE_RADIUS_M
+                          + 0.01),
+                         rpy_rad=(0.0, float(np.pi / 2), yaw), mass_kg=BOTTLE_MASS_KG,
+                         friction=0.5, rgba=(0.3, 0.6, 0.9, 1.0))
+    return GraspCase("grasp-bag", "Grasping a bag holding a loose bottle", (bottle,),
                      "a plastic bag containing a randomly placed plastic bottle was grasped "
-                     "(Fig. hold_various_objects (a))", extra_boxes=walls,
-                     container=("bag", *inner), close_joints=(("q1", close_rad), ("q3", close_rad)))
+                     "(Fig. hold_various_objects (a))", soft_bag=bag,
+                     close_joints=(("q1", close_rad), ("q3", close_rad)))
 
 
 def _extra_geoms_hook(case: GraspCase):
@@ -192,6 +182,12 @@ def _extra_geoms_hook(case: GraspCase):
                                      **WORLD_CONTACT)
 
     return hook
+
+
+def _object_of(contact_name: str) -> str:
+    """The object a contact's other side belongs to: a geom ``NAME_geom[k]`` or a bag's flex."""
+    name = contact_name.split("_geom")[0]
+    return name[len(PREFIX):] if name.startswith(PREFIX) else name
 
 
 def _bottoms(plant, names: Sequence[str]) -> np.ndarray:
@@ -221,8 +217,11 @@ def run_grasp(case: GraspCase, out_dir: str | Path, quick: bool = False, seed: i
     full = load_robot("loop-link")
     for name in remove_thrusters:
         full = without_thruster(full, name)
-    names = [o.name for o in case.objects]
+    bag = case.soft_bag
+    names = ([bag.name] if bag else []) + [o.name for o in case.objects]
     parts = [(np.array(o.position_m), o.mass_kg or 0.0) for o in case.objects]
+    if bag:
+        parts.append((np.array(bag.centre_m), bag.mass_kg))
     by_name = {o.name: o for o in case.objects}
     parts += [(np.array(by_name[n].position_m) + np.array(off), mass)
               for n, _, off, mass in case.extra_boxes]
@@ -239,42 +238,51 @@ def run_grasp(case: GraspCase, out_dir: str | Path, quick: bool = False, seed: i
                                                   (lift_at, LIFT_DURATION_S, LIFT_M))),
                       start_on_ground=True, objects=case.objects,
                       model_switch_s=lift_at - MASS_KNOWN_BEFORE_LIFT_S,
-                      grip=Grip(CLOSE_AT_S, case.close_joints, grip_force))
-    body_ids: list[int] = []
-    inside_names = [n for n in names if case.container and n != case.container[0]]
+                      grip=Grip(CLOSE_AT_S, case.close_joints, grip_force),
+                      grip_names=(PREFIX + bag.name,) if bag else ())
+    inside_names = [o.name for o in case.objects] if bag else []
+
+    def positions(plant) -> np.ndarray:
+        d = plant.data
+        out = [d.xpos[plant.model.body(o.name).id] for o in case.objects]
+        if bag:
+            out.insert(0, bag_vertices(plant.model, d, bag.name).mean(axis=0))
+        return np.array(out)
 
     def hook(t: float, plant) -> dict:
-        if not body_ids:
-            body_ids.extend(plant.model.body(n).id for n in names)
         d = plant.data
         base = plant.built.base_body
         rot = d.xmat[base].reshape(3, 3)
-        rel = np.array([rot.T @ (d.xpos[b] - d.xpos[base]) for b in body_ids])
-        contacts = [c for c in plant.contact_forces()
-                    if c.other_geom.split("_geom")[0] in names]
+        where = positions(plant)
+        rel = (where - d.xpos[base]) @ rot
+        contacts = [c for c in plant.contact_forces() if _object_of(c.other_geom) in names]
         points = np.array([c.position_m for c in contacts]) if contacts else np.zeros((0, 3))
         spread = (float(np.max(np.linalg.norm(points[:, None] - points[None], axis=2)))
                   if len(points) > 1 else 0.0)
         geoms = {c.robot_geom for c in contacts}
         force = float(sum(np.linalg.norm(c.force_on_robot_n) for c in contacts))
         extra = {}
-        if case.container:
-            holder = plant.model.body(case.container[0]).id
-            hrot = d.xmat[holder].reshape(3, 3)
-            extra["in_container"] = np.array(
-                [hrot.T @ (d.xpos[plant.model.body(n).id] - d.xpos[holder]) for n in inside_names]
-            ).reshape(-1)
-        by_object = [sum(c.other_geom.split("_geom")[0] == n for c in contacts) for n in names]
+        bottoms = _bottoms(plant, [o.name for o in case.objects])
+        if bag:
+            film = bag_vertices(plant.model, d, bag.name)
+            inside = [bool(np.all((p >= film.min(axis=0)) & (p <= film.max(axis=0))))
+                      for p in where[1:]]
+            extra["in_container"] = (where[1:] - where[0]).reshape(-1)  # from the bag's centroid
+            extra["inside_container"] = np.array(inside, dtype=float)
+            bottoms = np.concatenate([[film[:, 2].min() - bag.radius_m], bottoms])
+        by_object = [sum(_object_of(c.other_geom) == n for c in contacts) for n in names]
         return {**extra, "object_rel_base": rel.reshape(-1),
-                "object_bottom": _bottoms(plant, names),
+                "object_bottom": bottoms,
                 "n_contacts_by_object": np.array(by_object, dtype=float),
                 "n_contacts": len(contacts), "n_contact_geoms": len(geoms),
                 "n_flex_contact_geoms": sum(g.startswith(("flex", "thrust5")) for g in geoms),
                 "contact_spread_m": spread, "contact_force_n": force}
 
+    options = (PlantOptions(spec_hook=bag.spec_hook(_extra_geoms_hook(case)),
+                            physics=BAG_PHYSICS) if bag
+               else PlantOptions(spec_hook=_extra_geoms_hook(case)))
     result = fly(full, plan, ControllerSettings.from_description(model), seed=seed, hook=hook,
-                 plant_options=PlantOptions(spec_hook=_extra_geoms_hook(case)),
-                 model_after=model)
+                 plant_options=options, model_after=model)
     log = result.log
     t = log.array("t")
     rel = log.array("object_rel_base").reshape(len(t), len(names), 3)
@@ -286,11 +294,10 @@ def run_grasp(case: GraspCase, out_dir: str | Path, quick: bool = False, seed: i
                       if hold.any() and grasped.any() else None)
     slip = float(slip_by_object.max()) if slip_by_object is not None else None
     inside_end = motion_inside = None
-    if case.container and len(t):
-        _, inner_half, inner_centre = case.container
+    if bag and len(t):
         held = log.array("in_container").reshape(len(t), len(inside_names), 3)
-        offset = np.abs(held[-1] - np.array(inner_centre))
-        inside_end = bool(np.all(offset <= np.array(inner_half)))
+        inside_end = bool(np.all(log.array("inside_container").reshape(
+            len(t), len(inside_names))[-1] > 0.5))
         if hold.any() and grasped.any():
             motion_inside = float(np.max(np.linalg.norm(held[hold] - held[grasped][-1], axis=2)))
     during = hold if hold.any() else t >= lift_at
@@ -334,7 +341,7 @@ def run_grasp(case: GraspCase, out_dir: str | Path, quick: bool = False, seed: i
         "max_tilt_rad": float(log.array("tilt_true").max()) if len(t) else None,
         "saturated_fraction": float(np.mean(log.array("alloc_status") == 1)) if len(t) else None,
     }
-    if case.container:
+    if bag:
         measurements["contained"] = inside_names
         measurements["inside_container_end"] = inside_end
         measurements["motion_in_container_hold_m"] = motion_inside
@@ -350,8 +357,8 @@ def run_grasp(case: GraspCase, out_dir: str | Path, quick: bool = False, seed: i
                           f"({GRIP_SAFETY:g} x m g / mu); "
                           f"lifted: every object's bottom > {LIFT_OK_M} m above the ground at "
                           f"the end of a {hold_s:g} s hold, robot not failed"
-                          + (f", {', '.join(inside_names)} still inside {case.container[0]}"
-                             if case.container else "")
+                          + (f", {', '.join(inside_names)} still inside {bag.name}"
+                             if bag else "")
                           + f"; held without slip: every object's displacement in the base "
                           f"frame during the hold < {SLIP_OK_M} m"),
             "paper_outcome": case.paper_outcome, "simulation_outcome": reason,
@@ -435,8 +442,9 @@ def run_grasp_bag(out_dir: str | Path, quick: bool = False,
     tally = ", ".join(f"{n} {v}" for v, n in counts.items() if n)
     reason = (f"{len(runs)} bottle placement(s): {tally}; worst (seed {worst['seed']}): "
               f"{worst['reason']}")
-    approximation = ("the bag is a rigid thin-walled open-top box (0.05 kg) that does not "
-                     "crumple or conform; the bottle is a loose free capsule (0.5 kg) inside it")
+    approximation = ("the bag is a closed film of flex triangles (0.05 kg, inextensible edges, "
+                     "no bending stiffness) that drapes and crumples; the bottle is a loose free "
+                     "capsule (0.5 kg) inside it")
     return {**first, "verdict": worst["verdict"], "reason": reason,
             "simulation_outcome": reason, "placements": runs, "approximation": approximation,
             "criterion": first["criterion"] + "; for every bottle placement flown (verdict = "

@@ -1,11 +1,19 @@
 """Paper Sec. VI-C: painting on a 250 mm cylinder by pressing the flexible link against it.
 
 The robot hovers at 1 m beside a static vertical cylinder (diameter 250 mm) that stands 5 cm
-outside the thrust5 unit (the flexible section's outermost point in the O shape). The CoG
-setpoint then moves toward the cylinder by the gap plus ``PRESS_M`` over 3 s, holds while it
-makes one vertical brush stroke (``STROKE_M`` up and back, so friction acts), and backs off.
-No model of the contact is given to the controller (the paper: "without prior knowledge of
-the target geometry"); the position integrators take the contact force.
+outside the thrust5 unit (the flexible section's outermost point in the O shape). From
+``PRESS_AT_S`` a force-controlled press (``flight.Press``, an admittance on the CoG setpoint)
+moves the robot toward the cylinder until the contact force is ``PRESS_FORCE_SHARE`` of the
+wrench space's horizontal force margin at hover (CHOSEN: a quarter, ~10 N; the paper gives no
+force; at half, ~20 N, the link slid round the cylinder and the robot saturated and tilted
+0.6 rad in a first trial, which the full run shows as ``force_comparison``) and
+holds that force while the robot makes one vertical brush stroke (``STROKE_M`` up and back,
+so friction acts), then backs off. No model of the contact is given to the controller (the
+paper: "without prior knowledge of the target geometry"); the force measured at the tool is.
+While pressing, the wrench space's margins beyond the commanded wrench (controller's Q) are
+recorded: along the press direction and the smallest force and torque margins. Press
+quality (reported, not the verdict): share of the hold window with the force within
+``PRESS_BAND`` (+-25 %) of its target.
 ``friction`` (the brush-surface friction coefficient, the cylinder's) is a parameter: the paper
 notes that unmodelled brush friction caused attitude deviations.
 
@@ -30,11 +38,12 @@ from flexair.experiments.manipulation.common import (
     NOT_REPRODUCED,
     PARTIAL,
     REPRODUCED,
+    margins,
     seeds_for,
     status_cell,
     worst_over_seeds,
 )
-from flexair.experiments.manipulation.flight import FlightPlan, fly, smooth_step
+from flexair.experiments.manipulation.flight import FlightPlan, Press, fly, smooth_step
 from flexair.report import Report
 from flexair.report.figures import new_figure
 from flexair.sim.plant import PlantOptions
@@ -42,7 +51,9 @@ from flexair.sim.world import WorldObject
 
 RADIUS_M = 0.125
 GAP_M = 0.05
-PRESS_M = 0.35  # setpoint beyond first contact: the position PID's force is what presses
+PRESS_FORCE_SHARE = 0.25  # CHOSEN: the press force as a share of the hover fx margin
+COMPARE_FORCE_SHARE = 0.5  # full runs: one more flight at this share (first seed)
+PRESS_BAND = 0.25  # the press holds its force within +-25 % (reported)
 STROKE_M = 0.15  # a vertical brush stroke up and back down while pressed
 STROKE_S = 2.0
 PRESS_AT_S = 3.0
@@ -52,17 +63,15 @@ PAPER_DEFORMATION_M = 0.2
 
 
 def _profile(hold_s: float):
-    travel = GAP_M + PRESS_M
+    """The vertical brush stroke during the press (the press itself is force controlled)."""
     back_at = PRESS_AT_S + PRESS_DURATION_S + hold_s
 
     def profile(t: float):
-        p1, v1, a1 = smooth_step(t, PRESS_AT_S, PRESS_DURATION_S, -travel)
-        p2, v2, a2 = smooth_step(t, back_at, PRESS_DURATION_S, travel)
         stroke = PRESS_AT_S + PRESS_DURATION_S + 0.25
         z1, w1, b1 = smooth_step(t, stroke, STROKE_S, STROKE_M)
         z2, w2, b2 = smooth_step(t, stroke + STROKE_S, STROKE_S, -STROKE_M)
-        return (np.array([p1 + p2, 0.0, z1 + z2]), np.array([v1 + v2, 0.0, w1 + w2]),
-                np.array([a1 + a2, 0.0, b1 + b2]))
+        return (np.array([0.0, 0.0, z1 + z2]), np.array([0.0, 0.0, w1 + w2]),
+                np.array([0.0, 0.0, b1 + b2]))
 
     return profile, back_at
 
@@ -70,23 +79,31 @@ def _profile(hold_s: float):
 def run_painting(out_dir: str | Path, quick: bool = False, friction: float = 0.3,
                  compare_friction: float | None = 0.05) -> dict:
     """Press, stroke, back off, over the seeds; with ``compare_friction`` a second run at that
-    friction (first seed)."""
+    friction (first seed); full runs also press at ``COMPARE_FORCE_SHARE`` (first seed)."""
     seeds = seeds_for(quick)
     result = worst_over_seeds([_run_painting(quick, friction, seed) for seed in seeds], seeds)
     if compare_friction is not None:
         other = _run_painting(quick, compare_friction, seeds[0])
         result["friction_comparison"] = other["measurements"]
+    if not quick:
+        harder = _run_painting(quick, friction, seeds[0], force_share=COMPARE_FORCE_SHARE)
+        result["force_comparison"] = {**harder["measurements"], "verdict": harder["verdict"]}
     return result
 
 
-def _run_painting(quick: bool, friction: float, seed: int) -> dict:
+def _run_painting(quick: bool, friction: float, seed: int,
+                  force_share: float = PRESS_FORCE_SHARE) -> dict:
     robot = load_robot("loop-link")
     hold_s = 4.5 if quick else 6.0
     profile, back_at = _profile(hold_s)
     centre = (TARGET_BASE[0] - RADIUS_M - GAP_M, TARGET_BASE[1], 1.0)
     cylinder = WorldObject("cylinder", "cylinder", (RADIUS_M, 1.0), centre, friction=friction,
                            rgba=(0.7, 0.7, 0.8, 1.0))
-    plan = FlightPlan(back_at + PRESS_DURATION_S + 1.0, profile, objects=(cylinder,))
+    hover_margins = margins(robot)
+    press_force = force_share * hover_margins["margins"]["fx-"]
+    press = Press(PRESS_AT_S, back_at, (-1.0, 0.0, 0.0), press_force, "cylinder_geom")
+    plan = FlightPlan(back_at + PRESS_DURATION_S + 1.0, profile, objects=(cylinder,),
+                      press=press)
     start: dict = {}
 
     def hook(t: float, plant) -> dict:
@@ -117,8 +134,21 @@ def _run_painting(quick: bool, friction: float, seed: int) -> dict:
     window = (t >= PRESS_AT_S + PRESS_DURATION_S) & (t < back_at)
     force = log.array("contact_force")
     tilt = log.array("tilt_true")
+    pressed = log.array("press_force_n")
+    in_band = np.abs(pressed - press_force) <= PRESS_BAND * press_force
+    margin_dir = log.array("margin_press_direction_n")
     m = {
         "friction": friction, "robot_status": result.status, "robot_reason": result.reason,
+        "press_force_target_n": press_force,
+        "press_force_median_n": float(np.median(pressed[window])) if window.any() else None,
+        "press_force_in_band_fraction": float(np.mean(in_band[window])) if window.any()
+        else 0.0,
+        "hover_margin_press_direction_n": hover_margins["margins"]["fx-"],
+        "hover_margin_min_torque_n_m": hover_margins["min_torque_n_m"],
+        "margin_press_direction_min_in_contact_n": _nanmin(margin_dir[window]),
+        "margin_min_force_in_contact_n": _nanmin(log.array("margin_min_force_n")[window]),
+        "margin_min_torque_in_contact_n_m": _nanmin(
+            log.array("margin_min_torque_n_m")[window]),
         "contact_fraction_press": float(np.mean(force[window] > 0.05)) if window.any() else 0.0,
         "contact_force_median_n": float(np.median(force[window])) if window.any() else None,
         "contact_force_peak_n": float(force.max()) if len(t) else None,
@@ -134,7 +164,8 @@ def _run_painting(quick: bool, friction: float, seed: int) -> dict:
     grade, reason = painting_verdict(m)
     series = {"t": t.tolist(), "force": force.tolist(),
               "length": log.array("contact_length").tolist(),
-              "deformation": log.array("deformation").tolist(), "tilt": tilt.tolist()}
+              "deformation": log.array("deformation").tolist(), "tilt": tilt.tolist(),
+              "press_force": pressed.tolist(), "margin_press_direction": margin_dir.tolist()}
     return {"name": "painting", "status": "ok",
             "criterion": __doc__.split("Verdict: ")[1].strip(),
             "paper_outcome": ("flexible link pressed on a 250 mm cylinder, deformed up to 0.2 m "
@@ -144,6 +175,11 @@ def _run_painting(quick: bool, friction: float, seed: int) -> dict:
             "quick": quick}
 
 
+def _nanmin(values: np.ndarray) -> float | None:
+    finite = values[np.isfinite(values)]
+    return float(finite.min()) if len(finite) else None
+
+
 def painting_verdict(m: dict) -> tuple[str, str]:
     stable = m["robot_status"] == "ok" and m["max_tilt_rad"] < 0.3
     text = (f"contact {100 * m['contact_fraction_press']:.0f} % of the press window, median "
@@ -151,6 +187,12 @@ def painting_verdict(m: dict) -> tuple[str, str]:
             f"{m['contact_length_median_m'] or 0:.3f} m, deformation up to "
             f"{m['max_deformation_m'] or 0:.3f} m, max tilt {m['max_tilt_rad']:.3f} rad, yaw "
             f"change {m['max_yaw_change_rad']:.3f} rad (friction {m['friction']:g})")
+    if m.get("press_force_target_n"):
+        text += (f"; pressed at {m['press_force_median_n'] or 0:.1f} N (target "
+                 f"{m['press_force_target_n']:.1f} N, within +-{100 * PRESS_BAND:.0f} % "
+                 f"{100 * m['press_force_in_band_fraction']:.0f} % of the hold), margin left in "
+                 f"the press direction >= {m['margin_press_direction_min_in_contact_n'] or 0:.1f}"
+                 f" N, torque >= {m['margin_min_torque_in_contact_n_m'] or 0:.2f} N m")
     if not stable:
         return NOT_REPRODUCED, "flight not stable: " + text
     if m["contact_fraction_press"] < 0.8:
@@ -165,15 +207,23 @@ def report_painting(report: Report, result: dict) -> None:
     report.paragraph(f"Paper: {result['paper_outcome']}. Criterion: "
                      + " ".join(result["criterion"].split()))
     report.status(status_cell(result["verdict"]).state, result["verdict"], result["reason"])
-    other = result.get("friction_comparison")
-    rows = [[k.replace("_", " "), v, other.get(k) if other else None]
+    other = result.get("friction_comparison") or {}
+    harder = result.get("force_comparison") or {}
+    rows = [[k.replace("_", " "), v, other.get(k), harder.get(k)]
             for k, v in result["measurements"].items()]
-    report.table(["measurement", "run", "friction comparison run"], rows,
-                 caption="Pressing the flexible section on a 250 mm cylinder")
+    report.table(["measurement", "run", "friction comparison run",
+                  f"press at {COMPARE_FORCE_SHARE:g} x the fx margin"], rows,
+                 caption="Pressing the flexible section on a 250 mm cylinder (comparison runs: "
+                         "first seed)")
     s = result["series"]
     figure, axes = new_figure(3, 1, figsize=(9.0, 6.5))
-    axes[0, 0].plot(s["t"], s["force"], color="tab:red")
-    axes[0, 0].set_ylabel("contact force (N)")
+    axes[0, 0].plot(s["t"], s["force"], color="tab:red", label="contact force (all)")
+    axes[0, 0].plot(s["t"], s["press_force"], color="k", lw=0.8, label="press force")
+    target = result["measurements"]["press_force_target_n"]
+    axes[0, 0].axhspan(target * (1 - PRESS_BAND), target * (1 + PRESS_BAND), color="0.85",
+                       label="target band")
+    axes[0, 0].set_ylabel("force (N)")
+    axes[0, 0].legend(fontsize=8)
     axes[1, 0].plot(s["t"], s["length"], label="contact length")
     axes[1, 0].plot(s["t"], s["deformation"], label="link deformation")
     axes[1, 0].axhline(PAPER_DEFORMATION_M, color="0.5", ls="--", lw=0.8, label="paper: 0.2 m")
