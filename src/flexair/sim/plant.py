@@ -532,6 +532,7 @@ class Plant:
             pairs = d.contact.geom
             on_ground = pairs == b.ground_geom
             others = np.concatenate([pairs[on_ground[:, 0], 1], pairs[on_ground[:, 1], 0]])
+            others = others[others >= 0]  # -1: a flex (a soft bag) on the ground
             if self._robot_not_leg[others].any():
                 return "ground_hit"
         return None
