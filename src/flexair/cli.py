@@ -28,6 +28,7 @@ COMMANDS = {
     "animate": "render a flight (run folder or MCAP) as GIF/MP4 and still PNGs",
     "sweep": "sweep settings over a grid of points into a resumable CSV",
     "serve": "run the controller as a ROS 2 node over Zenoh (for sim --bridge or a robot)",
+    "modes": "linearised modes of a robot in flight at a shape (open and closed loop)",
 }
 COMMAND_MODULES = tuple(f"flexair.commands.{name}" for name in COMMANDS)
 

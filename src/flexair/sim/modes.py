@@ -1,0 +1,487 @@
+"""Linearised modes of a robot in flight at a given shape, with its controller and without.
+
+Trim. The robot is flown by the one run loop (``flexair.sim.runner.run``) with every sensor's
+noise off (rates and latencies kept), starting in the air in the requested shape (rigid joints
+relaxed there at t = 0, tendon bends commanded at t = 0), for ``trim_s`` seconds.
+
+Open loop, "the structure alone": at the trim state, with the thrust and servo commands held, the
+plant's one-step map is differentiated by MuJoCo (``mjd_transitionFD``, centred). Its eigenvalues
+z give s = ln(z) / h. The discrete integrator's numerical damping (~ pi f h) is part of the map.
+
+Closed loop: the same flight is flown three times, unperturbed and with a small velocity kick
++-delta v (v a fixed random vector over all DOFs) at ``trim_s``. (y+ - y-) / 2 of the DOF positions,
+sampled every control cycle, is the linear response of the whole loop (plant, sensors with their
+rates and latency, estimator, controller with its Q hold and allocation) free of the unperturbed
+motion; (y+ + y- - 2 y0) / 2 measures what is not linear. The eigensystem realisation algorithm
+(ERA, Juang and Pappa 1985) fits a discrete linear model to that free response; its eigenvalues
+and output shapes are the closed-loop modes. The loop is periodic (Q held for 1 / q_rate), and
+ERA at the control rate fits the time-invariant part of it; modes are kept only when two model
+orders agree on them.
+
+Classification (both loops). A mode's shape phi (DOF tangent space) gives kinetic energy
+T = 1/2 |s|^2 phi^H M phi and strain energy 1/2 k |phi|^2 per hinge group: the flexible links'
+hinges per link and direction (the tendon servo counted with its link's in-plane bending), the
+joint and gimbal servos. Shares are U_group / T; a mode whose flexible-hinge share is >= 0.25 is
+*structural* and named after its largest group ("twist of flex1"); one held mostly by a servo is
+named after the servo; the rest are *rigid-body* motions (the free body or the pose control).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, replace
+
+import mujoco
+import numpy as np
+
+from flexair.control import ControllerSettings
+from flexair.description import Description
+from flexair.errors import FlexairError
+from flexair.sim.plant import Plant, PlantOptions
+from flexair.sim.runner import CycleContext, RunHooks, RunSettings, run
+from flexair.sim.scenario import BendMove, JointMove, Scenario
+from flexair.sim.sensors import SensorOptions
+
+DIRECTION_NAMES = {"horizontal": "in-plane bending", "vertical": "vertical bending",
+                   "torsion": "twist"}
+STRUCTURAL_SHARE = 0.25  # flexible-hinge strain energy / kinetic energy of a structural mode
+SHAPE_TOLERANCE_RAD = 0.02  # a trim whose joints / bends are further from target is flagged
+
+
+@dataclass(frozen=True)
+class ModeSettings:
+    """What the linearisation does; the controller arm comes from ``controller``."""
+
+    controller: ControllerSettings
+    thrust5_pose_source: str = "mocap"
+    trim_s: float = 20.0  # hover in the shape (once reached) before the kick
+    trim_damping_s: float = 0.3  # time scale of the damping that settles the trim flight
+    record_s: float = 6.0
+    kick_rad_s: float = 1e-5  # largest DOF velocity of the kick (m/s or rad/s)
+    seed: int = 0  # of the kick direction
+    max_nonlinearity: float = 0.15  # the record used ends where the response stops being linear
+    max_trim_departure: float = 1e-3  # ... or where the unperturbed flight leaves its trim (rad)
+    max_frequency_hz: float = 40.0  # modes reported up to this frequency
+    era_order: int = 60
+    era_block_rows: int = 24
+    era_outputs: int = 40  # principal components of the DOF response kept for ERA
+    skip_s: float = 0.03  # response samples dropped after the kick (fast local modes)
+
+
+@dataclass(frozen=True)
+class Mode:
+    frequency_hz: float  # damped frequency, as a spectrum shows it
+    damping_ratio: float  # < 0: growing
+    kind: str  # "structural" | "servo" | "rigid-body"
+    motion: str  # e.g. "twist of flex1", "servo of q2", "rigid-body (roll)"
+    shares: dict[str, float]  # largest energy shares (group -> U / T)
+    structural_share: float
+    shape: np.ndarray = field(repr=False)  # complex, DOF tangent space (nv)
+
+    def summary(self) -> dict:
+        return {"frequency_hz": self.frequency_hz, "damping_ratio": self.damping_ratio,
+                "kind": self.kind, "motion": self.motion, "structural_share":
+                self.structural_share, "shares": self.shares}
+
+
+@dataclass
+class Trim:
+    """The flight state the modes are taken about."""
+
+    qpos: np.ndarray
+    act: np.ndarray
+    ctrl: np.ndarray
+    actuator_force: np.ndarray
+    joint_targets: dict[str, float]
+    joint_angles: dict[str, float]
+    bend_targets: dict[str, float]
+    bends: dict[str, float]
+    thrust_n: dict[str, float]
+    residual_velocity: float  # |qvel| at the kick: how far the trim flight was from rest
+
+    @property
+    def shape_error_rad(self) -> float:
+        errors = [abs(self.joint_angles[n] - v) for n, v in self.joint_targets.items()]
+        errors += [abs(self.bends[n] - v) for n, v in self.bend_targets.items()]
+        return max(errors, default=0.0)
+
+    @property
+    def shape_reached(self) -> bool:
+        return self.shape_error_rad <= SHAPE_TOLERANCE_RAD
+
+
+@dataclass
+class ModesResult:
+    robot: str
+    settings: ModeSettings
+    trim: Trim
+    open_loop: list[Mode]
+    closed_loop: list[Mode]
+    closed_loop_real_poles: list[float]  # real closed-loop poles s (1/s), slowest first
+    nonlinearity: float  # |(y+ + y- - 2 y0) / 2| / |(y+ - y-) / 2| over the record used
+    record_used_s: float  # the linear part of the record that ERA was given
+    plant: Plant = field(repr=False)
+
+    def least_damped(self, loop: str = "closed", kind: str = "structural") -> Mode | None:
+        modes = [m for m in (self.closed_loop if loop == "closed" else self.open_loop)
+                 if m.kind == kind]
+        return min(modes, key=lambda m: m.damping_ratio, default=None)
+
+    def summary(self) -> dict:
+        t = self.trim
+        least = self.least_damped()
+        return {
+            "robot": self.robot,
+            "controller": {"objective": self.settings.controller.objective,
+                           "q_rate_hz": self.settings.controller.q_rate_hz,
+                           "thrust5_pose_source": self.settings.thrust5_pose_source},
+            "shape": {"joint_targets": t.joint_targets, "joint_angles": t.joint_angles,
+                      "bend_targets": t.bend_targets, "bends": t.bends,
+                      "shape_error_rad": t.shape_error_rad, "shape_reached": t.shape_reached,
+                      "tolerance_rad": SHAPE_TOLERANCE_RAD},
+            "trim_thrust_n": t.thrust_n,
+            "trim_residual_velocity": t.residual_velocity,
+            "least_damped_structural_closed_loop": least.summary() if least else None,
+            "closed_loop": [m.summary() for m in self.closed_loop],
+            "closed_loop_real_poles_per_s": self.closed_loop_real_poles,
+            "open_loop": [m.summary() for m in self.open_loop],
+            "nonlinearity": self.nonlinearity,
+            "record_used_s": self.record_used_s,
+        }
+
+
+# -- the robot in flight ----------------------------------------------------------------------
+def noiseless_sensors(description: Description) -> SensorOptions:
+    """The robot's sensor rates and latency, without noise, glitches or encoder quantisation."""
+    return SensorOptions.from_settings(
+        description.sensors, mocap_position_noise_m=0.0, mocap_angle_noise_rad=0.0,
+        thrust5_angle_noise_rad=0.0, mocap_glitch_rate_hz=0.0, gyro_noise_rad_s=0.0,
+        accel_noise_m_s2=0.0, encoder_counts_per_rev=1 << 24)
+
+
+def robot_modes(description: Description, settings: ModeSettings,
+                joints: dict[str, float] | None = None,
+                bends: dict[str, float] | None = None, open_loop: bool = True) -> ModesResult:
+    """Open- and closed-loop modes of ``description`` in flight at the shape (joints, bends);
+    ``open_loop=False`` skips the structure-alone modes."""
+    joints, bends = dict(joints or {}), dict(bends or {})
+    rigid = {j.name for j in description.rigid_joints}
+    flexible = {link.name for link in description.flexible_links}
+    for name in joints:
+        if name not in rigid:
+            raise FlexairError(f"{description.name} has no rigid joint {name!r} "
+                               f"(joints: {', '.join(sorted(rigid))})")
+    for name in bends:
+        if name not in flexible:
+            raise FlexairError(f"{description.name} has no flexible link {name!r}")
+    # Joints move from the hover shape at their servos' speed (the controller's loop closure
+    # follows the shape from there), then the robot settles for trim_s before the kick.
+    initial = description.initial_joint_angles()
+    speed = {j.name: j.max_speed_rad_s for j in description.rigid_joints}
+    move_s = max([abs(v - initial[n]) / speed[n] for n, v in joints.items()], default=0.0)
+    kick_s = move_s + settings.trim_s
+    scenario = Scenario("modes", "hover, morph to a fixed shape, then a small kick",
+                        kick_s + settings.record_s, start_on_ground=False, settle_time_s=0.0,
+                        joint_moves=(JointMove(0.0, joints),) if joints else (),
+                        bend_moves=tuple(BendMove(0.0, n, v) for n, v in bends.items()))
+    run_settings = RunSettings(settings.controller, seed=0,
+                               thrust5_pose_source=settings.thrust5_pose_source,
+                               plant=PlantOptions(sensors=noiseless_sensors(description),
+                                                  spec_hook=_without_joint_stops(description)))
+    flights = {sign: _fly(description, scenario, run_settings, settings, sign, kick_s)
+               for sign in (0.0, 1.0, -1.0)}
+    base = flights[0.0]
+    n = min(len(f.qpos) for f in flights.values())
+    plant = base.plant
+    m = plant.model
+    plus = _tangent(m, base.qpos[:n], flights[1.0].qpos[:n])
+    minus = _tangent(m, base.qpos[:n], flights[-1.0].qpos[:n])
+    linear = 0.5 * (plus - minus)
+    nonlinear = 0.5 * (plus + minus)
+    skip = int(round(settings.skip_s * settings.controller.rate_hz))
+    drift = _tangent(m, np.repeat(base.qpos[:1], n, axis=0), base.qpos[:n])
+    end = min(_linear_end(linear, nonlinear, settings.max_nonlinearity),
+              _near_trim_end(drift, plant, settings.max_trim_departure))
+    response = linear[skip:end].T
+    nonlinearity = float(np.linalg.norm(nonlinear[skip:end])
+                         / max(np.linalg.norm(response), 1e-300))
+    if not np.all(np.isfinite(response)) or len(response.T) < 4 * settings.era_block_rows:
+        raise FlexairError("the kicked flight did not give a usable response "
+                           f"({flights[1.0].reason or flights[-1.0].reason or 'too short'})")
+    dt = 1.0 / settings.controller.rate_hz
+    z, shapes = stable_era(response, settings.era_order, settings.era_block_rows,
+                           settings.era_outputs)
+    energy = EnergyModel(plant, base.trim)
+    closed, real = modes_from_eigen(z, shapes, dt, energy, settings.max_frequency_hz)
+    open_modes = (open_loop_modes(plant, base.trim, settings.max_frequency_hz) if open_loop
+                  else [])
+    return ModesResult(description.name, settings, base.trim, open_modes, closed, real,
+                       nonlinearity, (end - skip) * dt, plant)
+
+
+def _without_joint_stops(description: Description):
+    """A spec hook that removes the rigid joints' stops. A joint resting on its stop (the
+    serial-link's square shape is at +-pi/2, its limit) makes the dynamics non-smooth, so there
+    is no linearisation; its servo holds it at the target without the stop."""
+    names = {j.name for j in description.rigid_joints}
+
+    def hook(spec: mujoco.MjSpec) -> None:
+        for joint in spec.joints:
+            if joint.name in names:
+                joint.limited = mujoco.mjtLimited.mjLIMITED_FALSE
+
+    return hook
+
+
+@dataclass
+class _Flight:
+    qpos: np.ndarray  # per control cycle from the kick on
+    trim: Trim | None
+    plant: Plant
+    reason: str
+
+
+def _fly(description: Description, scenario: Scenario, run_settings: RunSettings,
+         settings: ModeSettings, sign: float, kick_s: float) -> _Flight:
+    rng = np.random.default_rng(settings.seed)
+    state: dict = {"qpos": [], "trim": None, "plant": None, "damping": None}
+    bends = {b.link: b.total_rad for b in scenario.bend_moves}
+
+    def before(context: CycleContext) -> None:
+        plant = context.plant
+        if state["plant"] is None:  # first cycle: damp the flight into its equilibrium
+            state["plant"] = plant
+            state["damping"] = plant.model.dof_damping.copy()
+            plant.model.dof_damping[:] += _trim_damping(plant, settings.trim_damping_s)
+        if state["trim"] is None and context.t >= kick_s - 1e-9:
+            plant.model.dof_damping[:] = state["damping"]
+            state["trim"] = _trim(plant, context, bends)
+            kick = rng.standard_normal(plant.model.nv)
+            plant.data.qvel[:] += sign * settings.kick_rad_s * kick / np.abs(kick).max()
+
+    def after(context: CycleContext) -> None:
+        if state["trim"] is not None:
+            state["qpos"].append(context.plant.data.qpos.copy())
+
+    result = run(description, scenario, run_settings,
+                 hooks=RunHooks(before_cycle=before, after_cycle=after))
+    if state["trim"] is None:
+        raise FlexairError(f"the trim flight failed before the kick ({result.reason})")
+    return _Flight(np.array(state["qpos"]), state["trim"], state["plant"], result.reason)
+
+
+def _trim_damping(plant: Plant, time_s: float) -> np.ndarray:
+    """Extra damping that settles the flexible hinges and the free body within ~``time_s``.
+
+    Damping has no static effect, so the flight converges to the equilibrium of the very loop
+    being measured (an unstable one included) instead of its limit cycle; it is removed at the
+    kick. Hinges: c = time_s * k (their modes become overdamped); base: c = mass / time_s
+    (translation) and the base's rotational inertia / time_s (rotation), both ten times slower."""
+    m, b = plant.model, plant.built
+    extra = np.zeros(m.nv)
+    flex = np.concatenate([dofs for c in b.chains.values() for dofs in c.dof.values()])
+    extra[flex] = time_s * m.jnt_stiffness[m.dof_jntid[flex]]
+    d = mujoco.MjData(m)
+    d.qpos[:] = plant.data.qpos
+    mujoco.mj_forward(m, d)
+    mass = np.zeros((m.nv, m.nv))
+    mujoco.mj_fullM(m, d, mass)
+    base = slice(b.base_dof, b.base_dof + 6)
+    extra[base] = np.diag(mass)[base] / (10.0 * time_s)  # slower: the pose loop must converge
+    return extra
+
+
+def _trim(plant: Plant, context: CycleContext, bends: dict[str, float]) -> Trim:
+    b, d = plant.built, plant.data
+    truth = plant.true_state()
+    targets = dict(zip(b.rigid_joints, context.joint_target, strict=True))
+    return Trim(
+        qpos=d.qpos.copy(), act=d.act.copy(), ctrl=d.ctrl.copy(),
+        actuator_force=d.actuator_force.copy(),
+        joint_targets={k: float(v) for k, v in targets.items()},
+        joint_angles={k: float(v) for k, v in zip(b.rigid_joints, truth.joint_angles_rad,
+                                                   strict=True)},
+        bend_targets={k: float(v) for k, v in bends.items()},
+        bends={k: float(v) for k, v in zip(b.tendon_links, truth.bend_rad, strict=True)},
+        thrust_n={k: float(v) for k, v in zip(b.thrusters, truth.thrust_n, strict=True)},
+        residual_velocity=float(np.linalg.norm(d.qvel)),
+    )
+
+
+def _linear_end(linear: np.ndarray, nonlinear: np.ndarray, limit: float) -> int:
+    """First sample where the response so far stops being linear (a growing mode's amplitude
+    leaves the linear range): cumulative |nonlinear| / |linear| above ``limit``."""
+    ratio = (np.sqrt(np.cumsum(np.sum(nonlinear**2, axis=1)))
+             / np.maximum(np.sqrt(np.cumsum(np.sum(linear**2, axis=1))), 1e-300))
+    beyond = np.nonzero(ratio > limit)[0]
+    return int(beyond[0]) if len(beyond) else len(linear)
+
+
+def _near_trim_end(drift: np.ndarray, plant: Plant, limit: float) -> int:
+    """First sample where the unperturbed flight has left its trim (any DOF but the base's
+    position and heading, which the dynamics do not depend on, by more than ``limit``): from
+    there the differenced response follows the flight's own motion, not the trim's modes."""
+    b = plant.built
+    shape = np.ones(drift.shape[1], dtype=bool)
+    shape[[b.base_dof, b.base_dof + 1, b.base_dof + 2, b.base_dof + 5]] = False
+    beyond = np.nonzero(np.abs(drift[:, shape]).max(axis=1) > limit)[0]
+    return int(beyond[0]) if len(beyond) else len(drift)
+
+
+def _tangent(m: mujoco.MjModel, reference: np.ndarray, other: np.ndarray) -> np.ndarray:
+    """Row-wise position difference other - reference in the DOF tangent space."""
+    out = np.zeros((len(reference), m.nv))
+    for k in range(len(reference)):
+        mujoco.mj_differentiatePos(m, out[k], 1.0, reference[k], other[k])
+    return out
+
+
+# -- open loop --------------------------------------------------------------------------------
+def open_loop_modes(plant: Plant, trim: Trim, max_frequency_hz: float = 40.0) -> list[Mode]:
+    """Modes of the plant's one-step map at ``trim`` with every command held."""
+    m = plant.model
+    d = mujoco.MjData(m)
+    d.qpos[:], d.act[:], d.ctrl[:] = trim.qpos, trim.act, trim.ctrl
+    d.qvel[:] = 0.0
+    mujoco.mj_forward(m, d)
+    z, vectors = transition_eigen(m, d)
+    modes, _ = modes_from_eigen(z, vectors[: m.nv], m.opt.timestep, EnergyModel(plant, trim),
+                                max_frequency_hz)
+    return modes
+
+
+def transition_eigen(m: mujoco.MjModel, d: mujoco.MjData) -> tuple[np.ndarray, np.ndarray]:
+    """Eigenvalues and eigenvectors of MuJoCo's discrete one-step map at ``d``."""
+    size = 2 * m.nv + m.na
+    a = np.zeros((size, size))
+    mujoco.mjd_transitionFD(m, d, 1e-6, True, a, None, None, None)
+    return np.linalg.eig(a)
+
+
+# -- closed loop: ERA -------------------------------------------------------------------------
+def era(response: np.ndarray, order: int, block_rows: int,
+        outputs: int) -> tuple[np.ndarray, np.ndarray]:
+    """Eigensystem realisation from a free response (outputs x samples).
+
+    Returns the discrete eigenvalues and their output shapes (outputs x order)."""
+    basis, singular, _ = np.linalg.svd(response, full_matrices=False)
+    keep = min(outputs, int(np.sum(singular > 1e-12 * singular[0])))
+    basis = basis[:, :keep]
+    reduced = basis.T @ response
+    columns = reduced.shape[1] - block_rows - 1
+    if columns < order:
+        raise FlexairError("response too short for the requested ERA order")
+    h0 = np.vstack([reduced[:, i:i + columns] for i in range(block_rows)])
+    h1 = np.vstack([reduced[:, i + 1:i + 1 + columns] for i in range(block_rows)])
+    u, s, vt = np.linalg.svd(h0, full_matrices=False)
+    order = min(order, int(np.sum(s > 1e-10 * s[0])))
+    root = np.sqrt(s[:order])
+    a = (u[:, :order].T @ h1 @ vt[:order].T) / np.outer(root, root)
+    c = u[:keep, :order] * root
+    z, w = np.linalg.eig(a)
+    return z, basis @ c @ w
+
+
+def stable_era(response: np.ndarray, order: int, block_rows: int, outputs: int,
+               tolerance: float = 0.02) -> tuple[np.ndarray, np.ndarray]:
+    """ERA poles that a model of 3/4 the order also finds (|dz| / |z| < tolerance)."""
+    z, shapes = era(response, order, block_rows, outputs)
+    check, _ = era(response, max(4, (3 * order) // 4), block_rows, outputs)
+    keep = np.array([np.min(np.abs(check - zi)) < tolerance * max(abs(zi), 1e-9) for zi in z])
+    return z[keep], shapes[:, keep]
+
+
+# -- classification ---------------------------------------------------------------------------
+class EnergyModel:
+    """Mass matrix and hinge / servo stiffness groups of the plant at the trim."""
+
+    def __init__(self, plant: Plant, trim: Trim) -> None:
+        m, b = plant.model, plant.built
+        d = mujoco.MjData(m)
+        d.qpos[:] = trim.qpos
+        mujoco.mj_forward(m, d)
+        self.mass = np.zeros((m.nv, m.nv))
+        mujoco.mj_fullM(m, d, self.mass)
+        self.groups: dict[str, tuple[np.ndarray, np.ndarray]] = {}
+        for name, chain in b.chains.items():
+            for direction, dofs in chain.dof.items():
+                k = m.jnt_stiffness[m.dof_jntid[dofs]]
+                self.groups[f"{DIRECTION_NAMES[direction]} of {name}"] = (dofs, k)
+        servos = [(f"servo of {j}", dof, act) for j, dof, act in
+                  zip(b.rigid_joints, b.rigid_dof, b.rigid_act, strict=True)]
+        gimbal_dofs = m.jnt_dofadr[[m.joint(f"{t}_gimbal").id for t in b.vectoring]]
+        servos += [(f"gimbal of {t}", dof, act) for t, dof, act in
+                   zip(b.vectoring, gimbal_dofs, b.gimbal_act, strict=True)]
+        self.structural = set(self.groups)
+        for label, dof, act in servos:
+            self.groups[label] = (np.array([dof]), np.array([self._servo_kp(m, trim, act)]))
+        self.tendons: list[tuple[str, np.ndarray, float]] = []
+        for name, act in zip(b.tendon_links, b.tendon_act, strict=True):
+            dofs = b.chains[name].dof["horizontal"]
+            self.tendons.append((f"{DIRECTION_NAMES['horizontal']} of {name}", dofs,
+                                 self._servo_kp(m, trim, act)))
+        self.base_dof = b.base_dof
+
+    @staticmethod
+    def _servo_kp(m: mujoco.MjModel, trim: Trim, act: int) -> float:
+        """A position servo's stiffness, or 0 while it pushes at its force limit (saturated)."""
+        force = trim.actuator_force[act]
+        limit = m.actuator_forcerange[act]
+        if m.actuator_forcelimited[act] and not limit[0] * 0.999 < force < limit[1] * 0.999:
+            return 0.0
+        return float(m.actuator_gainprm[act, 0])
+
+    def classify(self, shape: np.ndarray, s: complex) -> tuple[str, str, float, dict]:
+        kinetic = 0.5 * abs(s) ** 2 * float(np.real(np.conj(shape) @ self.mass @ shape))
+        if kinetic <= 0.0:
+            return "rigid-body", "rigid-body", 0.0, {}
+        shares = {label: 0.5 * float(np.sum(k * np.abs(shape[dofs]) ** 2)) / kinetic
+                  for label, (dofs, k) in self.groups.items()}
+        for label, dofs, kp in self.tendons:  # the tendon holds the link's total bend
+            shares[label] += 0.5 * kp * abs(np.sum(shape[dofs])) ** 2 / kinetic
+        structural = sum(v for k, v in shares.items() if k in self.structural)
+        servo = sum(v for k, v in shares.items() if k not in self.structural)
+        top = dict(sorted(shares.items(), key=lambda kv: -kv[1])[:3])
+        if structural >= STRUCTURAL_SHARE:
+            label = max((k for k in shares if k in self.structural), key=shares.get)
+            return "structural", label, structural, top
+        if servo >= STRUCTURAL_SHARE:
+            label = max((k for k in shares if k not in self.structural), key=shares.get)
+            return "servo", label, structural, top
+        base = np.abs(np.diag(self.mass)[self.base_dof:self.base_dof + 6]
+                      * np.abs(shape[self.base_dof:self.base_dof + 6]) ** 2)
+        axis = ("x", "y", "z", "roll", "pitch", "yaw")[int(np.argmax(base))]
+        return "rigid-body", f"rigid-body ({axis})", structural, top
+
+
+def modes_from_eigen(z: np.ndarray, shapes: np.ndarray, dt: float, energy: EnergyModel,
+                     max_frequency_hz: float) -> tuple[list[Mode], list[float]]:
+    """Oscillatory modes (one per conjugate pair, by frequency) and the real poles s."""
+    modes, real = [], []
+    for zi, shape in zip(z, shapes.T, strict=True):
+        if abs(zi) < 1e-12:
+            continue
+        s = complex(np.log(complex(zi))) / dt
+        frequency = abs(s.imag) / (2.0 * math.pi)
+        if abs(zi.imag) < 1e-9 or frequency < 1e-3:
+            if zi.real <= 0:
+                continue
+            real.append(float(s.real))
+            if s.real < 0 or abs(s.real) > 2.0 * math.pi * max_frequency_hz:
+                continue  # a decaying real pole is no mode; a growing one (divergence) is
+            s, frequency, shape = complex(s.real, 0.0), 0.0, np.real(shape)
+        elif s.imag < 0 or frequency > max_frequency_hz:
+            continue
+        kind, motion, structural, top = energy.classify(shape, s)
+        modes.append(Mode(frequency, -s.real / abs(s), kind, motion, top, structural, shape))
+    modes.sort(key=lambda mode: mode.frequency_hz)
+    return modes, sorted(real, key=abs)
+
+
+def modes_settings(description: Description, **overrides) -> ModeSettings:
+    """Defaults from the robot file's control table; ``controller`` keys go to the controller."""
+    controller_keys = set(ControllerSettings.__dataclass_fields__)
+    controller = ControllerSettings.from_description(
+        description, **{k: v for k, v in overrides.items() if k in controller_keys})
+    rest = {k: v for k, v in overrides.items() if k not in controller_keys}
+    return replace(ModeSettings(controller), **rest)
