@@ -46,6 +46,7 @@ DIRECTION_NAMES = {"horizontal": "in-plane bending", "vertical": "vertical bendi
                    "torsion": "twist"}
 STRUCTURAL_SHARE = 0.25  # flexible-hinge strain energy / kinetic energy of a structural mode
 SHAPE_TOLERANCE_RAD = 0.02  # a trim whose joints / bends are further from target is flagged
+MIN_RESPONSE_SAMPLES = 60  # 0.3 s at 200 Hz: the shortest response ERA is given
 
 
 @dataclass(frozen=True)
@@ -59,6 +60,7 @@ class ModeSettings:
     record_s: float = 6.0
     kick_rad_s: float = 1e-5  # largest DOF velocity of the kick (m/s or rad/s)
     seed: int = 0  # of the kick direction
+    check_linearity: bool = True  # fly the unperturbed flight too (costs a third flight)
     max_nonlinearity: float = 0.15  # the record used ends where the response stops being linear
     max_trim_departure: float = 1e-3  # ... or where the unperturbed flight leaves its trim (rad)
     max_frequency_hz: float = 40.0  # modes reported up to this frequency
@@ -188,29 +190,41 @@ def robot_modes(description: Description, settings: ModeSettings,
                                thrust5_pose_source=settings.thrust5_pose_source,
                                plant=PlantOptions(sensors=noiseless_sensors(description),
                                                   spec_hook=_without_joint_stops(description)))
+    signs = (1.0, -1.0, 0.0) if settings.check_linearity else (1.0, -1.0)
     flights = {sign: _fly(description, scenario, run_settings, settings, sign, kick_s)
-               for sign in (0.0, 1.0, -1.0)}
-    base = flights[0.0]
+               for sign in signs}
     n = min(len(f.qpos) for f in flights.values())
+    base = flights[signs[-1]]
     plant = base.plant
     m = plant.model
-    plus = _tangent(m, base.qpos[:n], flights[1.0].qpos[:n])
-    minus = _tangent(m, base.qpos[:n], flights[-1.0].qpos[:n])
-    linear = 0.5 * (plus - minus)
-    nonlinear = 0.5 * (plus + minus)
+    if settings.check_linearity:
+        plus = _tangent(m, base.qpos[:n], flights[1.0].qpos[:n])
+        minus = _tangent(m, base.qpos[:n], flights[-1.0].qpos[:n])
+        linear, nonlinear = 0.5 * (plus - minus), 0.5 * (plus + minus)
+        reference = base.qpos[:n]
+    else:  # the mean of the two kicked flights stands for the unperturbed one (to O(kick^2))
+        linear = 0.5 * _tangent(m, flights[-1.0].qpos[:n], flights[1.0].qpos[:n])
+        nonlinear = np.zeros_like(linear)
+        reference = flights[-1.0].qpos[:n].copy()
+        for k in range(n):
+            mujoco.mj_integratePos(m, reference[k], linear[k], 1.0)
     skip = int(round(settings.skip_s * settings.controller.rate_hz))
-    drift = _tangent(m, np.repeat(base.qpos[:1], n, axis=0), base.qpos[:n])
+    drift = _tangent(m, np.repeat(reference[:1], n, axis=0), reference)
     end = min(_linear_end(linear, nonlinear, settings.max_nonlinearity),
               _near_trim_end(drift, plant, settings.max_trim_departure))
     response = linear[skip:end].T
-    nonlinearity = float(np.linalg.norm(nonlinear[skip:end])
-                         / max(np.linalg.norm(response), 1e-300))
-    if not np.all(np.isfinite(response)) or len(response.T) < 4 * settings.era_block_rows:
+    nonlinearity = (float(np.linalg.norm(nonlinear[skip:end])
+                          / max(np.linalg.norm(response), 1e-300))
+                    if settings.check_linearity else float("nan"))
+    samples = response.shape[1]
+    if not np.all(np.isfinite(response)) or samples < MIN_RESPONSE_SAMPLES:
         raise FlexairError("the kicked flight did not give a usable response "
                            f"({flights[1.0].reason or flights[-1.0].reason or 'too short'})")
     dt = 1.0 / settings.controller.rate_hz
-    z, shapes = stable_era(response, settings.era_order, settings.era_block_rows,
-                           settings.era_outputs)
+    # a short record (a fast-growing mode leaves the trim early) gets a smaller realisation
+    block_rows = min(settings.era_block_rows, samples // 4)
+    order = min(settings.era_order, samples - block_rows - 2)
+    z, shapes = stable_era(response, order, block_rows, settings.era_outputs)
     energy = EnergyModel(plant, base.trim)
     closed, real = modes_from_eigen(z, shapes, dt, energy, settings.max_frequency_hz)
     open_modes = (open_loop_modes(plant, base.trim, settings.max_frequency_hz) if open_loop
