@@ -5,8 +5,8 @@ import json
 import numpy as np
 import pytest
 
+from flexair.analysis.flight import analyse_signal
 from flexair.experiments import EXPERIMENTS, reproduce
-from flexair.experiments.execute import analyse_signal
 
 
 def test_the_analysis_finds_an_injected_sinusoid():
@@ -45,4 +45,15 @@ def test_a_shortened_experiment_writes_results_and_report(tmp_path):
     assert (tmp_path / "runs" / "loop-objective" / "thrust-min" / "seed0" / "log.npz").exists()
     assert summary["paths"]["html"].endswith("report.html")
     gifs = list((tmp_path / "animations").glob("*.gif"))
-    assert len(gifs) == 2  # both arms of the first seed
+    assert [g.name for g in gifs] == ["loop-objective-vibration.gif"]  # both arms side by side
+    animation = summary["animations"]["loop-objective"]
+    assert animation["fps"] >= 25 and animation["frames"] >= 50
+    assert animation["arms"] == ["thrust-min", "thrust-difference-min"]
+    for arm in experiment["arms"].values():  # every run records its shape
+        assert arm["shape"][0]["reached"] is True
+    assert experiment["mechanism_measured"]["text"].startswith("Rule")
+    assert [c["seed"] for c in experiment["controls"]] == [0]
+    # the qpos is kept only for the rendered runs and only over the analysis window
+    run = tmp_path / "runs" / "loop-objective" / "thrust-min" / "seed0"
+    assert (run / "vibration-qpos.npz").exists()
+    assert "qpos" not in np.load(run / "log.npz").files

@@ -4,7 +4,7 @@ import json
 
 import pytest
 
-from flexair.experiments.execute import analyse_signal, signal_series
+from flexair.analysis.flight import analyse_signal, signal_series
 from flexair.io.flight import analyse_flight, load_flight
 from flexair.io.mcap_log import read_mcap, write_mcap
 

@@ -65,7 +65,7 @@ def format_analysis(result: dict) -> str:
                                          if result["resampled"] else ""),
         f"  window {t0:.3g}-{t1:.3g} s, band {f0:.3g}-{f1:.3g} Hz",
     ]
-    from flexair.experiments.execute import MIN_WINDOW_S
+    from flexair.analysis.flight import MIN_WINDOW_S
 
     units = {"lambda5": "N", "psi_roll": "rad"}
     for name, r in result["signals"].items():

@@ -36,6 +36,9 @@ class ControllerSettings:
     # thrust below it) | "thrust-difference" (the paper's eq. 11-13) | "thrust" (eq. 7-9)
     objective: str = "regulated-difference"
     q_rate_hz: float | None = 20.0  # None: Q every control cycle
+    # a mechanism control: after this time Q (and the model) are never rebuilt again, which
+    # cuts every path from the measured configuration into the allocation (None: never frozen)
+    q_frozen_after_s: float | None = None
     rate_hz: float = 200.0
     solver: str = "daqp"
     weight_z: float = 1.0
@@ -152,6 +155,9 @@ class Controller:
         self.updater.close()
 
     def _q_due(self, t: float) -> bool:
+        frozen = self.settings.q_frozen_after_s
+        if frozen is not None and self._last_q_time is not None and t >= frozen:
+            return False
         if self._last_q_time is None or self.settings.q_rate_hz is None:
             return True
         # half a control period of slack so a 20 Hz hold at 200 Hz is exactly every 10th cycle

@@ -9,15 +9,17 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+from flexair.analysis.verdict import FLOOR_FRACTION, FREQUENCY_FACTOR, MIN_REDUCTION_PERCENT
 from flexair.sim.scenario import BendMove, JointMove, Scenario
 
 
 @dataclass(frozen=True)
 class Arm:
     label: str
-    role: str  # "baseline" | "proposed"
+    role: str  # "baseline" | "proposed" | "control" | "mechanism"
     controller: dict  # ControllerSettings overrides
     run: dict = field(default_factory=dict)  # RunSettings overrides (e.g. thrust5_pose_source)
+    attitude_gain_scale: float = 1.0  # roll/pitch/yaw PID gains scaled (a detuned pose loop)
 
 
 @dataclass(frozen=True)
@@ -43,10 +45,15 @@ class Experiment:
     kind: str = "spectral"  # "spectral" (peak reduction) | "takeoff" (failure vs survival)
     # Sensitivity: the flexible links' vertical-bending and torsion stiffness scaled by these
     # factors (1.0 = the design's cross-section), both arms, first seed only.
-    stiffness_scan: tuple[float, ...] = (1.0, 0.5, 0.35, 0.3, 0.25)
+    # around the design's point, both ways (a factor 2 stiffer and softer)
+    stiffness_scan: tuple[float, ...] = (2.0, 1.41, 1.0, 0.71, 0.5)
     morphed_joints: dict = field(default_factory=dict)  # the shape the mechanism note uses
-    # Extra arms flown at the first seed to test the explanation (e.g. the same operating point)
+    # Extra arms flown on every seed to test the explanation (e.g. the same operating point)
     controls: tuple[Arm, ...] = ()
+    # the paper-like analysis window: the first ~10 s after the morph (or takeoff) has ended
+    paper_window_s: tuple[float, float] | None = None
+    # amplitude floors per signal where the paper gives no baseline peak (else 10 % of it)
+    amplitude_floor: dict = field(default_factory=dict)
 
     @property
     def control_arm(self) -> Arm:
@@ -56,8 +63,26 @@ class Experiment:
         return Arm(f"{base.label} (p5,u5 from model)", "control", base.controller,
                    {**base.run, "thrust5_pose_source": "model"})
 
+    @property
+    def mechanism_arms(self) -> dict[str, Arm]:
+        """The baseline with one feedback path cut at a time (path name -> arm), flown at the
+        first seed: thrust5's pose from the joint model instead of motion capture; Q (and the
+        model) frozen once the morph has ended, so no measured change reaches the allocation;
+        the attitude loop detuned to half its gains."""
+        base = self.arms[0]
+        freeze = self.paper_window_s[0] if self.paper_window_s else self.scenario.settle_time_s
+        return {
+            "measured-pose": self.control_arm,
+            "q-updates": Arm(f"{base.label} (Q frozen after {freeze:g} s)", "mechanism",
+                             {**base.controller, "q_frozen_after_s": freeze}, base.run),
+            "pose-loop": Arm(f"{base.label} (attitude gains x{DETUNE_GAIN_SCALE:g})",
+                             "mechanism", base.controller, base.run,
+                             attitude_gain_scale=DETUNE_GAIN_SCALE),
+        }
+
 
 LOW_Q_HZ = 20.0
+DETUNE_GAIN_SCALE = 0.5  # the mechanism arm's attitude-loop gains, relative to the robot's
 
 # The two comparisons of the paper's Sec. VI-B: the arms differ only in the setting compared.
 OBJECTIVE_ARMS = (
@@ -73,11 +98,14 @@ MATCHED_OPERATING_POINT = Arm(
     "thrust-difference-min, restoring eps 1e-3 (lambda5 operating point matched to the "
     "baseline's)", "control",
     {"objective": "thrust-difference", "q_rate_hz": LOW_Q_HZ, "restoring_eps": 1e-3})
-OBJECTIVE_CRITERION = ("the proposed arm lowers the dominant peak of lambda5 and of psi_roll by "
-                       "at least 50 % and the baseline's peak lies in the band of the links' "
-                       "modes")
-Q_RATE_CRITERION = ("the 20 Hz arm lowers the dominant peak of lambda5 and of psi_roll by at "
-                    "least 50 % and the 200 Hz arm's peak lies in the band of the links' modes")
+_RULES = (f"both arms in the commanded shape (else INVALID); the baseline vibrates (both "
+          f"signals' FFT peak at least {FLOOR_FRACTION:g} x the paper's baseline peak); its "
+          f"lambda5 peak within a factor {FREQUENCY_FACTOR:g} of the paper's frequency; and, "
+          f"where flown, the equal-operating-point control lowers both peaks by as much")
+OBJECTIVE_CRITERION = (f"the proposed arm lowers the dominant FFT peak of lambda5 and of psi_roll"
+                       f" by at least {MIN_REDUCTION_PERCENT:g} %; {_RULES}")
+Q_RATE_CRITERION = (f"the 20 Hz arm lowers the dominant FFT peak of lambda5 and of psi_roll by "
+                    f"at least {MIN_REDUCTION_PERCENT:g} %; {_RULES}")
 
 LOOP_MORPH = Scenario(
     "loop-morph",
@@ -111,12 +139,19 @@ SERIAL_TAKEOFF = Scenario(
     analysis_window_s=(4.0, 20.0),
 )
 
+# Paper-like windows: the first 10 s after the shape change has ended (the loop-link's joints
+# move 0.5 rad at 0.1755 rad/s from 2 s: done at 4.85 s; the tendon bends 1 rad at 1 rad/s
+# from 2 s: done at 3 s; the paper's serial-link baseline landed at ~13 s).
+LOOP_PAPER_WINDOW = (5.0, 15.0)
+SERIAL_PAPER_WINDOW = (3.0, 13.0)
+
 EXPERIMENTS: dict[str, Experiment] = {
     e.name: e
     for e in (
         Experiment(
             name="loop-objective",
             controls=(MATCHED_OPERATING_POINT,),
+            paper_window_s=LOOP_PAPER_WINDOW,
             morphed_joints={"q1": 1.5, "q3": 1.5},
             title="Loop-link in-air morphing: thrust minimisation vs "
                   "thrust-difference minimisation",
@@ -134,6 +169,7 @@ EXPERIMENTS: dict[str, Experiment] = {
         Experiment(
             name="serial-objective",
             controls=(MATCHED_OPERATING_POINT,),
+            paper_window_s=SERIAL_PAPER_WINDOW,
             morphed_joints={"q4": 0.5, "q5": 0.5},
             title="Serial-link in-air morphing (q4 + q5 = 1.0 rad): thrust minimisation vs "
                   "thrust-difference minimisation",
@@ -150,6 +186,7 @@ EXPERIMENTS: dict[str, Experiment] = {
         ),
         Experiment(
             name="loop-q-rate",
+            paper_window_s=LOOP_PAPER_WINDOW,
             morphed_joints={"q1": 1.5, "q3": 1.5},
             title="Loop-link in-air morphing: Q every cycle (200 Hz) vs Q at 20 Hz "
                   "(thrust-difference minimisation in both)",
@@ -166,6 +203,9 @@ EXPERIMENTS: dict[str, Experiment] = {
         ),
         Experiment(
             name="serial-bend-q-rate",
+            paper_window_s=SERIAL_PAPER_WINDOW,
+            # not flown in the paper: the floors of the paper's serial-link morphing baseline
+            amplitude_floor={"lambda5": 0.1154, "psi_roll": 0.0321},
             morphed_joints={"q4": 0.5, "q5": 0.5},
             controls=(Arm("Q-200Hz with a restoring eps 1e-3 (a pull toward the minimum-thrust "
                           "solution against null-space drift)", "control",
@@ -187,6 +227,7 @@ EXPERIMENTS: dict[str, Experiment] = {
         ),
         Experiment(
             name="serial-takeoff-q-rate",
+            paper_window_s=(4.0, 14.0),
             morphed_joints={"q4": 0.5, "q5": 0.5},
             title="Serial-link takeoff with the flexible link bent: Q every cycle vs Q at 20 Hz",
             robot="serial-link",

@@ -69,3 +69,69 @@ def sensitivity_text(result: dict) -> str:
             f"lambda5 by {d['dlambda5_n_per_rad']:+.2f} N/rad and the largest thrust by "
             f"{d['max_dlambda_n_per_rad']:.2f} N/rad: the thrust-difference objective feeds "
             f"a twist back into thrust5 {result['lambda5_ratio']:.1f}x less.")
+
+
+# -- the measured mechanism: which feedback path carries the baseline's vibration -------------
+# Declared before running: a path carries the vibration when the baseline flown with that path
+# cut (and nothing else changed) flies to the end with both signals' FFT peaks at most
+# CARRY_RATIO of the uncut baseline's, at the same seed.
+CARRY_RATIO = 0.5
+PATH_TEXT = {
+    "measured-pose": "thrust5's measured pose (p5, u5 from motion capture into Q)",
+    "q-updates": "Q's updates after the morph (any configuration change reaching the allocation)",
+    "pose-loop": "the attitude loop's gain (pose control interacting with a structural mode)",
+}
+
+
+def mechanism_rule(baseline: dict | None, cuts: dict[str, dict | None], floors: dict
+                   ) -> dict:
+    """Apply the rule to the first seed's baseline and its cut arms (runs as ``run_arm`` dicts);
+    ``floors`` are the verdict's amplitude floors per signal. Returns each path's ratios and
+    outcome and the explanation the report prints."""
+    if baseline is None or baseline.get("status") != "ok":
+        return {"paths": {}, "carried_by": [], "text": "The mechanism could not be measured: "
+                "the baseline did not fly to the end at the first seed."}
+    base_peaks = {s: (baseline.get("signals") or {}).get(s, {}).get("peak_amplitude")
+                  for s in floors}
+    calm = [s for s, floor in floors.items() if floor is not None
+            and (base_peaks[s] is None or base_peaks[s] < floor)]
+    paths = {}
+    for path, run in cuts.items():
+        if run is None:
+            paths[path] = {"outcome": "not flown"}
+            continue
+        peaks = {s: (run.get("signals") or {}).get(s, {}).get("peak_amplitude") for s in floors}
+        ratios = {s: (peaks[s] / base_peaks[s] if peaks[s] is not None and base_peaks[s]
+                      else None) for s in floors}
+        if run.get("status") != "ok":
+            outcome = f"flight failed ({run.get('reason')})"
+        elif all(r is not None and r <= CARRY_RATIO for r in ratios.values()):
+            outcome = "carries"
+        else:
+            outcome = "does not carry"
+        paths[path] = {"arm": run.get("arm"), "peaks": peaks, "ratios": ratios,
+                       "outcome": outcome}
+    # with no vibration to explain, a quieter cut arm names no path
+    carried = [] if calm else [p for p, v in paths.items() if v["outcome"] == "carries"]
+    ratio_text = "; ".join(
+        f"{p}: " + (", ".join(f"{s} x{r:.2f}" for s, r in v["ratios"].items() if r is not None)
+                    if v.get("ratios") else "-") + f" ({v['outcome']})"
+        for p, v in paths.items())
+    rule = (f"Rule (declared before running): a path carries the vibration when cutting it alone "
+            f"leaves both peaks at most {CARRY_RATIO:g} x the baseline's at the same seed. "
+            f"Measured (cut arm's peak / baseline's): {ratio_text}. ")
+    if calm:
+        text = (rule + f"The baseline's {', '.join(calm)} peak is below the amplitude floor: "
+                "there is no vibration to explain, so no path is named.")
+    elif not carried:
+        text = (rule + "No single cut removes the vibration: it is carried by none of these "
+                "paths alone (several together, or one not cut here, such as the structure "
+                "itself).")
+    else:
+        text = (rule + "The vibration is carried by " + " and by ".join(PATH_TEXT[p]
+                                                                         for p in carried)
+                + ".")
+        if "measured-pose" in carried and "q-updates" in carried:
+            text += (" Both cuts of the loop lambda5 -> twist -> measured u5 -> Q -> lambda5 "
+                     "remove it: the paper's mechanism.")
+    return {"paths": paths, "carried_by": carried, "calm": calm, "text": text}

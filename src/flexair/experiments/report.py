@@ -1,8 +1,9 @@
 """The reproduce report: the paper's figures beside the simulation's, per experiment and signal.
 
 Every number and figure here is computed from this run's logs. Where the simulation does not
-show a finding, the verdict says so; the mechanism notes explain what the model predicts and
-what the measured diagnostics (lambda5's mean, the null-space component, saturation) show.
+show a finding, the verdict says so; a run off its commanded shape makes the verdict INVALID.
+The mechanism paragraph is computed by a stated rule from arms that cut one feedback path at a
+time (``flexair.experiments.mechanism.mechanism_rule``), not written in advance.
 """
 
 from __future__ import annotations
@@ -17,46 +18,6 @@ from flexair.report import Report, Status
 from flexair.report.figures import arm_comparison_figure, bar_summary_figure
 
 UNITS = {"lambda5": "N", "psi_roll": "rad"}
-
-MECHANISM = {
-    "loop-objective": (
-        "Why thrust-difference minimisation can suppress the vibration, from the model: Q(q) "
-        "is rebuilt from thrust5's measured pose, so a twist or out-of-plane bend of the "
-        "flexible link changes u5 and the columns of Q. The minimum-thrust solution "
-        "lambda* = W^-1 Q^T (Q W^-1 Q^T)^-1 w then jumps to a new point of the null space on "
-        "every Q update, a redistribution among the thrusters that the wrench does not need; "
-        "that redistribution drives lambda5, which bends and twists the link again, closing a "
-        "loop lambda5 -> twist -> u5 -> Q -> lambda5. Thrust-difference minimisation keeps the "
-        "previous solution and adds only the W-smallest change that meets the new wrench, so a "
-        "change of Q moves lambda only as much as the wrench error demands: the loop's gain drops."
-    ),
-    "serial-objective": (
-        "As for the loop-link robot: with thrust5's pose from motion capture, the bent link's "
-        "roll changes u5 and Q; the minimum-thrust objective answers every such change with a "
-        "redistribution of all thrusts, the thrust-difference objective only with the change "
-        "the wrench needs."
-    ),
-    "loop-q-rate": (
-        "Holding Q for 50 ms (20 Hz) turns the measured configuration into a staircase: the "
-        "allocation sees u5 change only every 10th cycle. The paper explains the benefit as "
-        "filtering high-frequency configuration changes; the sample-and-hold also adds about "
-        "half a period (25 ms) of lag to the loop lambda5 -> twist -> u5 -> Q, which changes the "
-        "loop's phase at the link's mode. The diagnostics (lambda5's mean, the null-space "
-        "component) tell whether the arms flew at the same operating point."
-    ),
-    "serial-bend-q-rate": (
-        "Not one of the paper's flights: the Q-rate comparison on the robot and shape where this "
-        "simulation does show the vibration. With Q rebuilt every cycle, every noisy "
-        "motion-capture sample of u5 re-projects the thrust-difference solution onto a slightly "
-        "different constraint set; held at 20 Hz, the allocation sees u5 change ten times less "
-        "often."
-    ),
-    "serial-takeoff-q-rate": (
-        "At takeoff the bent link is loaded by thrust5 for the first time; with Q every cycle, "
-        "each measured change of u5 reaches the allocation at once, with Q at 20 Hz it is held."
-    ),
-}
-
 
 def _fmt(value, digits: int = 3) -> str:
     if value is None:
@@ -102,7 +63,9 @@ def write_report(summary: dict, results: list[dict], out_dir: Path) -> dict:
         f"({len(seeds)} per arm), wall time {summary['elapsed_s']:.0f} s. Signals: thrust5's "
         "command lambda5 and thrust5's true roll psi_roll; single-sided Hann-windowed FFT "
         "amplitude over each scenario's analysis window; the dominant peak in the stated band. "
-        "Simulation values are the median over seeds with [min-max]."
+        "Simulation values are the median over seeds with [min-max]. Beside the long-window "
+        "FFT peak: the peak over a paper-like window (the first 10 s after the morph) and the "
+        "half peak-to-peak excursion over the long window (time domain)."
     )
     rows = []
     bars = []
@@ -118,16 +81,29 @@ def write_report(summary: dict, results: list[dict], out_dir: Path) -> dict:
                 _fmt(paper["reduction_percent"], 3),
                 _spread_text(b["peak_amplitude"]), _spread_text(p["peak_amplitude"]),
                 _spread_text(exp["reduction_percent"][signal], 3),
-                _spread_text(b["peak_frequency_hz"], 2),
+                _spread_text(b.get("paper_window_peak_amplitude", {})),
+                _spread_text(b.get("half_peak_to_peak", {})),
+                _fmt(paper["frequency_hz"], 2), _spread_text(b["peak_frequency_hz"], 2),
                 _status_cell(exp["verdict"]),
             ])
             bars.append({"label": f"{name}\n{signal}", "unit": UNITS[signal],
                          "paper": paper["baseline"],
                          "simulation": b["peak_amplitude"]["median"]})
     report.heading("Results beside the paper's", 2)
+    report.paragraph(
+        "**Calibrated vs predicted.** The flexible link's unknown stiffness is identified from "
+        "the paper's frequencies only (protocol: `docs/identification.md`): the least-damped "
+        "structural mode of the morphed loop-link near 3 Hz and of the bent serial-link near "
+        "2 Hz. Where the design files carry the identified values (their provenance comments "
+        "say so), the baseline frequencies of loop-objective and serial-objective are "
+        "**calibrated** figures and agree by construction; every other figure here (the "
+        "amplitudes, the reductions, the Q-rate results, the takeoff outcome, the flat and "
+        "folded designs' behaviour) is a **prediction**, never used to choose a parameter.")
     report.table(["experiment", "signal", "paper baseline", "paper proposed", "paper -%",
-                  "sim baseline", "sim proposed", "sim -%", "sim baseline f (Hz)", "verdict"],
-                 rows, caption="Dominant FFT peak amplitudes (baseline arm vs proposed arm)")
+                  "sim baseline", "sim proposed", "sim -%", "sim baseline, paper-like window",
+                  "sim baseline, half p-p", "paper f (Hz)", "sim baseline f (Hz)", "verdict"],
+                 rows, caption="Dominant FFT peak amplitudes (baseline arm vs proposed arm, "
+                 "long window unless stated)")
     try:
         report.figure(bar_summary_figure(bars, title="baseline peaks: paper vs simulation"),
                       "summary-bars", "Baseline-arm peak amplitudes, paper vs simulation.")
@@ -138,7 +114,10 @@ def write_report(summary: dict, results: list[dict], out_dir: Path) -> dict:
         report.heading(exp["title"], 2)
         report.paragraph(f"Robot **{exp['robot']}**. Scenario: {exp['scenario']}. "
                          f"Band {exp['band_hz'][0]:g}-{exp['band_hz'][1]:g} Hz.")
-        report.paragraph(f"Paper: {exp['paper_outcome']}. Criterion: {exp['criterion']}.")
+        report.paragraph(f"Paper: {exp['paper_outcome']}. Criterion (declared before "
+                         f"running): {exp['criterion']}. Amplitude floors: "
+                         + ", ".join(f"{s} {_fmt(v)} {UNITS[s]}" for s, v in
+                                     exp.get("amplitude_floor", {}).items()) + ".")
         report.status(_status_cell(exp["verdict"]).state, exp["verdict"],
                       exp["verdict_explanation"])
         arm_rows = []
@@ -173,10 +152,12 @@ def write_report(summary: dict, results: list[dict], out_dir: Path) -> dict:
         _controls_section(report, exp)
         _animation_section(report, name, summary.get("animations", {}).get(name, {}))
         _scan_section(report, name, exp)
-        report.paragraph(MECHANISM.get(name, ""))
+        measured = exp.get("mechanism_measured") or {}
+        if measured.get("text"):
+            report.paragraph("**Mechanism, measured** (first seed): " + measured["text"])
         mechanism = exp.get("mechanism") or {}
         if mechanism.get("text"):
-            report.paragraph(mechanism["text"])
+            report.paragraph("**Mechanism, from the model:** " + mechanism["text"])
     _manipulation_section(report, summary.get("manipulation"), out_dir)
     _sweep_section(report, out_dir.parent / "sweep")  # flexair sweep's default folder
     if summary.get("faults"):
@@ -250,29 +231,34 @@ def _comparison_figure(name: str, exp: dict, results: list[dict]):
 
 
 def _controls_section(report: Report, exp: dict) -> None:
-    rows = [[c["arm"], c["status"], _fmt(c["lambda5_mean"]), _fmt(c["baseline_lambda5_mean"]),
-             _fmt(c["lambda5_peak"]), _fmt(c["lambda5_reduction_percent"]),
-             _fmt(c["psi_roll_peak"]), _fmt(c["psi_roll_reduction_percent"])]
+    rows = [[c["arm"], str(c["seed"]), c["status"], _fmt(c["lambda5_mean"]),
+             _fmt(c["baseline_lambda5_mean"]), _fmt(c["lambda5_peak"]),
+             _fmt(c["lambda5_reduction_percent"]), _fmt(c["psi_roll_peak"]),
+             _fmt(c["psi_roll_reduction_percent"])]
             for c in exp.get("controls", [])]
     if rows:
-        report.table(["control arm (seed 0)", "flight", "lambda5 mean (N)",
+        report.table(["control arm", "seed", "flight", "lambda5 mean (N)",
                       "baseline lambda5 mean (N)", "lambda5 peak (N)", "-% vs baseline",
                       "psi_roll peak (rad)", "-% vs baseline"], rows,
                      caption="The thrust-difference objective has no restoring term in its "
                      "null space, so its lambda5 can drift away from the baseline's, which by "
                      "itself changes the loop's gain; this control adds a small pull toward the "
-                     "minimum-thrust solution (compare the lambda5 means).")
+                     "minimum-thrust solution (compare the lambda5 means). Flown on every seed.")
 
 
-def _animation_section(report: Report, name: str, animations: dict) -> None:
-    for arm, animation in animations.items():
-        if "stills" not in animation:
-            continue
-        stills = animation["stills"]
-        if stills:
-            report.figure(stills[len(stills) // 2], f"{name}-{arm}-still",
-                          f"{arm}, seed 0, mid-flight ({animation['renderer']}); animation: "
-                          f"{animation['gif']}")
+def _animation_section(report: Report, name: str, animation: dict) -> None:
+    if animation.get("error"):
+        report.paragraph(f"Vibration animation not rendered: {animation['error']}")
+    if "still" not in animation:
+        return
+    t0, t1 = animation["window_s"]
+    report.figure(animation["still"], f"{name}-vibration-still",
+                  f"{' | '.join(animation['arms'])}, seed 0, at thrust5's largest command "
+                  f"excursion within {t0:.1f}-{t1:.1f} s (the baseline's largest oscillation). "
+                  f"Animation at the flight's own pace ({animation['fps']:g} fps, "
+                  f"{animation['frames']} frames, {animation['size_px'][0]}x"
+                  f"{animation['size_px'][1]} px, {animation['renderer']}): "
+                  f"{animation['gif']}")
 
 
 def _scan_section(report: Report, name: str, exp: dict) -> None:
@@ -300,12 +286,12 @@ def _scan_section(report: Report, name: str, exp: dict) -> None:
         ])
     report.paragraph(
         "**Stiffness scan** (first seed): the flexible links' vertical-bending and torsion "
-        "stiffness scaled from the leaf-spring design's cross-section values (scale 1) toward a "
-        "more compliant link. The self-excited vibration of the paper is a stability-boundary "
-        "effect; the scan shows at which compliance each arm crosses it. The last column is a "
-        "control: the baseline flown with thrust5's p5 and u5 from the joint-angle model, so "
-        "the measured pose cannot feed back into Q; where it vibrates as much as the baseline, "
-        "the vibration is not the paper's Q-feedback loop.")
+        "stiffness scaled around the leaf-spring design's cross-section values (scale 1), to a "
+        "factor 2 stiffer and softer. The self-excited vibration of the paper is a "
+        "stability-boundary effect; the scan shows at which compliance each arm crosses it. "
+        "The last column is a control: the baseline flown with thrust5's p5 and u5 from the "
+        "joint-angle model, so the measured pose cannot feed back into Q; where it vibrates as "
+        "much as the baseline, the vibration is not the paper's Q-feedback loop.")
     report.table(["scale", f"{baseline}", f"{proposed}", "lambda5 base (N)",
                   "lambda5 prop (N)", "-%", "psi_roll base (rad)", "psi_roll prop (rad)", "-%",
                   "f base (Hz)", "psi_roll base, p5/u5 from model (rad)"], rows,
@@ -357,13 +343,11 @@ def _scan_findings(scan: list[dict], baseline: str, proposed: str) -> str:
                  "it.")
     if control_vibrates:
         text += (f" At {', '.join(control_vibrates)} the model-p5 control vibrates as much: "
-                 "there the vibration does not need the measured u5 (an interaction of the pose "
-                 "controller with the link's out-of-plane mode, which neither of the paper's "
-                 "methods targets).")
+                 "there the vibration does not need the measured u5 (which path carries it is "
+                 "measured at scale 1 by the mechanism arms below).")
     if control_failed:
         text += (f" At {', '.join(control_failed)} the model-p5 control crashed, so it cannot "
-                 "separate the mechanisms there (the prototype studies saw the same: with p5, "
-                 "u5 from the joint-angle model the robot fell to another instability).")
+                 "separate the mechanisms there.")
     return text
 
 

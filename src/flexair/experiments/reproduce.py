@@ -12,38 +12,72 @@ import os
 import time
 from collections.abc import Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
+from dataclasses import asdict, dataclass
 from pathlib import Path
 
 import numpy as np
 from tqdm import tqdm
 
+from flexair.analysis.flight import SIGNALS
 from flexair.analysis.summary import jsonable
 from flexair.errors import FlexairError
-from flexair.experiments.definitions import EXPERIMENTS, Experiment
-from flexair.experiments.execute import SIGNALS, run_arm
+from flexair.experiments.definitions import EXPERIMENTS, Arm, Experiment
+from flexair.experiments.execute import run_arm
+from flexair.experiments.mechanism import mechanism_rule
 from flexair.experiments.report import write_report
+from flexair.experiments.verdicts import experiment_verdict, paper_reference
 
 DEFAULT_SEEDS = 5
 QUICK_SEEDS = 1
-QUICK_SCAN = (1.0, 0.3)  # --quick: the design's stiffness and one compliant point
+QUICK_SCAN = (1.0, 0.5)  # --quick: the design's stiffness and one more compliant point
 
 
-def _job(args: tuple) -> dict:
-    name, arm_index, seed, duration, out_dir, scale, keep_series = args
-    experiment = EXPERIMENTS[name]
-    if arm_index >= 0:
-        arm = experiment.arms[arm_index]
-    elif arm_index == -1:
-        arm = experiment.control_arm
-    else:
-        arm = experiment.controls[-2 - arm_index]
+@dataclass(frozen=True)
+class Job:
+    """One flight of ``flexair reproduce``: an arm of an experiment at a seed and stiffness."""
+
+    experiment: str
+    arm: Arm
+    seed: int
+    duration_s: float | None
+    run_dir: str
+    stiffness_scale: float = 1.0
+    keep_series: bool = False
+
+
+def _job(job: Job) -> dict:
+    experiment = EXPERIMENTS[job.experiment]
     try:
-        return run_arm(experiment, arm, seed, duration, out_dir, keep_series=keep_series,
-                       stiffness_scale=scale)
+        return run_arm(experiment, job.arm, job.seed, job.duration_s, job.run_dir,
+                       keep_series=job.keep_series, stiffness_scale=job.stiffness_scale)
     except FlexairError as error:  # a run that cannot even start is recorded, not lost
-        return {"experiment": name, "arm": arm.label, "role": arm.role, "seed": seed,
-                "stiffness_scale": scale, "status": "failed", "reason": f"error: {error}",
-                "signals": {}, "diagnostics": {}, "failed_at_s": 0.0}
+        return {"experiment": job.experiment, "arm": job.arm.label, "role": job.arm.role,
+                "seed": job.seed, "stiffness_scale": job.stiffness_scale, "status": "failed",
+                "reason": f"error: {error}", "signals": {}, "diagnostics": {},
+                "failed_at_s": 0.0}
+
+
+def experiment_jobs(experiment: Experiment, seeds: list[int], duration_s: float | None,
+                    scales: tuple[float, ...], out_dir: Path) -> list[Job]:
+    """Both arms and the equal-operating-point controls on every seed; the stiffness scan and
+    the mechanism arms (one feedback path cut at a time) at the first seed."""
+    name, first = experiment.name, seeds[0]
+    runs = out_dir / "runs" / name
+    jobs = [Job(name, arm, seed, duration_s, str(runs / arm.label / f"seed{seed}"),
+                keep_series=seed == first and arm.role != "control")
+            for arm in (*experiment.arms, *experiment.controls) for seed in seeds]
+    for arm in experiment.arms:
+        jobs += [Job(name, arm, first, duration_s, str(runs / arm.label / f"stiffness{s:g}"), s)
+                 for s in scales if s != 1.0]  # the main runs' first seed is the 1.0 point
+    control = experiment.control_arm
+    jobs += [Job(name, control, first, duration_s,
+                 str(runs / "control-model-p5" / f"stiffness{s:g}"), s)
+             for s in sorted({1.0, *scales}, reverse=True)]
+    for path, arm in experiment.mechanism_arms.items():
+        if arm.label != control.label:  # the model-pose cut is the scan's 1.0 point
+            jobs.append(Job(name, arm, first, duration_s,
+                            str(runs / f"mechanism-{path}" / f"seed{first}")))
+    return jobs
 
 
 def reproduce(
@@ -76,28 +110,12 @@ def reproduce(
     out_dir.mkdir(parents=True, exist_ok=True)
     n_seeds = seeds if seeds is not None else (QUICK_SEEDS if quick else DEFAULT_SEEDS)
     seed_list = list(range(first_seed, first_seed + n_seeds))
-    jobs = []
+    jobs: list[Job] = []
     for name in names:
         experiment = EXPERIMENTS[name]
         duration = duration_s or (experiment.quick_duration_s if quick else None)
         scales = (QUICK_SCAN if quick else experiment.stiffness_scan) if scan else ()
-        for arm_index, arm in enumerate(experiment.arms):
-            for seed in seed_list:
-                run_dir = out_dir / "runs" / name / arm.label / f"seed{seed}"
-                jobs.append((name, arm_index, seed, duration, str(run_dir), 1.0,
-                             seed == seed_list[0]))
-            for scale in scales:
-                if scale == 1.0:
-                    continue  # the main runs' first seed is the scan's 1.0 point
-                run_dir = out_dir / "runs" / name / arm.label / f"stiffness{scale:g}"
-                jobs.append((name, arm_index, seed_list[0], duration, str(run_dir), scale,
-                             False))
-        for scale in scales:
-            run_dir = out_dir / "runs" / name / "control-model-p5" / f"stiffness{scale:g}"
-            jobs.append((name, -1, seed_list[0], duration, str(run_dir), scale, False))
-        for k, _ in enumerate(experiment.controls):
-            run_dir = out_dir / "runs" / name / f"control{k}" / f"seed{seed_list[0]}"
-            jobs.append((name, -2 - k, seed_list[0], duration, str(run_dir), 1.0, False))
+        jobs += experiment_jobs(experiment, seed_list, duration, scales, out_dir)
     workers = workers or max(1, min(len(jobs), os.cpu_count() or 1))
     started = time.perf_counter()
     results: list[dict] = []
@@ -130,26 +148,36 @@ def reproduce(
 
 
 def _animate(names: list[str], results: list[dict], out_dir: Path, progress: bool) -> dict:
-    """GIF and stills of each experiment's first-seed flights (both arms)."""
-    from flexair.sim.log import FlightLog
-    from flexair.viz.animate import animate_flight
+    """Per experiment: both arms of the first seed side by side, at the flight's own pace, over
+    the few seconds around the baseline's largest lambda5 oscillation (``flexair.viz.vibration``).
+    """
+    from flexair.description import load_robot
+    from flexair.viz.vibration import largest_oscillation_window, render_vibration
 
-    first = [r for r in results if r.get("series") and r.get("log_dir") and r["role"] != "control"
-             and r["experiment"] in names]
     out: dict = {}
-    for run in tqdm(first, desc="animations", unit="run", disable=not progress):
-        target = out_dir / "animations" / f"{run['experiment']}-{run['arm']}.gif"
-        try:
-            animation = animate_flight(FlightLog.load(run["log_dir"]), target, max_frames=40,
-                                       stills=3, width=400, height=300)
-        except (FlexairError, OSError, ValueError) as error:
-            out.setdefault(run["experiment"], {})[run["arm"]] = {"error": str(error)}
+    for name in tqdm(names, desc="animations", unit="experiment", disable=not progress):
+        experiment = EXPERIMENTS[name]
+        runs = [next((r for r in results if r["experiment"] == name and r["arm"] == arm.label
+                      and r.get("series") and r.get("qpos_file")), None)
+                for arm in experiment.arms]
+        if any(r is None for r in runs):
             continue
-        out.setdefault(run["experiment"], {})[run["arm"]] = {
-            "gif": str(animation.path.relative_to(out_dir)),
-            "stills": [str(p) for p in animation.stills],
-            "renderer": animation.renderer,
-        }
+        baseline = runs[0]
+        try:
+            t = np.array(baseline["series"]["t"])
+            window = largest_oscillation_window(t, np.array(baseline["series"]["lambda5"]),
+                                                tuple(baseline["window_s"]))
+            animation = render_vibration(
+                load_robot(experiment.robot), [(r["arm"], Path(r["qpos_file"])) for r in runs],
+                window, out_dir / "animations" / f"{name}-vibration.gif", title="")
+        except (FlexairError, OSError, ValueError) as error:
+            out[name] = {"error": str(error)}
+            continue
+        out[name] = {"gif": str(animation.path.relative_to(out_dir)),
+                     "still": str(animation.still), "window_s": list(animation.window_s),
+                     "fps": animation.fps, "frames": animation.frames,
+                     "size_px": list(animation.size_px), "renderer": animation.renderer,
+                     "arms": [r["arm"] for r in runs]}
     return out
 
 
@@ -167,10 +195,12 @@ def summarise(names: list[str], results: list[dict], *, quick: bool, seeds: list
     for name in names:
         experiment = EXPERIMENTS[name]
         mine = [r for r in results if r["experiment"] == name]
-        main = [r for r in mine if r.get("stiffness_scale", 1.0) == 1.0 and r["role"] != "control"]
+        main = [r for r in mine if r.get("stiffness_scale", 1.0) == 1.0]
         experiments[name] = summarise_experiment(experiment, main)
         experiments[name]["stiffness_scan"] = summarise_scan(experiment, mine, seeds[0])
-        experiments[name]["controls"] = summarise_controls(experiment, mine, seeds[0])
+        experiments[name]["controls"] = summarise_controls(experiment, main)
+        experiments[name]["mechanism_measured"] = summarise_mechanism(experiment, main,
+                                                                      seeds[0])
     return {
         "quick": quick,
         "seeds": seeds,
@@ -179,7 +209,13 @@ def summarise(names: list[str], results: list[dict], *, quick: bool, seeds: list
     }
 
 
+SIGNAL_FIGURES = ("peak_amplitude", "peak_frequency_hz", "paper_window_peak_amplitude",
+                  "paper_window_peak_frequency_hz", "half_peak_to_peak",
+                  "high_percentile_amplitude")
+
+
 def summarise_experiment(experiment: Experiment, runs: list[dict]) -> dict:
+    """Per arm (over seeds), the paired reductions and the verdict by the declared rules."""
     baseline, proposed = experiment.arms
     by_arm = {arm.label: sorted([r for r in runs if r["arm"] == arm.label],
                                 key=lambda r: r["seed"]) for arm in experiment.arms}
@@ -188,15 +224,14 @@ def summarise_experiment(experiment: Experiment, runs: list[dict]) -> dict:
         arm_runs = by_arm[arm.label]
         signals = {}
         for signal in SIGNALS:
-            amplitudes = [r["signals"].get(signal, {}).get("peak_amplitude") for r in arm_runs]
-            frequencies = [r["signals"].get(signal, {}).get("peak_frequency_hz")
-                           for r in arm_runs]
-            signals[signal] = {"peak_amplitude": _spread(amplitudes),
-                               "peak_frequency_hz": _spread(frequencies),
-                               "per_seed": amplitudes}
+            values = {figure: [r["signals"].get(signal, {}).get(figure) for r in arm_runs]
+                      for figure in SIGNAL_FIGURES}
+            signals[signal] = {**{figure: _spread(v) for figure, v in values.items()},
+                               "per_seed": values["peak_amplitude"]}
         arms[arm.label] = {
             "role": arm.role,
             "settings": arm.controller,
+            "seeds": [r["seed"] for r in arm_runs],
             "status": [r["status"] for r in arm_runs],
             "reasons": [r["reason"] for r in arm_runs],
             "failed_at_s": [r.get("failed_at_s") for r in arm_runs],
@@ -208,6 +243,7 @@ def summarise_experiment(experiment: Experiment, runs: list[dict]) -> dict:
                                            for r in arm_runs]),
             "shape": [r.get("shape") or {} for r in arm_runs],
         }
+    verdict, explanation, outcomes = experiment_verdict(experiment, runs)
     reductions = {}
     for signal in SIGNALS:
         paired = []
@@ -217,24 +253,28 @@ def summarise_experiment(experiment: Experiment, runs: list[dict]) -> dict:
             if base and prop is not None and base > 0:
                 paired.append(100.0 * (1.0 - prop / base))
         reductions[signal] = {**_spread(paired), "per_seed": paired}
-    verdict, explanation = _verdict(experiment, arms, reductions, by_arm)
     paper = {s: {"baseline": f.baseline, "proposed": f.proposed, "frequency_hz": f.frequency_hz,
                  "reduction_percent": (100.0 * (1 - f.proposed / f.baseline)
                                        if f.baseline and f.proposed is not None else None),
                  "note": f.note}
              for s, f in experiment.paper.items()}
+    reference = paper_reference(experiment)
     return {
         "title": experiment.title,
         "robot": experiment.robot,
         "scenario": experiment.scenario.summary,
         "band_hz": list(experiment.band_hz),
+        "window_s": list(experiment.scenario.analysis_window_s or ()),
+        "paper_window_s": list(experiment.paper_window_s or ()),
         "criterion": experiment.criterion,
+        "amplitude_floor": {s: reference.amplitude_floor(s) for s in SIGNALS},
         "paper_outcome": experiment.paper_outcome,
         "paper": paper,
         "arms": arms,
         "reduction_percent": reductions,
-        "verdict": verdict,
+        "verdict": verdict.value,
         "verdict_explanation": explanation,
+        "seed_outcomes": [asdict(o) for o in outcomes],
         "mechanism": _mechanism(experiment),
     }
 
@@ -249,27 +289,37 @@ def _mechanism(experiment: Experiment) -> dict | None:
     return {**result, "text": sensitivity_text(result)}
 
 
-def summarise_controls(experiment: Experiment, runs: list[dict], seed: int) -> list[dict]:
-    """The control arms at the first seed, beside that seed's baseline."""
-    baseline = next((r for r in runs if r["arm"] == experiment.arms[0].label
-                     and r["seed"] == seed and r.get("stiffness_scale", 1.0) == 1.0), None)
+def summarise_controls(experiment: Experiment, runs: list[dict]) -> list[dict]:
+    """Each control arm on every seed, beside that seed's baseline."""
+    baselines = {r["seed"]: r for r in runs if r["arm"] == experiment.arms[0].label}
     rows = []
     for arm in experiment.controls:
-        r = next((r for r in runs if r["arm"] == arm.label), None)
-        if r is None:
-            continue
-        row = {"arm": arm.label, "status": r["status"], "reason": r["reason"],
-               "lambda5_mean": r["diagnostics"].get("lambda5_mean")}
-        for s in SIGNALS:
-            peak = r["signals"].get(s, {}).get("peak_amplitude")
-            base = baseline["signals"].get(s, {}).get("peak_amplitude") if baseline else None
-            row[f"{s}_peak"] = peak
-            row[f"{s}_reduction_percent"] = (100.0 * (1 - peak / base)
-                                             if base and peak is not None else None)
-        row["baseline_lambda5_mean"] = (baseline["diagnostics"].get("lambda5_mean")
-                                        if baseline else None)
-        rows.append(row)
+        for r in sorted((r for r in runs if r["arm"] == arm.label), key=lambda r: r["seed"]):
+            baseline = baselines.get(r["seed"])
+            row = {"arm": arm.label, "seed": r["seed"], "status": r["status"],
+                   "reason": r["reason"], "lambda5_mean": r["diagnostics"].get("lambda5_mean"),
+                   "shape_reached": (r.get("shape") or {}).get("reached")}
+            for s in SIGNALS:
+                peak = r["signals"].get(s, {}).get("peak_amplitude")
+                base = (baseline["signals"].get(s, {}).get("peak_amplitude") if baseline
+                        else None)
+                row[f"{s}_peak"] = peak
+                row[f"{s}_reduction_percent"] = (100.0 * (1 - peak / base)
+                                                 if base and peak is not None else None)
+            row["baseline_lambda5_mean"] = (baseline["diagnostics"].get("lambda5_mean")
+                                            if baseline else None)
+            rows.append(row)
     return rows
+
+
+def summarise_mechanism(experiment: Experiment, runs: list[dict], seed: int) -> dict:
+    """The measured mechanism: the first seed's baseline beside its one-path-cut arms."""
+    def at_seed(label: str) -> dict | None:
+        return next((r for r in runs if r["arm"] == label and r["seed"] == seed), None)
+
+    cuts = {path: at_seed(arm.label) for path, arm in experiment.mechanism_arms.items()}
+    floors = {s: paper_reference(experiment).amplitude_floor(s) for s in SIGNALS}
+    return mechanism_rule(at_seed(experiment.arms[0].label), cuts, floors)
 
 
 def summarise_scan(experiment: Experiment, runs: list[dict], seed: int) -> list[dict]:
@@ -301,58 +351,3 @@ def summarise_scan(experiment: Experiment, runs: list[dict], seed: int) -> list[
                                                  else None)
         rows.append(row)
     return rows
-
-
-def _verdict(experiment: Experiment, arms: dict, reductions: dict, by_arm: dict
-             ) -> tuple[str, str]:
-    baseline, proposed = experiment.arms
-    base_runs, prop_runs = by_arm[baseline.label], by_arm[proposed.label]
-    if not base_runs or not prop_runs:
-        return "not-run", "no runs"
-    # a run that flew to the end but not in the commanded shape compares nothing of the paper's
-    off_shape = [f"{r['arm']} seed {r['seed']}: {r['shape']['reason']}"
-                 for r in (*base_runs, *prop_runs)
-                 if r.get("status") == "ok" and not (r.get("shape") or {}).get("reached", False)]
-    if off_shape:
-        return "invalid", ("the commanded shape was not reached, so the arms compare nothing "
-                           "of the paper's: " + "; ".join(off_shape))
-    if experiment.kind == "takeoff":
-        hits = 0
-        for b, p in zip(base_runs, prop_runs, strict=False):
-            b_roll = b["signals"].get("psi_roll", {}).get("peak_amplitude")
-            p_roll = p["signals"].get("psi_roll", {}).get("peak_amplitude")
-            base_worse = b["status"] != "ok" or (b_roll is not None and p_roll
-                                                 and b_roll >= 2 * p_roll)
-            if base_worse and p["status"] == "ok":
-                hits += 1
-        n = min(len(base_runs), len(prop_runs))
-        text = (f"{hits} of {n} seeds: the fast-Q arm failed or oscillated at least twice as "
-                "much while the slow-Q arm flew")
-        return _grade(hits, n), text
-    band = experiment.band_hz
-    hits = 0
-    n = min(len(base_runs), len(prop_runs))
-    for k in range(n):
-        ok = True
-        for signal in SIGNALS:
-            b = base_runs[k]["signals"].get(signal, {})
-            p = prop_runs[k]["signals"].get(signal, {})
-            if not b.get("peak_amplitude") or p.get("peak_amplitude") is None:
-                ok = False
-                continue
-            reduction = 100.0 * (1 - p["peak_amplitude"] / b["peak_amplitude"])
-            f = b.get("peak_frequency_hz")
-            if reduction < 50.0 or f is None or not band[0] <= f <= band[1]:
-                ok = False
-        hits += ok
-    text = (f"{hits} of {n} seeds met the criterion (both signals reduced by >= 50 %, baseline "
-            f"peak within {band[0]:g}-{band[1]:g} Hz)")
-    return _grade(hits, n), text
-
-
-def _grade(hits: int, n: int) -> str:
-    if n and hits == n:
-        return "reproduced"
-    if hits * 2 > n:
-        return "partial"
-    return "not-reproduced"

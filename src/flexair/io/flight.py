@@ -180,7 +180,7 @@ def default_window(log: FlightLog, t: np.ndarray) -> tuple[float, float]:
 def analyse_flight(log: FlightLog, window: tuple[float, float] | None = None,
                    band: tuple[float, float] = DEFAULT_BAND_HZ) -> dict:
     """The paper's FFT peak (and rms, growth) of lambda5 and psi_roll; plain JSON-ready data."""
-    from flexair.experiments.execute import analyse_signal
+    from flexair.analysis.flight import analyse_signal
 
     if not 0 <= band[0] < band[1]:
         raise FlexairError(f"band {band}: expected 0 <= low < high (Hz)")

@@ -1,26 +1,35 @@
 """The numbers a sweep can collect from one flight, computed as the paper's experiments do.
 
-Spectral metrics reuse ``flexair.experiments.execute.analyse_signal`` (Hann-windowed FFT over the
-scenario's analysis window, dominant peak in the band), so a sweep point and an experiment arm
-with the same settings give the same peak. They are empty when the window is shorter than the
-4 s the analysis needs; ``<signal>.std`` is there for short runs (tests, quick looks).
+Every flight metric comes from ``flexair.analysis.flight`` (the one metrics module the
+experiments use too), so a sweep point and an experiment arm with the same settings give the
+same peak. Spectral metrics are empty when the window is shorter than the 4 s the analysis
+needs; ``<signal>.std`` is there for short runs (tests, quick looks).
 """
 
 from __future__ import annotations
 
 import numpy as np
 
+from flexair.analysis.flight import (
+    SIGNALS,
+    flight_metrics,
+    flown_window,
+    signal_series,
+    window_mask,
+)
 from flexair.analysis.summary import jsonable
-from flexair.experiments.execute import SIGNALS, analyse_signal, signal_series
 from flexair.sim.runner import RunResult
 from flexair.sim.scenario import Scenario
 
-SPECTRAL = ("peak_amplitude", "peak_frequency_hz", "rms", "growth_ratio")
+SPECTRAL = ("peak_amplitude", "peak_frequency_hz", "rms", "growth_ratio", "half_peak_to_peak",
+            "high_percentile_amplitude")
 _SPECTRAL_TEXT = {
     "peak_amplitude": "amplitude of the dominant FFT peak in the band",
     "peak_frequency_hz": "frequency of the dominant FFT peak in the band (Hz)",
     "rms": "RMS about the mean over the window (empty when too short for a spectrum)",
     "growth_ratio": "oscillation amplitude at the window's end over its start",
+    "half_peak_to_peak": "half the peak-to-peak excursion over the window",
+    "high_percentile_amplitude": "99th percentile of |value - mean| over the window",
 }
 
 METRICS: dict[str, str] = {
@@ -47,10 +56,8 @@ DEFAULT_METRICS = ("psi_roll.peak_amplitude", "lambda5.peak_amplitude", "max_til
 
 def analysis_window(scenario: Scenario, t: np.ndarray, failed: bool) -> tuple[float, float]:
     """The scenario's window, cut at the failure (what was flown is analysed, as run_arm)."""
-    window = scenario.analysis_window_s or (scenario.settle_time_s, scenario.duration_s)
-    if failed and len(t):
-        window = (window[0], min(window[1], float(t[-1])))
-    return window
+    return flown_window(scenario.analysis_window_s
+                        or (scenario.settle_time_s, scenario.duration_s), t, failed)
 
 
 def collect(result: RunResult, scenario: Scenario, thrusters: list[str],
@@ -60,24 +67,22 @@ def collect(result: RunResult, scenario: Scenario, thrusters: list[str],
     arrays = result.log.arrays()
     t = arrays.get("t", np.zeros(0))
     window = analysis_window(scenario, t, result.status != "ok")
-    inside = (t >= window[0]) & (t < window[1]) if len(t) else np.zeros(0, dtype=bool)
+    inside = window_mask(t, window)
     out: dict[str, float | str | None] = {name: None for name in METRICS}
-    if len(t) and flexible_thruster:
-        series = signal_series(arrays, thrusters, flexible_thruster)
-        for signal, values in series.items():
-            spectral = analyse_signal(t, values, rate_hz, window, band_hz)
-            for name in SPECTRAL:
-                out[f"{signal}.{name}"] = spectral.get(name)
-            if inside.any():
-                part = values[inside]
-                out[f"{signal}.std"] = float(np.std(part))
-                out[f"{signal}.max_abs_dev"] = float(np.max(np.abs(part - np.mean(part))))
+    flight = flight_metrics(arrays, thrusters, flexible_thruster, rate_hz, window, band_hz)
+    series = (signal_series(arrays, thrusters, flexible_thruster)
+              if len(t) and flexible_thruster else {})
+    for signal, metrics in flight.signals.items():
+        for name in SPECTRAL:
+            out[f"{signal}.{name}"] = getattr(metrics, name)
         if inside.any():
-            out["lambda5_mean"] = float(np.mean(series["lambda5"][inside]))
-    if inside.any():
-        out["mean_total_thrust"] = float(np.mean(np.sum(arrays["thrust_cmd"][inside], axis=1)))
-        out["nullspace_norm_mean"] = float(np.mean(arrays["nullspace_norm"][inside]))
-        out["saturated_fraction"] = float(np.mean(arrays["alloc_status"][inside] == 1))
+            part = series[signal][inside]
+            out[f"{signal}.std"] = float(np.std(part))
+            out[f"{signal}.max_abs_dev"] = float(np.max(np.abs(part - np.mean(part))))
+    out["lambda5_mean"] = flight.lambda5_mean_n
+    out["mean_total_thrust"] = flight.mean_total_thrust_n
+    out["nullspace_norm_mean"] = flight.nullspace_norm_mean
+    out["saturated_fraction"] = flight.saturated_fraction
     out["max_tilt"] = result.max_tilt_rad
     out["position_rms"] = result.position_rms_m
     out["failed_at_s"] = float(t[-1]) if result.status != "ok" and len(t) else None

@@ -114,29 +114,35 @@ def render_mujoco(description: Description, log: FlightLog, scene: SceneBuilder,
     with tempfile.TemporaryDirectory(prefix="flexair-render-") as tmp:
         folder = Path(tmp)
         job = _job(description, log, scene, frames, width, height, folder / "model.mjb")
-        np.savez(folder / "job.npz", **job)
-        requested = os.environ.get("MUJOCO_GL", "").strip().lower()
-        backends = (requested,) if requested in BACKENDS else BACKENDS
-        reasons = []
-        for backend in backends:
-            out = folder / f"frames-{backend}.npy"
-            env = {**os.environ, "MUJOCO_GL": backend}
-            if backend == "osmesa":
-                env.setdefault("PYOPENGL_PLATFORM", "osmesa")
-            try:
-                done = subprocess.run(
-                    [sys.executable, "-m", "flexair.viz._mujoco_child", str(folder / "job.npz"),
-                     str(out)], env=env, capture_output=True, text=True,
-                    timeout=CHILD_TIMEOUT_S, check=False)
-            except subprocess.TimeoutExpired:
-                reasons.append(f"{backend}: timed out after {CHILD_TIMEOUT_S:g} s")
-                continue
-            if done.returncode == 0 and out.is_file():
-                return np.load(out), backend
-            lines = (done.stderr or "").strip().splitlines()
-            reasons.append(f"{backend}: {lines[-1] if lines else f'exit {done.returncode}'}")
-        raise RendererUnavailable("MuJoCo offscreen rendering unavailable (" + "; ".join(reasons)
-                                  + ")")
+        return run_render_job(job, folder)
 
 
-__all__ = ["RendererUnavailable", "render_mujoco", "replay_qpos"]
+def run_render_job(job: dict, folder: Path) -> tuple[np.ndarray, str]:
+    """Render ``job`` (see ``flexair.viz._mujoco_child``) in a child process, trying the GL
+    backends in turn; ``folder`` holds the job's files."""
+    np.savez(folder / "job.npz", **job)
+    requested = os.environ.get("MUJOCO_GL", "").strip().lower()
+    backends = (requested,) if requested in BACKENDS else BACKENDS
+    reasons = []
+    for backend in backends:
+        out = folder / f"frames-{backend}.npy"
+        env = {**os.environ, "MUJOCO_GL": backend}
+        if backend == "osmesa":
+            env.setdefault("PYOPENGL_PLATFORM", "osmesa")
+        try:
+            done = subprocess.run(
+                [sys.executable, "-m", "flexair.viz._mujoco_child", str(folder / "job.npz"),
+                 str(out)], env=env, capture_output=True, text=True,
+                timeout=CHILD_TIMEOUT_S, check=False)
+        except subprocess.TimeoutExpired:
+            reasons.append(f"{backend}: timed out after {CHILD_TIMEOUT_S:g} s")
+            continue
+        if done.returncode == 0 and out.is_file():
+            return np.load(out), backend
+        lines = (done.stderr or "").strip().splitlines()
+        reasons.append(f"{backend}: {lines[-1] if lines else f'exit {done.returncode}'}")
+    raise RendererUnavailable("MuJoCo offscreen rendering unavailable (" + "; ".join(reasons)
+                              + ")")
+
+
+__all__ = ["RendererUnavailable", "render_mujoco", "replay_qpos", "run_render_job"]
