@@ -57,6 +57,7 @@ class RunResult:
     position_rms_m: float
     log: FlightLog
     out_dir: Path | None = None
+    cpu_time_s: float = float("nan")  # the loop's thread CPU time (wall minus preemption)
 
     def summary(self) -> dict:
         return {
@@ -173,7 +174,7 @@ def run(
     status, reason = "ok", ""
     n_cycles = int(round(scenario.duration_s / control_period))
     context = CycleContext(0.0, plant, controller, log, setpoint, joint_target)
-    wall_start = time.perf_counter()
+    wall_start, cpu_start = time.perf_counter(), time.thread_time()
     t = 0.0
     airborne = not scenario.start_on_ground
     last_checkpoint = 0.0
@@ -260,6 +261,7 @@ def run(
     finally:
         wall = time.perf_counter() - wall_start
         result = _finish(log, scenario, status, reason, t, wall)
+        result.cpu_time_s = time.thread_time() - cpu_start
         log.meta["result"] = {k: v for k, v in result.summary().items() if k != "out_dir"}
         if out_dir is not None:
             log.save(out_dir)
