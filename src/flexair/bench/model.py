@@ -23,13 +23,17 @@ def _stream(n: int) -> list[dict[str, float]]:
     return [{"q1": float(q), "q2": 1.3, "q3": float(q)} for q in q13]
 
 
-def time_updates(state: ModelState, stream: list[dict[str, float]]) -> np.ndarray:
+def time_updates(state: ModelState, stream: list[dict[str, float]]
+                 ) -> tuple[np.ndarray, np.ndarray]:
+    """Per update: wall time and the thread's CPU time (without other processes' share), us."""
     times = np.empty(len(stream))
+    cpu = np.empty(len(stream))
     for i, angles in enumerate(stream):
-        start = time.perf_counter()
+        start, start_cpu = time.perf_counter(), time.thread_time()
         state.update(angles)
+        cpu[i] = time.thread_time() - start_cpu
         times[i] = time.perf_counter() - start
-    return times * 1e6
+    return times * 1e6, cpu * 1e6
 
 
 def run_model_benchmark(robot: str = "loop-link", updates: int = 2000) -> dict:
@@ -46,9 +50,11 @@ def run_model_benchmark(robot: str = "loop-link", updates: int = 2000) -> dict:
         state.q[:] = seed_state.q
         state._closed_once = model.loop is not None
         state.update(stream[0])
-        micros = time_updates(state, stream)
+        micros, cpu = time_updates(state, stream)
         results[label] = {"median_us": float(np.median(micros)),
                           "p99_us": float(np.percentile(micros, 99)),
+                          "cpu_median_us": float(np.median(cpu)),
+                          "cpu_p99_us": float(np.percentile(cpu, 99)),
                           "iterations_last": state.closure.iterations}
     base = results["general 3-D path (baseline)"]["median_us"]
     for entry in results.values():
@@ -57,9 +63,12 @@ def run_model_benchmark(robot: str = "loop-link", updates: int = 2000) -> dict:
 
 
 def format_model_benchmark(report: dict) -> str:
-    lines = [f"model update ({report['robot']}, {report['updates']} updates of a q1 = q3 morph):",
-             f"  {'path':<30} {'median us':>10} {'p99 us':>10} {'speed-up':>9}"]
+    lines = [f"model update ({report['robot']}, {report['updates']} updates of a q1 = q3 morph; "
+             "us):",
+             f"  {'path':<30} {'median':>8} {'p99':>8} {'cpu med':>8} {'cpu p99':>8} "
+             f"{'speed-up':>9}"]
     for label, entry in report["results"].items():
-        lines.append(f"  {label:<30} {entry['median_us']:10.1f} {entry['p99_us']:10.1f} "
+        lines.append(f"  {label:<30} {entry['median_us']:8.1f} {entry['p99_us']:8.1f} "
+                     f"{entry['cpu_median_us']:8.1f} {entry['cpu_p99_us']:8.1f} "
                      f"{entry['speedup_vs_baseline']:8.2f}x")
     return "\n".join(lines)

@@ -15,8 +15,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from flexair.control.pose import norm
 from flexair.control.types import StateEstimate
+from flexair.model.small_vectors import norm
 
 GRAVITY = np.array([0.0, 0.0, -9.80665])
 

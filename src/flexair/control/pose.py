@@ -9,7 +9,6 @@ collective thrust along the body z axis is commanded.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -17,6 +16,7 @@ import numpy as np
 from flexair.control.pid import Pid
 from flexair.control.types import Setpoint, StateEstimate
 from flexair.description import ControlSettings
+from flexair.model.small_vectors import norm
 
 GRAVITY = np.array([0.0, 0.0, 9.80665])
 POSITION_INTEGRATION_BAND_M = 0.15  # the position integral runs only this close to the setpoint
@@ -27,12 +27,6 @@ def cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     a0, a1, a2 = a.tolist()  # Python floats: the same IEEE products, without numpy scalars
     b0, b1, b2 = b.tolist()
     return np.array([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0])
-
-
-def norm(v: np.ndarray) -> float:
-    """|v| of a small 1-D vector: what np.linalg.norm computes (sqrt of v.v), without its
-    dispatch (several microseconds, every cycle)."""
-    return math.sqrt(v.dot(v))
 
 
 def attitude_error(rotation: np.ndarray, desired: np.ndarray) -> np.ndarray:

@@ -24,6 +24,7 @@ import numpy as np
 from flexair.description import Description, rpy_matrix
 from flexair.errors import LoopClosureError
 from flexair.model.kinematics import KinematicModel, Poses, ancestors, forward_kinematics
+from flexair.model.small_vectors import norm
 
 POSITION_TOLERANCE_M = 1e-7  # 0.1 um: far inside the 0.1 mm the model promises
 ANGLE_TOLERANCE_RAD = 1e-7
@@ -154,7 +155,11 @@ def closure_jacobian(loop: LoopStructure, poses: Poses) -> np.ndarray:
     if loop.planar:  # axes are +-z: a x r = (-a_z r_y, a_z r_x)
         lever = point - origins
         turn = axes[:, 2] * loop.tip_side
-        return np.vstack([-turn * lever[:, 1], turn * lever[:, 0], turn])
+        jacobian = np.empty((3, len(turn)))  # rows filled in place (np.vstack: 3x the cost)
+        jacobian[0] = -turn * lever[:, 1]
+        jacobian[1] = turn * lever[:, 0]
+        jacobian[2] = turn
+        return jacobian
     linear = _cross(axes, point - origins) * loop.tip_side[:, None]
     angular = axes * loop.tip_side[:, None]
     if loop.planar:
@@ -194,7 +199,7 @@ def _solve(matrix: np.ndarray, rhs: np.ndarray) -> np.ndarray:
 
 def _errors(loop: LoopStructure, residual: np.ndarray) -> tuple[float, float]:
     split = 2 if loop.planar else 3
-    return float(np.linalg.norm(residual[:split])), float(np.linalg.norm(residual[split:]))
+    return float(norm(residual[:split])), float(norm(residual[split:]))
 
 
 def _projected_sqp(
@@ -216,12 +221,12 @@ def _projected_sqp(
         multiplier = np.linalg.lstsq(weighted @ jacobian.T, jacobian @ v - residual,
                                      rcond=1e-10)[0]
         step = inverse_stiffness * (jacobian.T @ multiplier) - v
-        merit = float(np.linalg.norm(residual))
+        merit = float(norm(residual))
         for _ in range(10):
             q[loop.joints] = v + step
             forward_kinematics(model, q, poses)
             new_residual = closure_residual(loop, poses)
-            if np.linalg.norm(new_residual) <= max(merit, 1e-12) * 1.0001:
+            if norm(new_residual) <= max(merit, 1e-12) * 1.0001:
                 break
             step = step / 2
         residual = new_residual
@@ -248,8 +253,8 @@ def _newton(
     m = len(residual)
     for iteration in range(1, MAX_ITERATIONS + 1):
         stationarity = K @ v - jacobian.T @ mu
-        position_error = float(np.linalg.norm(residual[:2] if loop.planar else residual[:3]))
-        angle_error = float(np.linalg.norm(residual[2:] if loop.planar else residual[3:]))
+        position_error = float(norm(residual[:2] if loop.planar else residual[:3]))
+        angle_error = float(norm(residual[2:] if loop.planar else residual[3:]))
         if (
             position_error < POSITION_TOLERANCE_M
             and angle_error < ANGLE_TOLERANCE_RAD
@@ -264,7 +269,7 @@ def _newton(
         rhs = -np.concatenate([stationarity, residual])
         solution = _solve(kkt, rhs)
         step, dmu = solution[:n], solution[n:]
-        merit = np.linalg.norm(np.concatenate([stationarity, residual]))
+        merit = norm(np.concatenate([stationarity, residual]))
         scale = 1.0
         for _ in range(10):  # backtrack on the KKT residual norm
             q[loop.joints] = v + scale * step
@@ -272,15 +277,15 @@ def _newton(
             new_residual = closure_residual(loop, poses)
             new_jacobian = closure_jacobian(loop, poses)
             new_mu = mu + scale * dmu
-            new_merit = np.linalg.norm(
+            new_merit = norm(
                 np.concatenate([K @ q[loop.joints] - new_jacobian.T @ new_mu, new_residual])
             )
             if new_merit < merit * (1 - 1e-4 * scale) or merit < 1e-10:
                 break
             scale /= 2
         v, mu, residual, jacobian = q[loop.joints].copy(), new_mu, new_residual, new_jacobian
-    position_error = float(np.linalg.norm(residual[:2] if loop.planar else residual[:3]))
-    angle_error = float(np.linalg.norm(residual[2:] if loop.planar else residual[3:]))
+    position_error = float(norm(residual[:2] if loop.planar else residual[:3]))
+    angle_error = float(norm(residual[2:] if loop.planar else residual[3:]))
     return ClosureResult(position_error, angle_error, MAX_ITERATIONS, False)
 
 
