@@ -65,9 +65,11 @@ class _Messages:
 
 
 def write_bag(log: FlightLog, path: Path, style: str = "flexair", ros_version: int = 2,
-              storage: str = "sqlite3") -> Path:
+              storage: str = "sqlite3", jitter_s: float = 0.0) -> Path:
     """``style``: ``flexair`` (the node's topics, JointState thrust) or ``jsk`` (the authors'
-    topics and spinal/FourAxisCommand); ``storage``: ``sqlite3`` or ``mcap`` (ROS 2)."""
+    topics and spinal/FourAxisCommand); ``storage``: ``sqlite3`` or ``mcap`` (ROS 2);
+    ``jitter_s``: each message's time off its sample time by up to this much (a real clock)."""
+    rng = np.random.default_rng(0)
     m = _Messages(ros_version)
     a = log.arrays()
     names = list(log.meta["thrusters"])
@@ -94,7 +96,7 @@ def write_bag(log: FlightLog, path: Path, style: str = "flexair", ros_version: i
         connections = {topic: writer.add_connection(topic, msgtype, typestore=m.store)
                        for topic, msgtype in topics.items()}
         for k, t in enumerate(a["t"]):
-            stamp = EPOCH_NS + round(float(t) * 1e9)
+            stamp = EPOCH_NS + round((float(t) + jitter_s * rng.uniform(-1, 1)) * 1e9)
             rotation = a["rotation_true"][k].reshape(3, 3)
             yaw = float(np.arctan2(rotation[1, 0], rotation[0, 0]))
             if style == "flexair":

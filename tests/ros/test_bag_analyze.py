@@ -107,3 +107,32 @@ def test_mapping_errors_are_one_line(bags, cli, capsys, tmp_path):
     assert "/nope, not in the bag" in capsys.readouterr().err
     with pytest.raises(Exception, match="unknown key"):
         parse_mapping('name = "x"\ncolour = 1\n')
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("style, version, storage", [("jsk", 1, None), ("flexair", 2, "mcap")])
+def test_an_oscillation_injected_into_a_real_hover_is_recovered_from_a_jittery_bag(
+        style, version, storage, loop_description, tmp_path, cli, capsys):
+    from flexair.control import ControllerSettings
+    from flexair.sim.runner import RunSettings, run
+    from flexair.sim.scenario import builtin_scenarios
+
+    scenario = builtin_scenarios("loop-link")["hover"].with_duration(5.0)
+    settings = RunSettings(controller=ControllerSettings.from_description(loop_description))
+    log = run(loop_description, scenario, settings).log
+    t = log.array("t")
+    five = log.meta["thrusters"].index("thrust5")
+    wave = np.sin(2 * np.pi * 3.7 * t + 0.4)  # 3.7 Hz: not on a bin, not whole cycles
+    for k, thrust in enumerate(log.columns["thrust_cmd"]):
+        thrust[five] += 0.3 * wave[k]
+        log.columns["psi_roll_true"][k] = log.columns["psi_roll_true"][k] + 0.01 * wave[k]
+    bag = write_bag(log, tmp_path / ("f.bag" if version == 1 else "f"), style, version,
+                    storage or "sqlite3", jitter_s=0.0005)
+    assert cli(["analyze", str(bag), "--window", "0.5", "5", "--json"]) == 0
+    result = json.loads(capsys.readouterr().out)
+    assert result["resampled"]  # the bag's clock jitters: resampled to a uniform one
+    signals = result["signals"]
+    for name, amplitude in (("lambda5", 0.3), ("psi_roll", 0.01)):
+        # the hover alone peaks below 0.006 N / 1e-4 rad elsewhere; the injected wave dominates
+        assert signals[name]["peak_frequency_hz"] == pytest.approx(3.7, abs=0.05)
+        assert signals[name]["peak_amplitude"] == pytest.approx(amplitude, rel=0.05)

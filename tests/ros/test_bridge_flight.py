@@ -4,6 +4,7 @@ import json
 import subprocess
 import sys
 
+import numpy as np
 import pytest
 
 pytest.importorskip("zenoh")
@@ -55,3 +56,77 @@ def test_bad_endpoints_and_bounds_are_one_line_errors(cli, capsys):
     assert "--port 0" in capsys.readouterr().err
     assert cli(["serve", "loop-link", "--connect", "nonsense", "--duration", "1"]) == 2
     assert "endpoint" in capsys.readouterr().err
+
+
+@pytest.mark.slow
+def test_a_bag_recorded_off_the_wire_gives_the_bridged_flights_peaks(loop_description, tmp_path):
+    """What `ros2 bag record` would store (the raw CDR samples of the mapped topics), written
+    with rosbags, analysed with the `flexair` mapping: the same lambda5 peak as the flight's own
+    log, and the psi_roll of the motion-capture samples the flight logged."""
+    import time
+
+    from rosbags.rosbag2 import Writer
+
+    from flexair.io.flight import analyse_flight
+    from flexair.ros import messages as msg
+    from flexair.ros.bag import read_bag
+    from flexair.ros.benchmark import free_loopback_port, serve_command
+    from flexair.ros.bridge import fly_bridged
+    from flexair.ros.mapping import load_mapping
+    from flexair.ros.types import typestore
+    from flexair.ros.zenoh_link import RosNode, loopback, open_session
+
+    plant_port, recorder_port = free_loopback_port(), free_loopback_port()
+    scenario = builtin_scenarios("loop-link")["hover"].with_duration(5.0)
+    settings = RunSettings(controller=ControllerSettings.from_description(loop_description))
+    recorder = open_session(listen=[loopback(recorder_port)], connect=[loopback(plant_port)])
+    mapping = load_mapping("flexair")
+    topics = {t.name: t for t in msg.interface("/flexair").values() if t.name in mapping.topics}
+    samples = []
+    node = RosNode(recorder, "recorder", "/flexair")
+    for topic in topics.values():
+        recorder.declare_subscriber(node.keyexpr(topic), lambda s, name=topic.name: samples.append(
+            (name, time.time_ns(), s.payload.to_bytes())))
+    command = serve_command("loop-link", settings.controller, plant_port, 120)
+    at = command.index("--port")
+    command[at:at + 2] = ["--connect", loopback(plant_port), "--connect", loopback(recorder_port)]
+    server = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        # lockstep (a generous deadline): every command applied is the one the node published
+        result, bridge = fly_bridged(loop_description, scenario, settings,
+                                     listen=(loopback(plant_port),), realtime=False,
+                                     deadline_s=2.0)
+        server.communicate(timeout=130)
+    finally:
+        if server.poll() is None:
+            server.kill()
+            server.wait(timeout=10)
+        node.close()
+        recorder.close()
+    assert result.status == "ok", result.reason
+    assert bridge["deadline_misses"] == 0 and not np.any(result.log.array("bridge_missed") == 1)
+    store = typestore(2)
+    with Writer(tmp_path / "recorded", version=9) as writer:
+        connections = {name: writer.add_connection(name, topic.msgtype, typestore=store)
+                       for name, topic in topics.items()}
+        for name, received_ns, payload in samples:
+            writer.write(connections[name], received_ns, payload)
+    log = result.log
+    thrusters = log.meta["thrusters"]
+    # the bag's clock starts at the first command (the estimator needs two cycles first)
+    first = float(log.array("t")[log.array("alloc_status") != -1][0])
+    recorded = read_bag(tmp_path / "recorded", mapping)
+    flown = log.array("t") >= first - 1e-9
+    bag_t = recorded.array("t")
+    np.testing.assert_allclose(bag_t + first, log.array("t")[flown], atol=1e-9)
+    np.testing.assert_array_equal(recorded.array("lambda5"),
+                                  log.array("thrust_cmd")[flown, thrusters.index("thrust5")])
+    np.testing.assert_allclose(recorded.array("psi_roll_true"),
+                               log.array("psi_roll_mocap")[flown], atol=1e-12)
+    from_bag = analyse_flight(recorded, window=(1.0 - first, 5.0 - first))
+    log.columns["psi_roll_true"] = log.columns["psi_roll_mocap"]  # what the mocap topic carried
+    from_log = analyse_flight(log, window=(1.0, 5.0))
+    for name in ("lambda5", "psi_roll"):
+        ours, theirs = from_bag["signals"][name], from_log["signals"][name]
+        assert ours["peak_frequency_hz"] == pytest.approx(theirs["peak_frequency_hz"], rel=1e-9)
+        assert ours["peak_amplitude"] == pytest.approx(theirs["peak_amplitude"], rel=1e-9)

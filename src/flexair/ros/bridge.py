@@ -12,8 +12,10 @@ failure checks and log as an in-process flight), with two substitutions made thr
   state was published acts only after ``ceil(L / dt)`` physics steps; until then the previous
   command acts. So the latency of the link is in the flight, not only in the statistics.
 
-With ``realtime`` the cycles are paced at the control rate on the wall clock (a real 200 Hz
-loop); without, the plant runs as fast as the loop allows.
+The log gets two more columns: ``bridge_missed`` (1 when the cycle's command missed its
+deadline and the previous one was held, 0 when it arrived in time, -1 before the first command)
+and ``bridge_latency_s``. With ``realtime`` the cycles are paced at the control rate on the wall
+clock (a real 200 Hz loop); without, the plant runs as fast as the loop allows.
 """
 
 from __future__ import annotations
@@ -40,6 +42,7 @@ STARTUP_S = 5.0  # the first command may take this long (the controller builds i
 class BridgeStats:
     latencies_s: list = field(default_factory=list)  # state published -> its command received
     cycles: int = 0
+    this_cycle: tuple[float, float] = (-1.0, float("nan"))  # (missed: 1/0, -1 no step; latency)
     deadline_misses: int = 0
     remote: dict = field(default_factory=dict)  # the node's last status values
 
@@ -179,6 +182,7 @@ class RemoteController:
             last = self._last
         if reply is None:
             self.stats.deadline_misses += 1
+            self.stats.this_cycle = (1.0, float("nan"))
             self.plant.pending_latency_s = 0.0
             if last is None:
                 raise FlexairError("the controller did not answer the first state within "
@@ -186,6 +190,7 @@ class RemoteController:
             return last
         latency = reply[0] - sent
         self.stats.latencies_s.append(latency)
+        self.stats.this_cycle = (0.0, latency)
         self.plant.pending_latency_s = latency
         if not self._checked:
             self._check_settings()
@@ -223,7 +228,13 @@ def fly_bridged(description: Description, scenario: Scenario, settings: RunSetti
                 if delay > 0:
                     time.sleep(delay)
 
-        hooks = RunHooks(wrap_plant=wrap, before_cycle=before_cycle)
+        def after_cycle(context: CycleContext) -> None:
+            # per cycle, beside the flight's columns: was the command late, how late was it
+            missed, latency = stats.this_cycle
+            context.log.append(bridge_missed=missed, bridge_latency_s=latency)
+            stats.this_cycle = (-1.0, float("nan"))
+
+        hooks = RunHooks(wrap_plant=wrap, before_cycle=before_cycle, after_cycle=after_cycle)
         result = run(description, scenario, settings, out_dir=out_dir, progress=progress,
                      hooks=hooks)
     finally:
