@@ -15,7 +15,8 @@ failure checks and log as an in-process flight), with two substitutions made thr
 The log gets two more columns: ``bridge_missed`` (1 when the cycle's command missed its
 deadline and the previous one was held, 0 when it arrived in time, -1 before the first command)
 and ``bridge_latency_s``. With ``realtime`` the cycles are paced at the control rate on the wall
-clock (a real 200 Hz loop); without, the plant runs as fast as the loop allows.
+clock (a real 200 Hz loop; cycles behind the clock are caught up); without, the plant runs as
+fast as the loop allows.
 """
 
 from __future__ import annotations

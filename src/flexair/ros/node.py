@@ -1,7 +1,8 @@
 """``flexair serve``: the Controller as a ROS 2 node over Zenoh (topics: ``flexair.ros.messages``).
 
 One control cycle per received Odometry (the estimator's rate is the loop's rate): the latest
-joint states and setpoint, and thrust5's motion-capture pose if it carries the same stamp, go to
+joint states and setpoint (until one arrives: the CoG held where the first state puts it), and
+thrust5's motion-capture pose if it carries the same stamp, go to
 ``Controller.step``; the status (with the loop's timing) and then the command are published.
 The cycle runs on Zenoh's receiving thread, so nothing queues between a state and its command.
 
@@ -23,7 +24,7 @@ import numpy as np
 
 from flexair.control import Controller, ControllerSettings, Setpoint, StateEstimate
 from flexair.description import Description
-from flexair.model import MeasuredThrusterPose
+from flexair.model import MeasuredThrusterPose, ModelState
 from flexair.ros import messages as msg
 from flexair.ros.zenoh_link import RosNode, loopback, open_session
 
@@ -134,7 +135,10 @@ class ControllerNode:
             t, position, rotation, velocity, omega = msg.read_odometry(message)
             with self._lock:
                 joints = dict(self._joints)
-                setpoint = self._setpoint or Setpoint(position_m=position.copy())
+                if self._setpoint is None:  # none received yet: hold the CoG where it is
+                    cog_base = ModelState(self.controller.model).update(joints).cog_base_m
+                    self._setpoint = Setpoint(position_m=position + rotation @ cog_base)
+                setpoint = self._setpoint
                 measured = None
                 if (self.flexible and self._thrust5 is not None
                         and abs(self._thrust5[0] - t) < 1e-6):

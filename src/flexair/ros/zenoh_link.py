@@ -10,7 +10,8 @@ flexair's topics (``ros2 topic list``/``echo``) and flexair sees its:
 - payload: the CDR bytes ROS 2 serialises (4-byte encapsulation header, little endian);
 - attachment: ``sequence_number`` (int64), ``source_timestamp`` (int64, ns), ``source_gid``
   (16 bytes) in Zenoh's serialisation (little-endian integers, a LEB128 length before the
-  bytes), as rmw_zenoh's ``AttachmentData`` writes it;
+  bytes), as rmw_zenoh's ``AttachmentData`` writes it (its first Zenoh 1.x releases also wrote
+  each field's name before it; ros-z, ZettaScale's implementation, writes the values only);
 - graph: liveliness tokens ``@ros2_lv/<domain>/<zid>/<nid>/<eid>/<NN|MP|MS>/<enclave>/<ns>/
   <node>[/<topic>/<type>/<hash>/<qos>]`` with every '/' inside a part written '%' and an empty
   part written '%'.
