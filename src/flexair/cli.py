@@ -11,6 +11,7 @@ from __future__ import annotations
 import argparse
 import importlib
 import sys
+import typing
 
 from flexair import __version__
 from flexair.errors import FlexairError
@@ -33,6 +34,15 @@ COMMANDS = {
 COMMAND_MODULES = tuple(f"flexair.commands.{name}" for name in COMMANDS)
 
 
+class OneLineParser(argparse.ArgumentParser):
+    """A usage mistake is one line and exit status 2, like every other input error."""
+
+    def error(self, message: str) -> typing.NoReturn:
+        where = self.prog.removeprefix("flexair").strip()
+        self.exit(2, f"flexair: error: {where + ': ' if where else ''}"
+                     f"{' '.join(message.split())} (see --help)\n")
+
+
 def _chosen_command(argv: list[str]) -> str | None:
     """The subcommand named on the command line (the first word that is not an option)."""
     for word in argv:
@@ -43,12 +53,13 @@ def _chosen_command(argv: list[str]) -> str | None:
 
 def build_parser(argv: list[str] | None = None) -> argparse.ArgumentParser:
     """The parser; with ``argv`` only the chosen command's module is imported, else all are."""
-    parser = argparse.ArgumentParser(
+    parser = OneLineParser(
         prog="flexair",
         description="Morphing aerial robots with thruster-integrated flexible links.",
     )
     parser.add_argument("--version", action="version", version=f"flexair {__version__}")
-    subparsers = parser.add_subparsers(dest="command", metavar="COMMAND")
+    subparsers = parser.add_subparsers(dest="command", metavar="COMMAND",
+                                       parser_class=OneLineParser)
     chosen = None if argv is None else _chosen_command(argv)
     for name, summary in COMMANDS.items():
         if argv is None or name == chosen:

@@ -97,3 +97,46 @@ def test_a_zip_that_is_not_npz(tmp_path, capsys):
         archive.writestr("t.npy", b"not an array")
     code, err = _analyze(tmp_path, capsys)
     assert code == 2 and "\n" not in err
+
+
+json_values = st.recursive(
+    st.one_of(st.none(), st.booleans(), st.integers(), st.floats(allow_nan=False),
+              st.text(max_size=4)),
+    lambda inner: st.one_of(st.lists(inner, max_size=4),
+                            st.dictionaries(st.text(max_size=3), inner, max_size=3)),
+    max_leaves=6)
+
+
+def _write_mcap(path, messages: list[tuple[str, dict]]) -> None:
+    from mcap.writer import Writer
+
+    with path.open("wb") as stream:
+        writer = Writer(stream)
+        writer.start()
+        schema = writer.register_schema("x", "jsonschema", b"{}")
+        channels: dict[str, int] = {}
+        for k, (topic, body) in enumerate(messages):
+            if topic not in channels:
+                channels[topic] = writer.register_channel(topic, "json", schema)
+            writer.add_message(channels[topic], log_time=k * 5_000_000,
+                               publish_time=k * 5_000_000, data=json.dumps(body).encode())
+        writer.finish()
+
+
+@settings(max_examples=80, deadline=None,
+          suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(topic=st.sampled_from(["/flexair/thrust5", "/flexair/commands", "/flexair/allocation",
+                              "/flexair/joints", "/flexair/pose", "/flexair/state",
+                              "/flexair/extra"]),
+       field=st.sampled_from(["t", "lambda5", "psi_roll", "thrust_n", "pose", "setpoint",
+                              "measured_rad", "lambda", "wrench", "status", "anything"]),
+       values=st.lists(json_values, min_size=1, max_size=30))
+def test_mcap_payloads_of_the_wrong_shape_give_one_line(tmp_path_factory, capsys, topic,
+                                                        field, values):
+    folder = tmp_path_factory.mktemp("mcap")
+    messages = [("/flexair/thrust5", {"t": k * 0.005, "lambda5": 1.0, "psi_roll": 0.0})
+                for k in range(40)]
+    messages += [(topic, {"t": k * 0.005, field: value}) for k, value in enumerate(values)]
+    _write_mcap(folder / "flight.mcap", messages)
+    code = main(["analyze", str(folder / "flight.mcap"), "--json"])
+    _assert_clean(code, capsys.readouterr().err.strip(), "MCAP (channel payloads)")

@@ -49,7 +49,7 @@ def main(args: argparse.Namespace) -> int:
     names = args.only or everything
     unknown = [n for n in names if n not in everything]
     if unknown:
-        raise FlexairError(f"unknown experiment {unknown[0]!r} (experiments: "
+        raise FlexairError(f"--only {unknown[0]!r}: unknown experiment (experiments: "
                            f"{', '.join(everything)})")
     checked_flag("--seed", checked.seed, args.seed)
     if args.seeds is not None:

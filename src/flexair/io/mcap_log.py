@@ -396,8 +396,14 @@ def read_mcap(path: str | Path) -> FlightLog:
         raise FlexairError(f"{path}: not a readable MCAP file: {error}") from None
     if not series:
         raise FlexairError(f"{path}: none of the channels {', '.join(TOPICS)} is present")
-    meta = _meta(attachments, metadata)
-    columns, names = _columns(series, meta)
+    where = ["attachments"]  # what is being decoded, for the one-line error
+    try:
+        meta = _meta(attachments, metadata)
+        columns, names = _columns(series, meta, where)
+    except (ValueError, TypeError, AttributeError, KeyError, IndexError) as error:
+        problem = " ".join(str(error).split())[:160]
+        raise FlexairError(f"{path}: {where[0]}: payload not as documented "
+                           f"({type(error).__name__}: {problem})") from None
     for key, value in names.items():
         meta.setdefault(key, value)
     meta.setdefault("source", str(path))
@@ -429,13 +435,16 @@ def _clock(s: _Series, origin_ns: int) -> np.ndarray:
     return (np.array(s.ns, dtype=np.int64) - origin_ns) / 1e9
 
 
-def _columns(series: dict[str, _Series], meta: dict) -> tuple[dict[str, np.ndarray], dict]:
+def _columns(series: dict[str, _Series], meta: dict, where: list[str] | None = None
+             ) -> tuple[dict[str, np.ndarray], dict]:
+    where = where if where is not None else [""]
     origin = min(s.ns[0] for s in series.values() if s.ns)
     base_topic = THRUST5 if THRUST5 in series else next(iter(series))
     t = _clock(series[base_topic], origin)
     columns: dict[str, np.ndarray] = {"t": t}
     names: dict[str, list[str]] = {}
     for topic, s in series.items():
+        where[0] = topic
         rows: dict[str, list[np.ndarray]] = {}
         if topic == POSE:
             for body in s.messages:
@@ -450,6 +459,7 @@ def _columns(series: dict[str, _Series], meta: dict) -> tuple[dict[str, np.ndarr
                 for key, value in body.items():
                     if key in ("timestamp", "t"):
                         continue
+                    where[0] = f"{topic}.{key}"
                     rows.setdefault(key, []).append(np.array(
                         np.nan if value is None else value, dtype=float))
         else:
@@ -459,12 +469,14 @@ def _columns(series: dict[str, _Series], meta: dict) -> tuple[dict[str, np.ndarr
             for body in s.messages:
                 for key, field in fields.items():
                     if key in body:
+                        where[0] = f"{topic}.{key}"
                         value, keys = _decode(field, body[key])
                         rows.setdefault(field.column, []).append(value)
                         if keys is not None and field.names:
                             names.setdefault(field.names, keys)
         clock = _clock(s, origin)
         for column, values in rows.items():
+            where[0] = f"{topic} column {column}"
             columns.setdefault(column, _on_clock(np.stack(values), clock, t))
     if "position_true" not in columns and "pose_position" in columns:
         columns["position_true"] = columns["pose_position"]
