@@ -63,7 +63,7 @@ def hostile_values(value: Any) -> list[Any]:
     if isinstance(value, str):
         return [1, [], {}, "", "../up", "/abs/path", "a b", "x\u00e9\u4e2d", "a" * 300]
     if isinstance(value, dict):
-        return ["x", 1, [1]]
+        return ["x", 1, [[1]]]  # not [1]: a range table may legally become a list
     if isinstance(value, list):
         return ["x", {"a": 1}, [[1, 2]], [math.nan]]
     raise TypeError(value)

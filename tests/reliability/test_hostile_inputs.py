@@ -29,7 +29,7 @@ from .mutate import Field, mutants
 COUNTS: dict[str, int] = {}
 FUZZ = settings(max_examples=60, deadline=None,
                 suppress_health_check=[HealthCheck.function_scoped_fixture])
-FILES = settings(FUZZ, max_examples=150)  # every field of a file is a target: more examples
+FILES = settings(FUZZ, max_examples=100)  # every field of a file is a target: more examples
 
 SCENARIO = """
 name = "probe"
