@@ -45,7 +45,7 @@ from flexair.sim.sensors import SensorOptions
 DIRECTION_NAMES = {"horizontal": "in-plane bending", "vertical": "vertical bending",
                    "torsion": "twist"}
 STRUCTURAL_SHARE = 0.25  # flexible-hinge strain energy / kinetic energy of a structural mode
-SHAPE_TOLERANCE_RAD = 0.02  # a trim whose joints / bends are further from target is flagged
+SHAPE_TOLERANCE_RAD = 0.03  # flagged beyond this (the CHOSEN tendon servo droops 2 %)
 MIN_RESPONSE_SAMPLES = 60  # 0.3 s at 200 Hz: the shortest response ERA is given
 
 
