@@ -28,7 +28,7 @@ import math
 
 from flexair.description import Description
 from flexair.description.schema import FlexibleLink
-from flexair.sim.beam_theory import cantilever_bending_frequency_hz
+from flexair.design.dynamics import bending_frequency_hz
 
 # Fraction of the minimum-thrust redistribution let through at the lowest structural mode
 # (|L(2 pi f_1)| ~ f_c / f_1). 0.1 keeps ~90 % of thrust-difference's answer there.
@@ -47,7 +47,7 @@ def lowest_mode_hz(description: Description) -> float | None:
         spring = link.spring
         per_length = link.mass_kg / link.length_m
         for ei in (spring.ei_horizontal_n_m2, spring.ei_vertical_n_m2):
-            frequencies.append(cantilever_bending_frequency_hz(ei, per_length, link.length_m, tip))
+            frequencies.append(bending_frequency_hz(ei, per_length, link.length_m, tip))
     return min(frequencies) if frequencies else None
 
 
