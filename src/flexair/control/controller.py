@@ -20,6 +20,7 @@ import numpy as np
 
 from flexair.allocation import AllocationStructure, Allocator, Objective
 from flexair.allocation.regulation import null_time_constant_s
+from flexair.control.divergence import DivergenceMonitor
 from flexair.control.model_update import ModelUpdate, ModelUpdater
 from flexair.control.pose import MassProperties, PoseController
 from flexair.control.types import Command, Setpoint, StateEstimate
@@ -105,6 +106,7 @@ class Controller:
         self.updater = ModelUpdater(self.state, self.allocator.prepare,
                                     self.settings.model_update)
         self.dt_s = 1.0 / self.settings.rate_hz
+        self.monitor = self._new_monitor()
         self._last_q_time: float | None = None
         self._lambda_prev: np.ndarray | None = None
         self._last_command: Command | None = None
@@ -124,8 +126,13 @@ class Controller:
         """The command of the last cycle (None before the first)."""
         return self._last_command
 
+    def _new_monitor(self) -> DivergenceMonitor:
+        return DivergenceMonitor(self.description, self.model.layout, self.model.total_mass_kg,
+                                 self.settings.rate_hz)
+
     def reset(self) -> None:
         self.pose.reset()
+        self.monitor = self._new_monitor()
         self._last_q_time = None
         self._lambda_prev = None
         self._last_command = None
@@ -199,6 +206,7 @@ class Controller:
         allocation = self.allocator.solve(wrench, prev=self._lambda_prev)
         self._saturated = allocation.status.value == "saturated"
         self._lambda_prev = allocation.lambda_full
+        nullspace_norm = allocation.nullspace_norm
         thrust, gimbal = thrust_commands(self.model.layout, allocation.lambda_full)
         command = Command(
             thrust_n=thrust,
@@ -207,10 +215,11 @@ class Controller:
             wrench=wrench,
             status=allocation.status.value,
             dropped_rows=allocation.dropped_rows,
-            nullspace_norm=allocation.nullspace_norm,
+            nullspace_norm=nullspace_norm,
             q_updated=q_updated,
             model_ok=self._model_ok,
             estimate_ok=True,
+            divergence=self.monitor.update(allocation.lambda_full, nullspace_norm),
         )
         self._last_command = command
         return command

@@ -53,3 +53,6 @@ class Command:
     q_updated: bool  # whether Q was rebuilt this cycle
     model_ok: bool  # False when the last model update failed (e.g. the loop could not close)
     estimate_ok: bool  # False when the estimate had NaN: the previous command was held
+    # bits of control.divergence: 1 null-space component growing, 2 a thrust pinned at a bound,
+    # 4 thrust5 oscillating above the control band (divergence.flag_names gives the names)
+    divergence: int = 0

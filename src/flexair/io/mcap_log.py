@@ -24,7 +24,9 @@ Channels (``{a, b}`` = an object keyed by name, in the log's order; ``xyz`` = ``
 - ``/flexair/allocation`` (``flexair.Allocation``): ``lambda`` {column: N} (the allocator's
   lambda_full, columns like ``rotor1.z``), ``wrench`` {fx fy fz (N), tx ty tz (N m)} commanded,
   ``status`` (0 optimal, 1 saturated, 2 solver failure, 3 invalid input, -1 not flying),
-  ``nullspace_norm``, ``q_updated`` (1 when Q was rebuilt this cycle).
+  ``nullspace_norm``, ``divergence`` (the controller's flags: 1 null space growing, 2 a thrust
+  pinned at a bound, 4 thrust5 oscillating above the control band), ``q_updated`` (1 when Q
+  was rebuilt this cycle).
 - ``/flexair/joints`` (``flexair.Joints``): ``measured_rad`` and ``target_rad`` {joint: rad} for
   the rigid joints; ``bend_true_rad`` and ``bend_target_rad`` {link: rad}, the tendon links'
   total bend (empty objects for a robot without tendon links).
@@ -102,6 +104,7 @@ CHANNELS: dict[str, tuple[str, tuple[Field, ...]]] = {
         Field("wrench_cmd", "wrench", "wrench"),
         Field("alloc_status", "status", "scalar"),
         Field("nullspace_norm", "nullspace_norm", "scalar"),
+        Field("divergence", "divergence", "scalar"),
         Field("q_updated", "q_updated", "scalar"),
     )),
     JOINTS: ("flexair.Joints", (

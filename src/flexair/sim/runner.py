@@ -15,6 +15,8 @@ from pathlib import Path
 
 import numpy as np
 
+from flexair.analysis.allocation import allocation_summary
+from flexair.analysis.summary import jsonable
 from flexair.control import (
     Controller,
     ControllerSettings,
@@ -58,6 +60,7 @@ class RunResult:
     log: FlightLog
     out_dir: Path | None = None
     cpu_time_s: float = float("nan")  # the loop's thread CPU time (wall minus preemption)
+    allocation: dict = field(default_factory=dict)  # analysis.allocation.allocation_summary
 
     def summary(self) -> dict:
         return {
@@ -68,6 +71,7 @@ class RunResult:
             "realtime_factor": self.realtime_factor,
             "max_tilt": self.max_tilt_rad,
             "position_rms": self.position_rms_m,
+            "allocation": self.allocation,
             "out_dir": str(self.out_dir) if self.out_dir else None,
         }
 
@@ -262,6 +266,13 @@ def run(
         wall = time.perf_counter() - wall_start
         result = _finish(log, scenario, status, reason, t, wall)
         result.cpu_time_s = time.thread_time() - cpu_start
+        if len(log.array("t")):
+            try:
+                result.allocation = jsonable(allocation_summary(
+                    log.arrays(), controller.model.layout, settings.controller.rate_hz,
+                    scenario.settle_time_s))
+            except (ValueError, KeyError, IndexError) as error:  # e.g. a hook changed the layout
+                result.allocation = {"error": str(error)}
         log.meta["result"] = {k: v for k, v in result.summary().items() if k != "out_dir"}
         if out_dir is not None:
             log.save(out_dir)
@@ -278,12 +289,12 @@ def _log_cycle(log: FlightLog, t, setpoint, estimate, truth, command, controller
         gimbal = np.zeros(n_thrusters)
         lam = np.zeros(n_columns)
         wrench = np.zeros(6)
-        status, null, q_updated = -1, 0.0, 0
+        status, null, q_updated, divergence = -1, 0.0, 0, 0
     else:
         thrust, gimbal, lam, wrench = (command.thrust_n, command.gimbal_rad, command.lambda_full,
                                        command.wrench)
         status = STATUS_CODES.get(command.status, 9)
-        null, q_updated = command.nullspace_norm, command.q_updated
+        null, q_updated, divergence = command.nullspace_norm, command.q_updated, command.divergence
     u5 = reading.u5_base
     log.append(
         t=t,
@@ -299,6 +310,7 @@ def _log_cycle(log: FlightLog, t, setpoint, estimate, truth, command, controller
         wrench_cmd=wrench,
         alloc_status=status,
         nullspace_norm=null,
+        divergence=divergence,
         q_updated=q_updated,
         joints_measured=reading.joint_angles_rad,
         joints_target=joint_target,
