@@ -58,6 +58,7 @@ from pathlib import Path
 import numpy as np
 
 from flexair.errors import FlexairError
+from flexair.rotations import quaternion_to_rotation, rotation_to_quaternion
 from flexair.sim.log import FlightLog
 
 FORMAT_VERSION = "1"
@@ -195,36 +196,6 @@ def _encode(field: Field, value: np.ndarray, meta: dict) -> object:
         return [_num(v) for v in flat]
     names = _names(meta, field.names, len(flat), field.column)
     return dict(zip(names, map(_num, flat), strict=True))
-
-
-def rotation_to_quaternion(rotation: np.ndarray) -> tuple[float, float, float, float]:
-    """(x, y, z, w) of a rotation matrix (Shepperd's method: stable for every angle)."""
-    r = np.asarray(rotation, dtype=float).reshape(3, 3)
-    trace = np.trace(r)
-    if trace > 0:
-        s = 2.0 * math.sqrt(trace + 1.0)
-        q = ((r[2, 1] - r[1, 2]) / s, (r[0, 2] - r[2, 0]) / s, (r[1, 0] - r[0, 1]) / s, s / 4)
-    else:
-        i = int(np.argmax(np.diag(r)))
-        j, k = (i + 1) % 3, (i + 2) % 3
-        s = 2.0 * math.sqrt(max(1.0 + r[i, i] - r[j, j] - r[k, k], 1e-300))
-        v = [0.0, 0.0, 0.0]
-        v[i] = s / 4
-        v[j] = (r[j, i] + r[i, j]) / s
-        v[k] = (r[k, i] + r[i, k]) / s
-        q = (v[0], v[1], v[2], (r[k, j] - r[j, k]) / s)
-    norm = math.sqrt(sum(c * c for c in q))
-    return tuple(float(c / norm) for c in q)  # type: ignore[return-value]
-
-
-def quaternion_to_rotation(x: float, y: float, z: float, w: float) -> np.ndarray:
-    n = math.sqrt(x * x + y * y + z * z + w * w) or 1.0
-    x, y, z, w = x / n, y / n, z / n, w / n
-    return np.array([
-        [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
-        [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
-        [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
-    ])
 
 
 def _flexible_index(meta: dict) -> int | None:

@@ -18,6 +18,7 @@ import numpy as np
 from flexair.errors import FlexairError
 from flexair.ros.mapping import Mapping
 from flexair.ros.types import require_rosbags, typestore
+from flexair.rotations import quaternion_to_rotation
 from flexair.sim.log import FlightLog
 
 POSE_PATHS = {  # message type -> attribute path of its geometry_msgs/Pose-like part
@@ -160,15 +161,8 @@ def _stamp_ns(message, log_ns: int, stamp: str) -> int:
 
 
 def rotation_of(quaternion_xyzw: np.ndarray) -> np.ndarray:
-    """Rotation matrices (n, 3, 3) of unit quaternions (n, 4) given as x, y, z, w."""
-    q = np.asarray(quaternion_xyzw, dtype=float)
-    q = q / np.linalg.norm(q, axis=-1, keepdims=True)
-    x, y, z, w = q[..., 0], q[..., 1], q[..., 2], q[..., 3]
-    return np.stack([
-        np.stack([1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)], -1),
-        np.stack([2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)], -1),
-        np.stack([2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)], -1),
-    ], -2)
+    """Rotation matrices (n, 3, 3) of quaternions (n, 4) given as x, y, z, w."""
+    return np.stack([quaternion_to_rotation(*q) for q in np.asarray(quaternion_xyzw, float)])
 
 
 def _on_clock(s: _Series, origin_ns: int, t: np.ndarray, angles: bool = False) -> np.ndarray:

@@ -27,10 +27,10 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from scipy.spatial.transform import Rotation
 
 from flexair.ros.types import typestore
 from flexair.ros.zenoh_link import Topic
+from flexair.rotations import axis_rotation, quaternion_to_rotation, rotation_to_quaternion
 
 STATUS_LEVEL = {"optimal": 0, "saturated": 1}  # DiagnosticStatus: 0 OK, 1 WARN, 2 ERROR
 
@@ -74,14 +74,14 @@ def _vector(v, kind: str = "geometry_msgs/msg/Vector3"):
 
 
 def _pose(position, rotation):
-    x, y, z, w = Rotation.from_matrix(np.asarray(rotation, dtype=float)).as_quat()
+    x, y, z, w = rotation_to_quaternion(rotation)
     return _types()["geometry_msgs/msg/Pose"](
         position=_vector(position, "geometry_msgs/msg/Point"),
         orientation=_types()["geometry_msgs/msg/Quaternion"](x=x, y=y, z=z, w=w))
 
 
 def rotation_of(q) -> np.ndarray:
-    return Rotation.from_quat([q.x, q.y, q.z, q.w]).as_matrix()
+    return quaternion_to_rotation(q.x, q.y, q.z, q.w)
 
 
 def xyz(v) -> np.ndarray:
@@ -91,18 +91,6 @@ def xyz(v) -> np.ndarray:
 def pose_stamped(t: float, position, rotation, frame: str = "world"):
     return _types()["geometry_msgs/msg/PoseStamped"](header=header(t, frame),
                                                       pose=_pose(position, rotation))
-
-
-def axis_rotation(axis) -> np.ndarray:
-    """A rotation whose z axis is ``axis`` (the smallest one from z): u5 as an orientation."""
-    a = np.asarray(axis, dtype=float)
-    a = a / np.linalg.norm(a)
-    z = np.array([0.0, 0.0, 1.0])
-    v = np.cross(z, a)
-    s, c = np.linalg.norm(v), float(np.dot(z, a))
-    if s < 1e-12:
-        return np.eye(3) if c > 0 else np.diag([1.0, -1.0, -1.0])
-    return Rotation.from_rotvec(v / s * math.atan2(s, c)).as_matrix()
 
 
 def odometry(t: float, position, rotation, velocity_world, angular_velocity_base,
