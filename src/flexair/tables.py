@@ -7,6 +7,7 @@ format and CLI flag); a reader only says which field it reads and whether it is 
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Callable
 from pathlib import Path
@@ -16,6 +17,14 @@ from flexair import checked
 from flexair.errors import DescriptionError
 
 T = TypeVar("T")
+
+
+def field_default(cls: type, name: str) -> Any:
+    """The default a dataclass declares for ``name``: defaults live on the dataclasses."""
+    for item in dataclasses.fields(cls):
+        if item.name == name and item.default is not dataclasses.MISSING:
+            return item.default
+    raise KeyError(f"{cls.__name__}.{name} has no default")
 
 
 class TableReader:

@@ -7,6 +7,7 @@ is wrong, e.g. ``robot.toml: thrusters[2].link: no link named 'link9'``.
 from __future__ import annotations
 
 import math
+from dataclasses import fields
 from pathlib import Path
 from typing import Any
 
@@ -25,9 +26,10 @@ from flexair.description.schema import (
     Thruster,
 )
 from flexair.description.sim_settings import check_sim_table
-from flexair.tables import TableReader
+from flexair.tables import TableReader, field_default
 
 ROBOTS_DIR = Path(__file__).parent / "robots"
+OBJECTIVES = ("thrust", "thrust-difference", "regulated-difference")
 MAX_SEGMENTS = checked.MAX_SEGMENTS
 MAX_MAGNITUDE = checked.MAX_MAGNITUDE
 
@@ -80,8 +82,10 @@ class RobotReader(TableReader):
         )
         length = self.number(data, "length_m", path, positive=True)
         mass = self.number(data, "mass_kg", path, positive=True)
-        width = self.number(data, "width_m", path, 0.04, positive=True)
-        height = self.number(data, "height_m", path, 0.03, positive=True)
+        width = self.number(data, "width_m", path, field_default(RigidLink, "width_m"),
+                            positive=True)
+        height = self.number(data, "height_m", path, field_default(RigidLink, "height_m"),
+                             positive=True)
         box = (
             mass * (width**2 + height**2) / 12,
             mass * (length**2 + height**2) / 12,
@@ -135,8 +139,10 @@ class RobotReader(TableReader):
             model_segments=segments,
             sim_segments=self.integer(data, "sim_segments", path, 8),
             joint_names=tuple(names),
-            width_m=self.number(data, "width_m", path, 0.03, positive=True),
-            height_m=self.number(data, "height_m", path, 0.02, positive=True),
+            width_m=self.number(data, "width_m", path, field_default(FlexibleLink, "width_m"),
+                                positive=True),
+            height_m=self.number(data, "height_m", path, field_default(FlexibleLink, "height_m"),
+                                 positive=True),
         )
 
     def spring(self, data: Any, path: str) -> LeafSpring:
@@ -154,7 +160,8 @@ class RobotReader(TableReader):
                 "note",
             },
         )
-        damping = self.number(data, "damping_ratio", path, 0.02, non_negative=True)
+        damping = self.number(data, "damping_ratio", path,
+                              field_default(LeafSpring, "damping_ratio"), non_negative=True)
         if "design" in data:
             design = self.string(data, "design", path)
             stiffness = _design_stiffness(design, self, f"{path}.design")
@@ -199,7 +206,7 @@ class RobotReader(TableReader):
         upper = self.number(data, "upper_rad", path, math.pi if not revolute else None)
         if lower > upper:
             raise self.fail(f"{path}.lower_rad", f"lower bound {lower} is above upper {upper}")
-        initial = self.number(data, "initial_rad", path, 0.0)
+        initial = self.number(data, "initial_rad", path, field_default(Joint, "initial_rad"))
         if revolute and not lower <= initial <= upper:
             raise self.fail(f"{path}.initial_rad", f"{initial} is outside [{lower}, {upper}]")
         return Joint(
@@ -212,8 +219,10 @@ class RobotReader(TableReader):
             axis=self.vector(data, "axis", path, (0.0, 0.0, 1.0), unit=True),
             lower_rad=lower,
             upper_rad=upper,
-            max_speed_rad_s=self.number(data, "max_speed_rad_s", path, 1.0, positive=True),
-            max_torque_n_m=self.number(data, "max_torque_n_m", path, 10.0, positive=True),
+            max_speed_rad_s=self.number(data, "max_speed_rad_s", path,
+                                        field_default(Joint, "max_speed_rad_s"), positive=True),
+            max_torque_n_m=self.number(data, "max_torque_n_m", path,
+                                       field_default(Joint, "max_torque_n_m"), positive=True),
             initial_rad=initial,
         )
 
@@ -264,7 +273,9 @@ class RobotReader(TableReader):
             sigma_m=self.number(data, "sigma_m", path),
             thrust_min_n=low,
             thrust_max_n=high,
-            time_constant_s=self.number(data, "time_constant_s", path, 0.025, positive=True),
+            time_constant_s=self.number(data, "time_constant_s", path,
+                                        field_default(Thruster, "time_constant_s"),
+                                        positive=True),
         )
 
     def point_mass(self, data: dict, path: str) -> PointMass:
@@ -286,102 +297,48 @@ class RobotReader(TableReader):
             winding=self.integer(data, "winding", "loop", 1, low=-3, high=3),
         )
 
-    def gains(self, data: dict, key: str, default: tuple[float, float, float, float]) -> PidGains:
+    def gains(self, data: dict, key: str, default: PidGains) -> PidGains:
         path = f"control.{key}"
         if key not in data:
-            return PidGains(*default)
-        table = self.table(data[key], path, {"p", "i", "d", "integral_limit"})
-        return PidGains(
-            p=self.number(table, "p", path, default[0], non_negative=True),
-            i=self.number(table, "i", path, default[1], non_negative=True),
-            d=self.number(table, "d", path, default[2], non_negative=True),
-            integral_limit=self.number(
-                table, "integral_limit", path, default[3], non_negative=True
-            ),
-        )
+            return default
+        table = self.table(data[key], path, {f.name for f in fields(PidGains)})
+        return PidGains(**{f.name: self.number(table, f.name, path, getattr(default, f.name),
+                                               non_negative=True) for f in fields(PidGains)})
 
     def control(self, data: Any) -> ControlSettings:
-        data = self.table(
-            data or {},
-            "control",
-            {
-                "rate_hz",
-                "q_rate_hz",
-                "objective",
-                "weight_z",
-                "weight_y",
-                "xy",
-                "z",
-                "roll_pitch",
-                "yaw",
-                "max_tilt_command_rad",
-                "note",
-            },
-        )
-        rate = self.number(data, "rate_hz", "control", 200.0, positive=True)
-        q_rate = self.number(data, "q_rate_hz", "control", 20.0, positive=True)
-        if q_rate > rate:
-            raise self.fail("control.q_rate_hz", f"{q_rate} Hz is above the control rate {rate}")
-        return ControlSettings(
-            rate_hz=rate,
-            q_rate_hz=q_rate,
-            objective=self.string(
-                data,
-                "objective",
-                "control",
-                "regulated-difference",
-                choices=("thrust", "thrust-difference", "regulated-difference"),
-            ),
-            weight_z=self.number(data, "weight_z", "control", 1.0, positive=True),
-            weight_y=self.number(data, "weight_y", "control", 10.0, positive=True),
-            xy=self.gains(data, "xy", (3.0, 1.0, 2.0, 2.0)),
-            z=self.gains(data, "z", (5.0, 1.5, 2.5, 3.0)),
-            roll_pitch=self.gains(data, "roll_pitch", (20.0, 1.0, 8.0, 2.0)),
-            yaw=self.gains(data, "yaw", (4.0, 2.0, 1.0, 1.0)),
-            max_tilt_command_rad=self.number(
-                data, "max_tilt_command_rad", "control", 0.3, positive=True
-            ),
-        )
+        """``[control]``: field names and defaults from ``ControlSettings``."""
+        names = [f.name for f in fields(ControlSettings)]  # in order: the first error is stable
+        data = self.table(data or {}, "control", {*names, "note"})
+        default = ControlSettings()
+        values: dict[str, Any] = {}
+        for name in names:
+            value = getattr(default, name)
+            if isinstance(value, PidGains):
+                values[name] = self.gains(data, name, value)
+            elif name == "objective":
+                values[name] = self.string(data, name, "control", value, choices=OBJECTIVES)
+            else:
+                values[name] = self.number(data, name, "control", value, positive=True)
+        if values["q_rate_hz"] > values["rate_hz"]:
+            raise self.fail("control.q_rate_hz", f"{values['q_rate_hz']} Hz is above the "
+                            f"control rate {values['rate_hz']}")
+        return ControlSettings(**values)
 
     def sensors(self, data: Any) -> SensorSettings:
-        data = self.table(
-            data or {},
-            "sensors",
-            {
-                "mocap_rate_hz",
-                "mocap_latency_s",
-                "mocap_position_noise_m",
-                "mocap_angle_noise_rad",
-                "imu_rate_hz",
-                "gyro_noise_rad_s",
-                "accel_noise_m_s2",
-                "encoder_counts_per_rev",
-                "note",
-            },
-        )
-        return SensorSettings(
-            mocap_rate_hz=self.number(data, "mocap_rate_hz", "sensors", 100.0, positive=True),
-            mocap_latency_s=self.number(
-                data, "mocap_latency_s", "sensors", 0.01, non_negative=True
-            ),
-            mocap_position_noise_m=self.number(
-                data, "mocap_position_noise_m", "sensors", 5e-4, non_negative=True
-            ),
-            mocap_angle_noise_rad=self.number(
-                data, "mocap_angle_noise_rad", "sensors", 2e-3, non_negative=True
-            ),
-            imu_rate_hz=self.number(data, "imu_rate_hz", "sensors", 1000.0, positive=True),
-            gyro_noise_rad_s=self.number(
-                data, "gyro_noise_rad_s", "sensors", 0.005, non_negative=True
-            ),
-            accel_noise_m_s2=self.number(
-                data, "accel_noise_m_s2", "sensors", 0.05, non_negative=True
-            ),
-            encoder_counts_per_rev=self.integer(
-                data, "encoder_counts_per_rev", "sensors", 4096, low=1,
-                high=checked.MAX_ENCODER_COUNTS
-            ),
-        )
+        """``[sensors]``: field names and defaults from ``SensorSettings`` (rates > 0)."""
+        names = [f.name for f in fields(SensorSettings)]
+        data = self.table(data or {}, "sensors", {*names, "note"})
+        default = SensorSettings()
+        values: dict[str, Any] = {}
+        for name in names:
+            value = getattr(default, name)
+            if isinstance(value, int):
+                values[name] = self.integer(data, name, "sensors", value, low=1,
+                                            high=checked.MAX_ENCODER_COUNTS)
+            else:
+                values[name] = self.number(data, name, "sensors", value,
+                                           positive=name.endswith("_hz"), non_negative=True)
+        return SensorSettings(**values)
 
     # -- the whole file ----------------------------------------------------------------------
     def description(self, data: dict, text: str) -> Description:

@@ -27,8 +27,8 @@ class RigidLink:
     mass_kg: float
     com_m: Vector3
     inertia_kg_m2: Vector3  # principal moments about the link's CoM, axes of the link frame
-    width_m: float
-    height_m: float
+    width_m: float = 0.04
+    height_m: float = 0.03
 
 
 @dataclass(frozen=True)
@@ -39,7 +39,7 @@ class LeafSpring:
     ei_horizontal_n_m2: float  # resists horizontal (morphing) bending: soft
     ei_vertical_n_m2: float  # resists vertical bending: stiff
     gj_n_m2: float  # torsion about the link axis
-    damping_ratio: float  # structural damping of the first modes, used by the simulator
+    damping_ratio: float = 0.02  # structural damping of the first modes, used by the simulator
 
 
 @dataclass(frozen=True)
@@ -59,8 +59,8 @@ class FlexibleLink:
     model_segments: int
     sim_segments: int
     joint_names: tuple[str, ...]  # one per model segment
-    width_m: float
-    height_m: float
+    width_m: float = 0.03
+    height_m: float = 0.02
 
 
 Link = RigidLink | FlexibleLink
@@ -79,9 +79,9 @@ class Joint:
     axis: Vector3
     lower_rad: float
     upper_rad: float
-    max_speed_rad_s: float
-    max_torque_n_m: float
-    initial_rad: float  # the hover shape
+    max_speed_rad_s: float = 1.0
+    max_torque_n_m: float = 10.0
+    initial_rad: float = 0.0  # the hover shape
 
 
 @dataclass(frozen=True)
@@ -103,7 +103,7 @@ class Thruster:
     sigma_m: float
     thrust_min_n: float
     thrust_max_n: float
-    time_constant_s: float
+    time_constant_s: float = 0.025
 
     def __post_init__(self) -> None:
         # here rather than in the loader, so a sweep's edit is held to the robot file's rule
@@ -147,30 +147,33 @@ class PidGains:
 
 @dataclass(frozen=True)
 class ControlSettings:
-    rate_hz: float
-    q_rate_hz: float
-    objective: str  # "thrust" | "thrust-difference" | "regulated-difference"
-    weight_z: float
-    weight_y: float
-    xy: PidGains
-    z: PidGains
-    roll_pitch: PidGains
-    yaw: PidGains
-    max_tilt_command_rad: (
-        float  # under-actuated robots: bound on the attitude used to move sideways
-    )
+    """The robot file's ``[control]`` table; every field has its default here."""
+
+    rate_hz: float = 200.0
+    q_rate_hz: float = 20.0
+    objective: str = "regulated-difference"  # "thrust" | "thrust-difference" | "regulated-..."
+    weight_z: float = 1.0
+    weight_y: float = 10.0
+    xy: PidGains = PidGains(3.0, 1.0, 2.0, 2.0)
+    z: PidGains = PidGains(5.0, 1.5, 2.5, 3.0)
+    roll_pitch: PidGains = PidGains(20.0, 1.0, 8.0, 2.0)
+    yaw: PidGains = PidGains(4.0, 2.0, 1.0, 1.0)
+    # under-actuated robots: bound on the attitude used to move sideways
+    max_tilt_command_rad: float = 0.3
 
 
 @dataclass(frozen=True)
 class SensorSettings:
-    mocap_rate_hz: float
-    mocap_latency_s: float
-    mocap_position_noise_m: float
-    mocap_angle_noise_rad: float
-    imu_rate_hz: float
-    gyro_noise_rad_s: float
-    accel_noise_m_s2: float
-    encoder_counts_per_rev: int
+    """The robot file's ``[sensors]`` table; every field has its default here (rates > 0)."""
+
+    mocap_rate_hz: float = 100.0
+    mocap_latency_s: float = 0.01
+    mocap_position_noise_m: float = 5e-4
+    mocap_angle_noise_rad: float = 2e-3
+    imu_rate_hz: float = 1000.0
+    gyro_noise_rad_s: float = 0.005
+    accel_noise_m_s2: float = 0.05
+    encoder_counts_per_rev: int = 4096
 
 
 @dataclass(frozen=True)
