@@ -43,3 +43,33 @@ def test_each_state_gives_a_bounded_command_and_a_status_even_a_nan_one(loop_des
     finally:
         node.close()
         session.close()
+
+
+def test_the_timer_trigger_steps_with_the_latest_fresh_state_and_skips_stale_ones(
+        loop_description):
+    import time
+
+    session = open_session()
+    settings = ControllerSettings.from_description(loop_description)
+    node = ControllerNode(loop_description, settings, session, trigger="timer")
+    sent = []
+    node._command_pub.put = lambda m: sent.append(round(msg.seconds(m.header.stamp), 6))
+    node._status_pub.put = lambda m: None
+    try:
+        fed = [round(0.005 * k, 6) for k in range(40)]
+        for t in fed:  # 40 states, one every ~5 ms (bounded: 40 x 5 ms)
+            node._on_odometry(msg.odometry(t, [0.0, 0.0, 1.0], np.eye(3), np.zeros(3),
+                                           np.zeros(3)), b"")
+            time.sleep(0.005)
+        end = time.perf_counter() + 5.0
+        while node.stale_ticks == 0 and time.perf_counter() < end:  # no more states: stale
+            time.sleep(0.01)
+    finally:
+        node.close()
+        session.close()
+    assert node.error is None and sent and set(sent) <= set(fed)
+    assert sent == sorted(sent)  # never an older state after a newer one
+    assert node.stale_ticks > 0
+    count = len(sent)
+    time.sleep(0.05)
+    assert len(sent) == count  # closed: no more commands

@@ -49,6 +49,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--q-rate", type=float, default=None, metavar="HZ",
                         help="Q update rate (default: the robot's; 0 = every control cycle)")
     add_zenoh_arguments(parser, "connect to")
+    parser.add_argument("--trigger", choices=("state", "timer"), default="state",
+                        help="one cycle per received odometry (state, default) or every control "
+                        "period with the latest odometry (timer)")
     parser.add_argument("--max-cycles", type=int, default=None,
                         help="stop after this many control cycles")
     parser.add_argument("--duration", type=float, default=None, metavar="S",
@@ -74,7 +77,7 @@ def main(args: argparse.Namespace) -> int:
     result = serve(description, settings, listen=listen, connect=connect,
                    namespace=args.namespace, domain_id=args.domain_id,
                    max_cycles=args.max_cycles, duration_s=args.duration,
-                   idle_timeout_s=args.idle_timeout)
+                   idle_timeout_s=args.idle_timeout, trigger=args.trigger)
     if args.json:
         print(json.dumps(result, indent=2))
     else:

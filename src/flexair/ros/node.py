@@ -1,10 +1,14 @@
 """``flexair serve``: the Controller as a ROS 2 node over Zenoh (topics: ``flexair.ros.messages``).
 
-One control cycle per received Odometry (the estimator's rate is the loop's rate): the latest
+Trigger ``state`` (default): one control cycle per received Odometry (the estimator then sets
+the loop's rate, which must be the controller's ``rate_hz``). Trigger ``timer``: a cycle every
+``1/rate_hz`` on the wall clock with the latest Odometry, skipped (counted as a stale tick) when
+none arrived in the last three periods. Each cycle: the latest
 joint states and setpoint (until one arrives: the CoG held where the first state puts it), and
 thrust5's motion-capture pose if it carries the same stamp, go to
 ``Controller.step``; the status (with the loop's timing) and then the command are published.
-The cycle runs on Zenoh's receiving thread, so nothing queues between a state and its command.
+With the state trigger the cycle runs on Zenoh's receiving thread, so nothing queues between a
+state and its command.
 
 Loop timing, measured every cycle and published in the status: the period between successive
 states and its jitter (|period - 1/rate|), the compute time from a state's arrival to its command
@@ -24,10 +28,13 @@ import numpy as np
 
 from flexair.control import Controller, ControllerSettings, Setpoint, StateEstimate
 from flexair.description import Description
+from flexair.errors import FlexairError
 from flexair.model import MeasuredThrusterPose, ModelState
 from flexair.ros import messages as msg
 from flexair.ros.zenoh_link import RosNode, loopback, open_session
 
+TRIGGERS = ("state", "timer")
+STALE_PERIODS = 3  # timer trigger: a state older than this many periods is not used
 WINDOW = 1000  # cycles the timing percentiles are taken over
 SUMMARY_EVERY = 200  # cycles between two timing summaries in the status (1 s at 200 Hz)
 
@@ -84,7 +91,10 @@ class ControllerNode:
     """Subscribes to the state, publishes the thrust and gimbal command and the status."""
 
     def __init__(self, description: Description, settings: ControllerSettings, session,
-                 namespace: str = "/flexair", domain_id: int = 0) -> None:
+                 namespace: str = "/flexair", domain_id: int = 0, trigger: str = "state") -> None:
+        if trigger not in TRIGGERS:
+            raise FlexairError(f"trigger {trigger!r}: expected one of {', '.join(TRIGGERS)}")
+        self.trigger = trigger
         self.controller = Controller(description, settings)
         self.settings = settings
         self.topics = msg.interface(namespace)
@@ -105,7 +115,14 @@ class ControllerNode:
         self.node.subscribe(self.topics["joint_states"], self._on_joints)
         self.node.subscribe(self.topics["setpoint"], self._on_setpoint)
         self.node.subscribe(self.topics["thrust5_pose"], self._on_thrust5)
+        self._latest: tuple[float, object] | None = None  # (arrival, Odometry), timer trigger
+        self.stale_ticks = 0
         self.node.subscribe(self.topics["odom"], self._on_odometry)
+        self._timer = None
+        if trigger == "timer":
+            self._timer = threading.Thread(target=self._tick, name="flexair-control",
+                                           daemon=True)
+            self._timer.start()
 
     # -- inputs ----------------------------------------------------------------------------
     def _on_joints(self, message, _payload) -> None:
@@ -127,10 +144,32 @@ class ControllerNode:
 
     # -- one cycle -------------------------------------------------------------------------
     def _on_odometry(self, message, _payload) -> None:
-        if self.done.is_set():
-            return
-        started = self.timing.start()
-        self.last_state_wall = started
+        self.last_state_wall = time.perf_counter()
+        if self.trigger == "timer":
+            with self._lock:
+                self._latest = (self.last_state_wall, message)
+        elif not self.done.is_set():
+            self._cycle(message, self.timing.start())
+
+    def _tick(self) -> None:
+        """The timer trigger: a cycle every control period with the latest state, if fresh."""
+        period = 1.0 / self.settings.rate_hz
+        next_tick = time.perf_counter()
+        while not self.done.is_set():
+            next_tick += period
+            delay = next_tick - time.perf_counter()
+            if delay > 0:
+                time.sleep(delay)
+            else:
+                next_tick = time.perf_counter()  # late: no burst of catch-up cycles
+            with self._lock:
+                latest = self._latest
+            if latest is None or time.perf_counter() - latest[0] > STALE_PERIODS * period:
+                self.stale_ticks += latest is not None  # no fresh state: no command
+                continue
+            self._cycle(latest[1], self.timing.start())
+
+    def _cycle(self, message, started: float) -> None:
         try:
             t, position, rotation, velocity, omega = msg.read_odometry(message)
             with self._lock:
@@ -150,7 +189,8 @@ class ControllerNode:
                 "estimate_ok": int(command.estimate_ok),
                 "objective": self.settings.objective,
                 "q_rate_hz": self.settings.q_rate_hz or 0.0,
-                "rate_hz": self.settings.rate_hz,
+                "rate_hz": self.settings.rate_hz, "trigger": self.trigger,
+                "stale_ticks": self.stale_ticks,
                 **self.timing.latest(),
             }
             if self.timing.cycles % SUMMARY_EVERY == 0:  # percentiles cost more than a cycle
@@ -169,6 +209,8 @@ class ControllerNode:
 
     def close(self) -> None:
         self.done.set()
+        if self._timer is not None:
+            self._timer.join(timeout=2.0)
         self.node.close()
 
 
@@ -176,12 +218,12 @@ def serve(description: Description, settings: ControllerSettings, *,
           listen: tuple[str, ...] = (), connect: tuple[str, ...] = (loopback(),),
           namespace: str = "/flexair", domain_id: int = 0, max_cycles: int | None = None,
           duration_s: float | None = None, idle_timeout_s: float | None = None,
-          on_ready=None) -> dict:
+          trigger: str = "state", on_ready=None) -> dict:
     """Run the node until ``max_cycles`` cycles, ``duration_s`` of wall time, or no state for
     ``idle_timeout_s`` after the first one; returns the loop timing (and an error, if any)."""
     session = open_session(listen, connect)
     try:
-        node = ControllerNode(description, settings, session, namespace, domain_id)
+        node = ControllerNode(description, settings, session, namespace, domain_id, trigger)
         node.max_cycles = max_cycles
         if on_ready is not None:
             on_ready(node)
@@ -195,6 +237,8 @@ def serve(description: Description, settings: ControllerSettings, *,
                 break
         node.close()
         result = node.timing.summary()
+        if trigger == "timer":
+            result["stale_ticks"] = node.stale_ticks
         if node.error:
             result["error"] = node.error
         return result
