@@ -28,6 +28,7 @@ from flexair.description.schema import Description, FlexibleLink
 from flexair.design.loader import load_design
 from flexair.design.sections import CompositeStrip, FlatStrip, FoldedStrip
 from flexair.design.stiffness import section_stiffness
+from flexair.errors import FlexairError
 from flexair.sim.modes import modes_settings, robot_modes
 
 TARGETS = {  # docs/identification.md: calibration targets (Hz) and tolerance
@@ -92,9 +93,17 @@ def measure_target(name: str, strip_height_mm: float, loop_width_mm: float,
     stiffness = section_stiffness(composite(strip_height_mm, loop_width_mm))
     robot = with_section(load_robot(target["robot"]), stiffness, stiff_joints, damping_ratio)
     settings = modes_settings(robot, objective="thrust", q_rate_hz=20.0, **(FAST if fast else {}))
-    result = robot_modes(robot, settings, target["joints"], target["bends"], open_loop=False)
+    try:
+        result = robot_modes(robot, settings, target["joints"], target["bends"], open_loop=False)
+    except FlexairError as error:  # the trim or kicked flight crashed: no mode to measure
+        return {"frequency_hz": 0.0, "damping_ratio": -1.0, "motion": f"failed: {error}",
+                "divergence_per_s": float("nan"),
+                "structural_share": 0.0, "shape_reached": False,
+                "shape_error_rad": float("nan"), "record_used_s": 0.0}
     mode = result.least_damped()
+    divergences = [m.growth_rate_per_s for m in result.divergences() if m.kind == "structural"]
     return {
+        "divergence_per_s": max(divergences, default=0.0),
         "frequency_hz": mode.frequency_hz if mode else float("nan"),
         "damping_ratio": mode.damping_ratio if mode else float("nan"),
         "motion": mode.motion if mode else "none",
@@ -131,37 +140,61 @@ def print_point(point: dict) -> None:
     for name in TARGETS:
         t = point[name]
         flag = "" if t["shape_reached"] else " SHAPE NOT REACHED"
+        creep = (f", structural divergence {t['divergence_per_s']:.2f}/s"
+                 if t.get("divergence_per_s", 0.0) > 0 else "")
         parts.append(f"{name} {t['frequency_hz']:.2f} Hz zeta {t['damping_ratio']:+.3f} "
-                     f"({t['motion']}, share {t['structural_share']:.2f}){flag}")
+                     f"({t['motion']}, share {t['structural_share']:.2f}{creep}){flag}")
     parts.append(f"cost {point['cost']:.4f}")
     print("  |  ".join(parts), flush=True)
 
 
-def secant_candidate(points: list[dict]) -> tuple[float, float]:
-    """Solve the local power law log f = a + b log h_s + c log w (fitted through the three
-    measured points nearest to the best one) for both targets; clamp into the box; 0.1 mm."""
-    best = min(points, key=lambda p: p["cost"])
-    x0 = np.log([best["strip_height_mm"], best["loop_width_mm"]])
-    near = sorted(points, key=lambda p: np.linalg.norm(
+def usable(point: dict, name: str) -> bool:
+    """A point whose target mode oscillates (a divergence, 0 Hz, has no frequency to fit)."""
+    return math.isfinite(point[name]["frequency_hz"]) and point[name]["frequency_hz"] > 0.05
+
+
+def power_law(points: list[dict], name: str, x0: np.ndarray) -> np.ndarray | None:
+    """(a, b, c) of log f = a + b (log h_s - x0) + c (log w - x0) through the three usable points
+    nearest to x0; None with fewer than three."""
+    near = sorted((p for p in points if usable(p, name)), key=lambda p: np.linalg.norm(
         np.log([p["strip_height_mm"], p["loop_width_mm"]]) - x0))[:3]
+    if len(near) < 3:
+        return None
     x = np.array([np.log([p["strip_height_mm"], p["loop_width_mm"]]) for p in near])
     design = np.column_stack([np.ones(len(x)), x - x0])
-    rows, rhs = [], []
-    for name, target in TARGETS.items():
-        y = np.log([p[name]["frequency_hz"] for p in near])
-        coef = np.linalg.lstsq(design, y, rcond=None)[0]
-        rows.append(coef[1:])
-        rhs.append(math.log(target["hz"]) - coef[0])
-    step = np.linalg.lstsq(np.array(rows), np.array(rhs), rcond=None)[0]
-    step = np.clip(step, -0.7, 0.7)  # at most a factor 2 per iteration: stay near the data
-    hs, w = np.exp(x0 + step)
+    return np.linalg.lstsq(design, np.log([p[name]["frequency_hz"] for p in near]),
+                           rcond=None)[0]
+
+
+def clamp(hs: float, w: float) -> tuple[float, float]:
     hs = float(np.clip(hs, *BOX_STRIP_HEIGHT_MM))
-    w = float(np.clip(w, MIN_LOOP_WIDTH_MM, LOOP_HEIGHT_RATIO * hs))
-    return round(hs, 1), round(w, 1)
+    return round(hs, 1), round(float(np.clip(w, MIN_LOOP_WIDTH_MM, LOOP_HEIGHT_RATIO * hs)), 1)
+
+
+def secant_candidates(points: list[dict]) -> list[tuple[float, float]]:
+    """Next points: where both local power laws meet their targets; when T2's cannot be fitted
+    (its mode diverged at some points), points on the T1 = 3.0 Hz line of T1's power law at the
+    loop widths of the start points, so that T2 is measured along it."""
+    best = min(points, key=lambda p: p["cost"])
+    x0 = np.log([best["strip_height_mm"], best["loop_width_mm"]])
+    laws = {name: power_law(points, name, x0) for name in TARGETS}
+    if laws["T1"] is None:
+        return []
+    if laws["T2"] is not None:
+        rows = np.array([laws[n][1:] for n in TARGETS])
+        rhs = np.array([math.log(t["hz"]) - laws[n][0] for n, t in TARGETS.items()])
+        step = np.clip(np.linalg.lstsq(rows, rhs, rcond=None)[0], -0.7, 0.7)
+        return [clamp(*np.exp(x0 + step))]
+    a, b, c = laws["T1"]
+    out = []
+    for w in sorted({p["loop_width_mm"] for p in points}, reverse=True):
+        hs = math.exp(x0[0] + (math.log(TARGETS["T1"]["hz"]) - a - c * (math.log(w) - x0[1])) / b)
+        out.append(clamp(hs, w))
+    return out
 
 
 def within_tolerance(point: dict) -> bool:
-    return all(abs(point[n]["frequency_hz"] - t["hz"]) <= TOLERANCE_HZ
+    return all(usable(point, n) and abs(point[n]["frequency_hz"] - t["hz"]) <= TOLERANCE_HZ
                for n, t in TARGETS.items())
 
 
@@ -172,6 +205,8 @@ def main() -> None:
     parser.add_argument("--evaluate", type=float, nargs=2, metavar=("H_S_MM", "W_MM"))
     parser.add_argument("--out", default="flexair-out/identify")
     parser.add_argument("--jobs", type=int, default=2, help="targets measured in parallel")
+    parser.add_argument("--resume", default=None, metavar="JSON",
+                        help="points already measured (an identify.json), searched on from")
     parser.add_argument("--damping", type=float, default=None,
                         help="with --evaluate: the links' damping ratio (default: the robot's)")
     args = parser.parse_args()
@@ -188,16 +223,21 @@ def main() -> None:
             print_point(points[0])
             result = points[0]
         else:
-            points = []
-            for hs, w in START_POINTS:
+            points = json.loads(Path(args.resume).read_text())["points"] if args.resume else []
+            for point in points:
+                print_point(point)
+            for hs, w in START_POINTS[len(points):]:
                 points.append(measure(hs, w, args.stiff_joints, fast=True, pool=pool))
                 print_point(points[-1])
             while len(points) < MAX_POINTS and not within_tolerance(points[-1]):
-                candidate = secant_candidate(points)
-                if any((p["strip_height_mm"], p["loop_width_mm"]) == candidate for p in points):
+                seen = {(p["strip_height_mm"], p["loop_width_mm"]) for p in points}
+                todo = [c for c in secant_candidates(points) if c not in seen]
+                if not todo:
                     break
-                points.append(measure(*candidate, args.stiff_joints, fast=True, pool=pool))
-                print_point(points[-1])
+                for candidate in todo[:MAX_POINTS - len(points)]:
+                    print(f"measuring {candidate} ...", flush=True)
+                    points.append(measure(*candidate, args.stiff_joints, fast=True, pool=pool))
+                    print_point(points[-1])
             best = min(points, key=lambda p: p["cost"])
             print("best point, measured again with the full settings:", flush=True)
             result = measure(best["strip_height_mm"], best["loop_width_mm"], args.stiff_joints,

@@ -79,6 +79,7 @@ class Mode:
     shares: dict[str, float]  # largest energy shares (group -> U / T)
     structural_share: float
     shape: np.ndarray = field(repr=False)  # complex, DOF tangent space (nv)
+    growth_rate_per_s: float = 0.0  # Re(s): > 0 grows
 
     def summary(self) -> dict:
         return {"frequency_hz": self.frequency_hz, "damping_ratio": self.damping_ratio,
@@ -125,9 +126,17 @@ class ModesResult:
     plant: Plant = field(repr=False)
 
     def least_damped(self, loop: str = "closed", kind: str = "structural") -> Mode | None:
+        """The least-damped oscillating mode of ``kind`` (a divergence has no frequency: see
+        ``divergences``)."""
         modes = [m for m in (self.closed_loop if loop == "closed" else self.open_loop)
-                 if m.kind == kind]
+                 if m.kind == kind and m.frequency_hz > 0]
         return min(modes, key=lambda m: m.damping_ratio, default=None)
+
+    def divergences(self, loop: str = "closed") -> list[Mode]:
+        """Growing real poles (frequency 0, damping -1): the shape creeps away without
+        oscillating."""
+        return [m for m in (self.closed_loop if loop == "closed" else self.open_loop)
+                if m.frequency_hz == 0]
 
     def summary(self) -> dict:
         t = self.trim
@@ -144,6 +153,9 @@ class ModesResult:
             "trim_thrust_n": t.thrust_n,
             "trim_residual_velocity": t.residual_velocity,
             "least_damped_structural_closed_loop": least.summary() if least else None,
+            "closed_loop_divergences": [
+                {**m.summary(), "growth_rate_per_s": m.growth_rate_per_s}
+                for m in self.divergences()],
             "closed_loop": [m.summary() for m in self.closed_loop],
             "closed_loop_real_poles_per_s": self.closed_loop_real_poles,
             "open_loop": [m.summary() for m in self.open_loop],
@@ -487,7 +499,8 @@ def modes_from_eigen(z: np.ndarray, shapes: np.ndarray, dt: float, energy: Energ
         elif s.imag < 0 or frequency > max_frequency_hz:
             continue
         kind, motion, structural, top = energy.classify(shape, s)
-        modes.append(Mode(frequency, -s.real / abs(s), kind, motion, top, structural, shape))
+        modes.append(Mode(frequency, -s.real / abs(s), kind, motion, top, structural, shape,
+                          s.real))
     modes.sort(key=lambda mode: mode.frequency_hz)
     return modes, sorted(real, key=abs)
 
