@@ -493,8 +493,8 @@ def modes_from_eigen(z: np.ndarray, shapes: np.ndarray, dt: float, energy: Energ
             if zi.real <= 0:
                 continue
             real.append(float(s.real))
-            if s.real < 0 or abs(s.real) > 2.0 * math.pi * max_frequency_hz:
-                continue  # a decaying real pole is no mode; a growing one (divergence) is
+            if s.real < 1e-6 or abs(s.real) > 2.0 * math.pi * max_frequency_hz:
+                continue  # a decaying (or z = 1) real pole is no mode; a growing one is
             s, frequency, shape = complex(s.real, 0.0), 0.0, np.real(shape)
         elif s.imag < 0 or frequency > max_frequency_hz:
             continue
