@@ -124,7 +124,7 @@ def test_invalid_toml_is_one_line():
 
 def test_missing_file_names_it_and_the_builtins(tmp_path):
     missing = tmp_path / "nope.toml"
-    with pytest.raises(DescriptionError, match="no such design file.*flat, folded, composite"):
+    with pytest.raises(DescriptionError, match="no such design file.*composite, flat, folded"):
         load_design(str(missing))
 
 

@@ -28,7 +28,7 @@ _EXPORTS = {
     "link_dynamics": "flexair.design.dynamics",
     "torsion_frequency_hz": "flexair.design.dynamics",
     "fe_section_geometry": "flexair.design.fe",
-    "BUILTIN_DESIGNS": "flexair.design.loader",
+    "BUILTIN_DESIGNS": "flexair.design.stiffness_table",
     "load_design": "flexair.design.loader",
     "parse_design": "flexair.design.loader",
     "builtin_stiffness": "flexair.design.stiffness_table",

@@ -40,8 +40,7 @@ from flexair.design.sections import (
     Section,
 )
 from flexair.design.spring import LeafSpringDesign
-from flexair.design.stiffness_table import BUILTIN_DESIGNS, DESIGNS_DIR
-from flexair.errors import DescriptionError
+from flexair.design.stiffness_table import DESIGNS_DIR
 from flexair.tables import TableReader
 
 _TOP_KEYS = {"name", "description", "length_m", "material", "section"}
@@ -54,16 +53,8 @@ _SHAPE_KEYS = {
 
 def load_design(name_or_path: str | Path) -> LeafSpringDesign:
     """A built-in design by name (``flat``, ``folded``, ``composite``) or a design file."""
-    if isinstance(name_or_path, str) and name_or_path in BUILTIN_DESIGNS:
-        path = DESIGNS_DIR / f"{name_or_path}.toml"
-        source = path.name
-    else:
-        path = Path(name_or_path)
-        source = str(name_or_path)
-        if not path.is_file():
-            raise DescriptionError(
-                f"{source}: no such design file (built-in designs: {', '.join(BUILTIN_DESIGNS)})"
-            )
+    path = checked.resolve(name_or_path, DESIGNS_DIR, "design")
+    source = path.name if path.parent == DESIGNS_DIR else str(name_or_path)
     return parse_design(checked.read_text(path, source), source=source, default_name=path.stem)
 
 

@@ -287,6 +287,9 @@ class _Reader:
             raise self.fail(where, f"expected a table, got {table!r}")
         flat: dict[str, Any] = {}
         for key, value in table.items():
+            if isinstance(value, dict) and not value:
+                raise self.fail(f"{where}.{key}", "an empty table (expected a value, a list or "
+                                "a range)")
             if isinstance(value, dict) and "start" not in value:
                 for sub, item in self.flatten(value, f"{where}.{key}").items():
                     flat[f"{key}.{sub}"] = item
