@@ -73,3 +73,33 @@ def test_the_timer_trigger_steps_with_the_latest_fresh_state_and_skips_stale_one
     count = len(sent)
     time.sleep(0.05)
     assert len(sent) == count  # closed: no more commands
+
+
+def test_the_bridge_drops_nan_commands_and_clips_the_rest_to_the_thrust_bounds(
+        loop_description):
+    from flexair.control import Controller
+    from flexair.ros.bridge import BridgeStats, LatencyPlant, RemoteController
+    from flexair.ros.zenoh_link import RosNode
+
+    session = open_session()
+    node = RosNode(session, "plant", "/flexair")
+    try:
+        local = Controller(loop_description)
+        stats = BridgeStats()
+        remote = RemoteController(local, node, msg.interface(), LatencyPlant(None), 0.005, stats)
+        names = list(local.model.layout.names)
+        thrust = np.full(len(names), 1e6)
+        remote._on_command(msg.joint_state(0.01, names, np.zeros(len(names)), thrust), b"")
+        bad = thrust.copy()
+        bad[0] = np.nan
+        remote._on_command(msg.joint_state(0.015, names, np.zeros(len(names)), bad), b"")
+        remote._on_command(msg.joint_state(0.02, names[1:], np.zeros(len(names) - 1),
+                                           thrust[1:]), b"")
+        assert stats.invalid_commands == 2 and list(remote._replies) == [10_000]
+        applied = remote._replies[10_000][1].thrust_n
+        high = [next(t.thrust_max_n for t in loop_description.thrusters if t.name == n)
+                for n in names]
+        np.testing.assert_array_equal(applied, high)
+    finally:
+        node.close()
+        session.close()

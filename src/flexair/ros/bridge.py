@@ -4,10 +4,12 @@ The flight is the one run loop of ``flexair.sim.runner`` (same scenario, sensors
 failure checks and log as an in-process flight), with two substitutions made through its hooks:
 
 - the controller is a ``RemoteController``: each cycle it publishes the state (odometry from the
-  estimator, joint states, thrust5's measured pose, the setpoint, and the motion-capture poses
-  for recording), waits up to one control period (the deadline) for the command with the same
-  stamp, and returns it. A command that misses the deadline is not waited for: the last command
-  received is held for that cycle (as motor drivers do), and the miss is counted.
+  estimator, joint states, thrust5's measured pose, the setpoint), waits up to one control
+  period (the deadline) for the command with the same stamp, and returns it (clipped to the
+  thrust bounds; a command with NaN or without every thruster is dropped and counted), then
+  publishes the motion-capture poses for recording. A command that misses the deadline is not
+  waited for: the last command received is held for that cycle (as motor drivers do), and the
+  miss is counted.
 - the plant is wrapped in a ``LatencyPlant``: a command measured to arrive ``L`` s after its
   state was published acts only after ``ceil(L / dt)`` physics steps; until then the previous
   command acts. So the latency of the link is in the flight, not only in the statistics.
@@ -43,6 +45,7 @@ STARTUP_S = 5.0  # the first command may take this long (the controller builds i
 class BridgeStats:
     latencies_s: list = field(default_factory=list)  # state published -> its command received
     cycles: int = 0
+    invalid_commands: int = 0  # NaN or thrusters missing: dropped, counted
     this_cycle: tuple[float, float] = (-1.0, float("nan"))  # (missed: 1/0, -1 no step; latency)
     deadline_misses: int = 0
     remote: dict = field(default_factory=dict)  # the node's last status values
@@ -51,7 +54,8 @@ class BridgeStats:
         lat = np.asarray(self.latencies_s) * 1e3
         pct = (lambda q: float(np.percentile(lat, q))) if len(lat) else (lambda q: float("nan"))
         return {"cycles": self.cycles, "deadline_ms": 1e3 * deadline_s,
-                "deadline_misses": self.deadline_misses, "latency_p50_ms": pct(50),
+                "deadline_misses": self.deadline_misses,
+                "invalid_commands": self.invalid_commands, "latency_p50_ms": pct(50),
                 "latency_p99_ms": pct(99), "latency_max_ms": float(lat.max()) if len(lat)
                 else float("nan"), "controller": self.remote}
 
@@ -97,6 +101,9 @@ class RemoteController:
         self.description = local.description
         self.plant, self.deadline_s, self.stats = plant, deadline_s, stats
         self.thrusters = list(local.model.layout.names)
+        by_name = {t.name: t for t in local.description.thrusters}
+        self._low = np.array([by_name[n].thrust_min_n for n in self.thrusters])
+        self._high = np.array([by_name[n].thrust_max_n for n in self.thrusters])
         self._publishers = {name: node.publisher(topics[name]) for name in (
             "joint_states", "thrust5_pose", "setpoint", "mocap_pose", "thrust5_mocap_pose",
             "odom")}
@@ -121,9 +128,17 @@ class RemoteController:
         arrived = time.perf_counter()
         key = self._key(msg.seconds(message.header.stamp))
         names = list(message.name)
-        order = [names.index(n) for n in self.thrusters]
-        thrust = np.asarray(message.effort, dtype=float)[order]
-        gimbal = np.asarray(message.position, dtype=float)[order]
+        try:
+            order = [names.index(n) for n in self.thrusters]
+            thrust = np.asarray(message.effort, dtype=float)[order]
+            gimbal = np.asarray(message.position, dtype=float)[order]
+        except (ValueError, IndexError):
+            thrust = gimbal = np.array([np.nan])
+        if not (np.all(np.isfinite(thrust)) and np.all(np.isfinite(gimbal))):
+            with self._arrived:
+                self.stats.invalid_commands += 1  # never applied: the cycle holds the last one
+            return
+        thrust = np.clip(thrust, self._low, self._high)
         with self._arrived:
             status, values = self._status.pop(key, ("optimal", {}))
             self.stats.remote = values or self.stats.remote
@@ -156,18 +171,21 @@ class RemoteController:
             pose = next(iter(measured.values()))
             p["thrust5_pose"].put(msg.pose_stamped(t, pose.position_m,
                                                    msg.axis_rotation(pose.axis), "base_link"))
-        reading = self.plant.reading
-        if reading is not None and np.all(np.isfinite(reading.base_position_m)):
-            p["mocap_pose"].put(msg.pose_stamped(t, reading.base_position_m,
-                                                 reading.base_rotation))
-            p["thrust5_mocap_pose"].put(msg.pose_stamped(t, reading.thrust5_position_m,
-                                                         reading.thrust5_rotation))
         yaw = setpoint.yaw_rad
         p["setpoint"].put(msg.pose_stamped(t, setpoint.position_m, np.array(
             [[math.cos(yaw), -math.sin(yaw), 0.0], [math.sin(yaw), math.cos(yaw), 0.0],
              [0.0, 0.0, 1.0]])))
         p["odom"].put(msg.odometry(t, estimate.position_m, estimate.rotation,
                                    estimate.velocity_m_s, estimate.angular_velocity_rad_s))
+
+    def publish_mocap(self, t: float) -> None:
+        """The motion-capture poses, for recording only (after the cycle's command)."""
+        reading, p = self.plant.reading, self._publishers
+        if reading is not None and np.all(np.isfinite(reading.base_position_m)):
+            p["mocap_pose"].put(msg.pose_stamped(t, reading.base_position_m,
+                                                 reading.base_rotation))
+            p["thrust5_mocap_pose"].put(msg.pose_stamped(t, reading.thrust5_position_m,
+                                                         reading.thrust5_rotation))
 
     def step(self, t, estimate, joint_angles, setpoint, measured=None) -> Command:
         key = self._key(t)
@@ -181,6 +199,7 @@ class RemoteController:
             reply = self._replies.pop(key, None)
             self._replies.clear()  # anything older is stale
             last = self._last
+        self.publish_mocap(t)
         if reply is None:
             self.stats.deadline_misses += 1
             self.stats.this_cycle = (1.0, float("nan"))
