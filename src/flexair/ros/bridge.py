@@ -7,9 +7,9 @@ failure checks and log as an in-process flight), with two substitutions made thr
   estimator, joint states, thrust5's measured pose, the setpoint), waits up to one control
   period (the deadline) for the command with the same stamp, and returns it (clipped to the
   thrust bounds; a command with NaN or without every thruster is dropped and counted), then
-  publishes the motion-capture poses for recording. A command that misses the deadline is not
-  waited for: the last command received is held for that cycle (as motor drivers do), and the
-  miss is counted.
+  publishes the raw readings (IMU, motion-capture poses) for recording. A command that misses
+  the deadline is not waited for: the last command received is held for that cycle (as motor
+  drivers do), and the miss is counted.
 - the plant is wrapped in a ``LatencyPlant``: a command measured to arrive ``L`` s after its
   state was published acts only after ``ceil(L / dt)`` physics steps; until then the previous
   command acts. So the latency of the link is in the flight, not only in the statistics.
@@ -106,7 +106,7 @@ class RemoteController:
         self._high = np.array([by_name[n].thrust_max_n for n in self.thrusters])
         self._publishers = {name: node.publisher(topics[name]) for name in (
             "joint_states", "thrust5_pose", "setpoint", "mocap_pose", "thrust5_mocap_pose",
-            "odom")}
+            "imu", "odom")}
         self._replies: dict[int, tuple[float, Command]] = {}
         self._status: dict[int, tuple[str, dict]] = {}
         self._arrived = threading.Condition()
@@ -179,8 +179,10 @@ class RemoteController:
                                    estimate.velocity_m_s, estimate.angular_velocity_rad_s))
 
     def publish_mocap(self, t: float) -> None:
-        """The motion-capture poses, for recording only (after the cycle's command)."""
+        """The raw sensor readings, for recording only (after the cycle's command)."""
         reading, p = self.plant.reading, self._publishers
+        if reading is not None and np.all(np.isfinite(reading.gyro_rad_s)):
+            p["imu"].put(msg.imu(t, reading.gyro_rad_s, reading.accel_m_s2))
         if reading is not None and np.all(np.isfinite(reading.base_position_m)):
             p["mocap_pose"].put(msg.pose_stamped(t, reading.base_position_m,
                                                  reading.base_rotation))

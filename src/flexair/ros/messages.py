@@ -17,7 +17,9 @@ message package (names under the namespace, default ``/flexair``):
   command): allocation status (level 0 optimal, 1 saturated, 2 otherwise), Q updated, model and
   estimate ok, the settings, and the loop timing (period jitter, compute time, deadline misses).
 - ``mocap/pose``, ``thrust5/mocap/pose`` (geometry_msgs/PoseStamped, published by the bridge):
-  world poses of the base and thrust5 for recording (bag mapping ``flexair``).
+  world poses of the base and thrust5 for recording (bag mapping ``flexair``); ``imu``
+  (sensor_msgs/Imu, bridge): the gyro and accelerometer readings (no orientation: covariance
+  -1), for an estimator of one's own.
 
 Times in headers are the flight's clock (the simulator's time, or the robot's ROS time).
 """
@@ -48,6 +50,7 @@ def interface(namespace: str = "/flexair") -> dict[str, Topic]:
                                    "diagnostic_msgs/msg/DiagnosticArray"),
         "mocap_pose": Topic(f"{ns}/mocap/pose", pose),
         "thrust5_mocap_pose": Topic(f"{ns}/thrust5/mocap/pose", pose),
+        "imu": Topic(f"{ns}/imu", "sensor_msgs/msg/Imu"),
     }
 
 
@@ -115,6 +118,18 @@ def read_odometry(message) -> tuple[float, np.ndarray, np.ndarray, np.ndarray, n
             rotation @ xyz(twist.linear), xyz(twist.angular))
 
 
+def imu(t: float, gyro_rad_s, accel_m_s2, frame: str = "base_link"):
+    T = _types()
+    unknown = np.zeros(9)
+    unknown[0] = -1.0  # ROS: orientation not provided
+    return T["sensor_msgs/msg/Imu"](
+        header=header(t, frame),
+        orientation=T["geometry_msgs/msg/Quaternion"](x=0.0, y=0.0, z=0.0, w=1.0),
+        orientation_covariance=unknown, angular_velocity=_vector(gyro_rad_s),
+        angular_velocity_covariance=np.zeros(9), linear_acceleration=_vector(accel_m_s2),
+        linear_acceleration_covariance=np.zeros(9))
+
+
 def joint_state(t: float, names, position, effort=None):
     return _types()["sensor_msgs/msg/JointState"](
         header=header(t, ""), name=[str(n) for n in names],
@@ -143,6 +158,7 @@ __all__ = [
     "axis_rotation",
     "diagnostics",
     "header",
+    "imu",
     "interface",
     "joint_state",
     "odometry",
