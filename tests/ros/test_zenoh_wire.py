@@ -123,3 +123,43 @@ def test_nodes_declare_rmw_zenoh_liveliness_tokens():
         node.close()
     finally:
         a.close()
+
+
+def _own_sockets() -> list[tuple[str, str, str]]:
+    """(protocol, local address hex, state) of this process's sockets, from /proc."""
+    import os
+
+    inodes = set()
+    for fd in os.listdir("/proc/self/fd"):
+        try:
+            target = os.readlink(f"/proc/self/fd/{fd}")
+        except OSError:
+            continue
+        if target.startswith("socket:["):
+            inodes.add(target[8:-1])
+    found = []
+    for proto in ("tcp", "tcp6", "udp", "udp6"):
+        with open(f"/proc/net/{proto}") as table:
+            for line in table.readlines()[1:]:
+                fields = line.split()
+                if fields[9] in inodes:
+                    found.append((proto, fields[1], fields[3]))
+    return found
+
+
+@pytest.mark.skipif(not __import__("os").path.exists("/proc/net/tcp"), reason="needs /proc")
+def test_a_session_listens_only_on_loopback_and_opens_no_udp_socket():
+    port = free_port()
+    before = set(_own_sockets())
+    a = open_session(listen=[loopback(port)])
+    b = open_session(connect=[loopback(port)])
+    try:
+        new = [s for s in _own_sockets() if s not in before]
+        listening = [s for s in new if s[0].startswith("tcp") and s[2] == "0A"]
+        assert listening == [("tcp", f"0100007F:{port:04X}", "0A")]  # 127.0.0.1:port
+        assert not [s for s in new if s[0].startswith("udp")]  # no scouting socket
+        tcp = [s for s in new if s[0].startswith("tcp")]
+        assert all(s[1].startswith("0100007F:") for s in tcp)  # every link on loopback
+    finally:
+        b.close()
+        a.close()
