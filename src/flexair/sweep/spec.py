@@ -49,6 +49,7 @@ from flexair.experiments.definitions import EXPERIMENTS
 from flexair.sim.scenario import Scenario, builtin_scenarios
 from flexair.sweep.metrics import DEFAULT_METRICS, METRICS
 from flexair.sweep.params import Parameter, ParameterError, parameter
+from flexair.tables import TableReader
 
 BUILTIN_DIR = Path(__file__).parent / "builtin"
 DEFAULT_BAND_HZ = (1.0, 8.0)  # the paper's band of the links' first modes
@@ -131,22 +132,20 @@ def parse_spec(text: str, source: str = "<string>") -> SweepSpec:
     return _Reader(label, Path(source).parent).spec(data, source)
 
 
-class _Reader:
+class _Reader(TableReader):
+    """The spec's sections, on the shared strict reader (``flexair.tables``)."""
+
     def __init__(self, label: str, folder: Path) -> None:
-        self.label = label
+        super().__init__(label)
         self.folder = folder
 
-    def fail(self, where: str, problem: str) -> DescriptionError:
-        return DescriptionError(f"{self.label}: {where}: {problem}")
+    # -- primitives of a spec: optional top-level strings, bare numbers of ranges -------------
+    def optional_string(self, data: dict, key: str, default: str | None = None) -> str | None:
+        if key not in data and default is None:
+            return None
+        return self.string(data, key, "", default)
 
-    # -- primitives ----------------------------------------------------------------------------
-    def string(self, data: dict, key: str, default: str | None = None) -> str | None:
-        value = data.get(key, default)
-        if value is not None and (not isinstance(value, str) or not value):
-            raise self.fail(key, f"expected a non-empty string, got {value!r}")
-        return value
-
-    def number(self, value: Any, where: str, positive: bool = False) -> float:
+    def finite(self, value: Any, where: str, positive: bool = False) -> float:
         if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(
                 value):
             raise self.fail(where, f"expected a finite number, got {value!r}")
@@ -160,7 +159,7 @@ class _Reader:
             return None
         if not isinstance(value, list) or len(value) != 2:
             raise self.fail(key, f"expected [low, high], got {value!r}")
-        low, high = (self.number(v, f"{key}[{i}]") for i, v in enumerate(value))
+        low, high = (self.finite(v, f"{key}[{i}]") for i, v in enumerate(value))
         if not 0 <= low < high:
             raise self.fail(key, f"expected 0 <= low < high, got {value!r}")
         return low, high
@@ -170,17 +169,15 @@ class _Reader:
         unknown = sorted(set(data) - TOP_LEVEL)
         if unknown:
             raise self.fail(unknown[0], f"unknown key (allowed: {', '.join(sorted(TOP_LEVEL))})")
-        name = self.string(data, "name", Path(source).stem if source != "<string>" else "sweep")
-        try:
-            checked.name(name)  # it names the output folder
-        except checked.Invalid as error:
-            raise self.fail("name", str(error)) from None
-        title = self.string(data, "title", name)
+        # the name becomes the output folder: a safe name
+        name = self.name(data, "name", "", Path(source).stem if source != "<string>" else "sweep",
+                         mjcf=False)
+        title = self.optional_string(data, "title", name)
         base = self.base(data)
         description, scenario, band, controller, run, experiment, arm = base
         duration = data.get("duration_s")
         if duration is not None:
-            scenario = scenario.with_duration(self.number(duration, "duration_s", positive=True))
+            scenario = scenario.with_duration(self.finite(duration, "duration_s", positive=True))
             if scenario.duration_s > checked.budget().flight_s:
                 raise self.fail("duration_s", f"{scenario.duration_s:g} s: "
                                 f"{checked.budget().hint('flight_s')}")
@@ -210,8 +207,8 @@ class _Reader:
         return replace(spec, plot=self.plot(data.get("plot", {}), spec))
 
     def base(self, data: dict) -> tuple:
-        experiment_name = self.string(data, "experiment")
-        robot = self.string(data, "robot")
+        experiment_name = self.optional_string(data, "experiment")
+        robot = self.optional_string(data, "robot")
         if experiment_name and robot:
             raise self.fail("robot", "give either experiment (+ arm) or robot (+ scenario)")
         if experiment_name:
@@ -222,7 +219,7 @@ class _Reader:
                                 f"(experiments: {', '.join(EXPERIMENTS)})")
             experiment = EXPERIMENTS[experiment_name]
             labels = [a.label for a in experiment.arms]
-            arm_label = self.string(data, "arm")
+            arm_label = self.optional_string(data, "arm")
             if arm_label is None:
                 raise self.fail("arm", f"missing (arms of {experiment_name}: "
                                 f"{', '.join(labels)})")
@@ -238,7 +235,7 @@ class _Reader:
                 raise self.fail("arm", "arm goes with experiment, not with robot")
             description = self.robot(robot)
             scenarios = builtin_scenarios(description.name)
-            scenario_name = self.string(data, "scenario")
+            scenario_name = self.optional_string(data, "scenario")
             if scenario_name is None:
                 raise self.fail("scenario", f"missing (scenarios of {description.name}: "
                                 f"{', '.join(scenarios)})")
@@ -340,7 +337,7 @@ class _Reader:
         if unknown:
             raise self.fail(f"{where}.{unknown[0]}", "unknown range key (use start with stop "
                             "and step, stop and num, or count)")
-        start = self.number(table["start"], f"{where}.start")
+        start = self.finite(table["start"], f"{where}.start")
         integral = all(isinstance(table.get(k, 1), int) for k in ("start", "stop", "step"))
         if "count" in table:
             if "stop" in table or "num" in table:
@@ -349,12 +346,12 @@ class _Reader:
             if isinstance(count, bool) or not isinstance(count, int) or count < 1:
                 raise self.fail(f"{where}.count", f"expected a positive integer, got {count!r}")
             self.check_count(count, where)
-            step = self.number(table.get("step", 1), f"{where}.step")
+            step = self.finite(table.get("step", 1), f"{where}.step")
             values = [start + i * step for i in range(count)]
         elif "stop" not in table:
             raise self.fail(where, "a range needs stop (with step or num) or count")
         else:
-            stop = self.number(table["stop"], f"{where}.stop")
+            stop = self.finite(table["stop"], f"{where}.stop")
             if ("step" in table) == ("num" in table):
                 raise self.fail(where, "a range with stop needs exactly one of step or num")
             if "num" in table:
@@ -378,7 +375,7 @@ class _Reader:
             else:
                 if "scale" in table:
                     raise self.fail(f"{where}.scale", "scale goes with num, not step")
-                step = self.number(table["step"], f"{where}.step")
+                step = self.finite(table["step"], f"{where}.step")
                 if step == 0 or (stop - start) * step < 0:
                     raise self.fail(f"{where}.step", f"step {step:g} never reaches stop "
                                     f"{stop:g} from start {start:g}")
