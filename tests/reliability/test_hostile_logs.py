@@ -10,6 +10,7 @@ import json
 import zipfile
 
 import numpy as np
+import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
@@ -21,6 +22,14 @@ GOOD = {"t": np.arange(N) * 0.005, "lambda5": np.sin(np.arange(N) * 0.1),
 COUNTS: dict[str, int] = {}
 
 
+@pytest.fixture(scope="module", autouse=True)
+def report_counts():
+    yield
+    print("\ngenerated hostile logs for flexair analyze (exit 2 on one line, or analysed):")
+    for kind, count in sorted(COUNTS.items()):
+        print(f"  {kind:<50} {count:5d}")
+
+
 def _analyze(folder, capsys) -> tuple[int, str]:
     code = main(["analyze", str(folder), "--json"])
     err = capsys.readouterr().err.strip()
@@ -28,7 +37,8 @@ def _analyze(folder, capsys) -> tuple[int, str]:
 
 
 def _assert_clean(code: int, err: str, kind: str) -> None:
-    COUNTS[kind] = COUNTS.get(kind, 0) + 1
+    outcome = f"{kind} -> {'exit 2' if code == 2 else 'analysed'}"
+    COUNTS[outcome] = COUNTS.get(outcome, 0) + 1
     assert code in (0, 2), err
     if code == 2:
         assert err.startswith("flexair: error: ") and "\n" not in err, err
@@ -140,3 +150,28 @@ def test_mcap_payloads_of_the_wrong_shape_give_one_line(tmp_path_factory, capsys
     _write_mcap(folder / "flight.mcap", messages)
     code = main(["analyze", str(folder / "flight.mcap"), "--json"])
     _assert_clean(code, capsys.readouterr().err.strip(), "MCAP (channel payloads)")
+
+
+@settings(max_examples=30, deadline=None,
+          suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(attachment=st.one_of(st.binary(max_size=40), json_values.map(
+    lambda v: json.dumps(v).encode())), robot=st.binary(max_size=20))
+def test_mcap_attachments_of_any_content_give_one_line(tmp_path_factory, capsys, attachment,
+                                                       robot):
+    from mcap.writer import Writer
+
+    path = tmp_path_factory.mktemp("mcap") / "flight.mcap"
+    with path.open("wb") as stream:
+        writer = Writer(stream)
+        writer.start()
+        schema = writer.register_schema("x", "jsonschema", b"{}")
+        channel = writer.register_channel("/flexair/thrust5", "json", schema)
+        for k in range(40):
+            writer.add_message(channel, log_time=k * 5_000_000, publish_time=k * 5_000_000,
+                               data=json.dumps({"t": k * 0.005, "lambda5": 1.0,
+                                                "psi_roll": 0.0}).encode())
+        writer.add_attachment(0, 0, "run.json", "application/json", attachment)
+        writer.add_attachment(0, 0, "robot.toml", "application/toml", robot)
+        writer.finish()
+    code = main(["analyze", str(path), "--json"])
+    _assert_clean(code, capsys.readouterr().err.strip(), "MCAP (attachments)")

@@ -388,6 +388,8 @@ def _meta(attachments: dict[str, bytes], metadata: dict[str, str]) -> dict:
     meta: dict = {}
     if "run.json" in attachments:
         meta = json.loads(attachments["run.json"])
+        if not isinstance(meta, dict):
+            raise ValueError("the run.json attachment is not a JSON object")
     else:
         for key, value in metadata.items():
             if key in ("thrusters", "lambda_columns", "rigid_joints", "scenario"):
