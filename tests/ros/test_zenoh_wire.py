@@ -38,6 +38,13 @@ def test_topic_key_expression_is_rmw_zenohs():
             == f"0/flexair/setpoint/geometry_msgs::msg::dds_::PoseStamped_/{digest}")
 
 
+def test_type_hashes_are_ros2s():
+    # std_msgs/msg/String's type hash as ROS 2 (Iron and later) reports it, e.g. in the
+    # metadata.yaml of bags recorded by ros2 bag and in rmw_zenoh's key expressions
+    assert typestore(2).hash_rihs01("std_msgs/msg/String") == (
+        "RIHS01_df668c740482bbd48fb39d76a70dfd4bd59db1288021743503259e948f6b1a18")
+
+
 def test_attachment_is_zenohs_serialisation_of_sequence_timestamp_gid():
     from zenoh.ext import Int64, z_serialize
 
