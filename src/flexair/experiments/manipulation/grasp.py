@@ -22,7 +22,7 @@ a rigid thin-walled open-top box with a free capsule inside it; see ``bag_case``
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import mujoco
@@ -51,6 +51,7 @@ from flexair.report import Report
 from flexair.report.figures import new_figure
 from flexair.sim.builder import SimSettings
 from flexair.sim.flexbag import BAG_PHYSICS, PREFIX, FlexBag, bag_vertices
+from flexair.sim.physics import PhysicsOptions
 from flexair.sim.plant import PlantOptions
 from flexair.sim.world import WORLD_CONTACT, WorldObject
 
@@ -67,6 +68,11 @@ MASS_KNOWN_BEFORE_LIFT_S = 1.0  # the object's mass enters the model this long b
 # force that holds the object's known weight by friction with a margin,
 # GRIP_SAFETY x m g / mu, mu the robot's friction (the lower of the two surfaces'). CHOSEN: 2.
 GRIP_SAFETY = 2.0
+# MuJoCo's soft friction creeps under a sustained tangential load at the default impratio of 1
+# (a held object slides slowly out of a grip that holds it well inside its friction cone);
+# a frictional-to-normal impedance ratio > 1 (elliptic cones) makes friction stiff. Grasps fly
+# with it (CHOSEN: 10); the other scenarios keep the default.
+GRASP_PHYSICS = PhysicsOptions(impratio=10.0)
 
 
 @dataclass(frozen=True)
@@ -279,8 +285,8 @@ def run_grasp(case: GraspCase, out_dir: str | Path, quick: bool = False, seed: i
                 "contact_spread_m": spread, "contact_force_n": force}
 
     options = (PlantOptions(spec_hook=bag.spec_hook(_extra_geoms_hook(case)),
-                            physics=BAG_PHYSICS) if bag
-               else PlantOptions(spec_hook=_extra_geoms_hook(case)))
+                            physics=replace(BAG_PHYSICS, impratio=GRASP_PHYSICS.impratio))
+               if bag else PlantOptions(spec_hook=_extra_geoms_hook(case), physics=GRASP_PHYSICS))
     result = fly(full, plan, ControllerSettings.from_description(model), seed=seed, hook=hook,
                  plant_options=options, model_after=model)
     log = result.log
@@ -425,7 +431,7 @@ def run_grasp_bag(out_dir: str | Path, quick: bool = False,
         case = bag_case(seed)
         result = run_grasp(case, out_dir, quick, seed=seed)
         m = result["measurements"]
-        bottle = case.objects[1]
+        bottle = case.objects[0]
         runs.append({"seed": seed, "bottle_xy_m": [float(v) for v in bottle.position_m[:2]],
                      "bottle_yaw_rad": float(bottle.rpy_rad[2]), "verdict": result["verdict"],
                      "reason": result["reason"], "lifted_and_held": m["lifted_and_held"],
