@@ -30,6 +30,10 @@ def main() -> None:
     commands = {
         "baseline: python -c 'import mujoco, numpy, scipy'":
             [sys.executable, "-c", "import mujoco, numpy, scipy"],
+        # the floor of this command: the wrench margins' linear programmes need HiGHS, which
+        # comes with scipy.optimize (the whole package loads with it)
+        "floor: python -c 'import numpy, scipy.optimize'":
+            [sys.executable, "-c", "import numpy, scipy.optimize"],
         "flexair model loop-link": [flexair, "model", "loop-link"],
     }
     for command in commands.values():  # warm the file cache once, not measured
