@@ -326,3 +326,20 @@ def test_export_never_writes_over_its_own_input(tmp_path, capsys, hover_run):
             "flexair export RUN --urdf RUN/run.json", "input")
     refused(["animate", str(hover_run), "--out", str(hover_run / "log.npz")], tmp_path, capsys,
             "flexair animate RUN --out RUN/log.npz", "input")
+
+
+ROBOT_PARTS = st.sampled_from(sorted(
+    item["name"] for section in ("links", "joints", "thrusters") for item in LOOP_DATA[section]))
+
+
+@FUZZ
+@given(name=st.one_of(ROBOT_PARTS, RESERVED))
+def test_world_objects_may_not_take_the_robots_or_the_simulators_names(tmp_path_factory,
+                                                                        capsys, name):
+    folder = fresh(tmp_path_factory)
+    data = tomllib.loads(SCENARIO)
+    data["objects"][0]["name"] = name
+    (folder / "scenario.toml").write_text(dumps(data), encoding="utf-8")
+    refused(["sim", "loop-link", "--scenario", "scenario.toml", "--no-animation", "--out",
+             "run"], folder, capsys, "scenario file, object names of robot or simulator parts",
+            "scenario.toml", "objects[0].name")

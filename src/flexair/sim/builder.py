@@ -595,7 +595,11 @@ class _Builder:
         self.add_actuators()
         self.add_sensors()
         for obj in objects:
-            add_world_object(self.spec, obj)
+            try:
+                add_world_object(self.spec, obj)
+            except ValueError as error:  # MjSpec refuses a name already taken
+                raise SimulationError(f"world object {obj.name!r}: {' '.join(str(error).split())}"
+                                      f" (its name clashes with a part of {self.d.name})") from None
         if spec_hook is not None:
             spec_hook(self.spec)
         try:

@@ -163,6 +163,12 @@ def check_scenario(scenario: Scenario, description, source: str | None = None) -
         if bend.link not in flexible:
             raise fail(f"bend_moves[{index}].link",
                        f"{description.name} has no flexible link {bend.link!r}")
+    robot_names = {part.name for group in (description.links, description.joints,
+                                            description.thrusters) for part in group}
+    for index, obj in enumerate(scenario.objects):
+        if obj.name in robot_names:
+            raise fail(f"objects[{index}].name", f"{obj.name!r} is a part of {description.name}"
+                       " (world objects need names of their own)")
     latency = description.sensors.mocap_latency_s
     if latency >= scenario.duration_s:
         raise fail("duration_s", f"{scenario.duration_s:g} s is not longer than the robot's "
