@@ -19,6 +19,8 @@ from flexair.control.types import StateEstimate
 from flexair.model.small_vectors import norm
 
 GRAVITY = np.array([0.0, 0.0, -9.80665])
+_IDENTITY = np.eye(3)
+_IDENTITY.setflags(write=False)
 
 
 @dataclass(frozen=True)
@@ -36,7 +38,7 @@ def exp_so3(w: np.ndarray) -> np.ndarray:
         return np.eye(3)
     k = w / angle
     K = np.array([[0.0, -k[2], k[1]], [k[2], 0.0, -k[0]], [-k[1], k[0], 0.0]])
-    return np.eye(3) + np.sin(angle) * K + (1.0 - np.cos(angle)) * (K @ K)
+    return _IDENTITY + np.sin(angle) * K + (1.0 - np.cos(angle)) * (K @ K)
 
 
 class Estimator:

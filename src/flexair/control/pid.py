@@ -29,5 +29,7 @@ class Pid:
         if g.i > 0 and not hold_integral:
             self.integral += error * dt_s
             bound = g.integral_limit / g.i
-            self.integral.clip(-bound, bound, out=self.integral)
+            # clip in place (ndarray.clip's Python wrapper costs 3x these two ufunc calls)
+            np.minimum(np.maximum(self.integral, -bound, out=self.integral), bound,
+                       out=self.integral)
         return g.p * error + g.i * self.integral + g.d * error_rate

@@ -25,6 +25,7 @@ import numpy as np
 
 from flexair.description import Description
 from flexair.errors import SimulationError
+from flexair.model.small_vectors import norm
 from flexair.sim.builder import BuiltModel, SimSettings, build_model, loop_turning_rad
 from flexair.sim.physics import PhysicsOptions
 from flexair.sim.sensors import SensorOptions, SensorReading, SensorSuite
@@ -333,7 +334,7 @@ class Plant:
                 len(b.vectoring)).copy()
         if command.joint_target_rad is not None:
             target = np.asarray(command.joint_target_rad, dtype=float).reshape(len(self._rigid))
-            self._joint_target = np.clip(target, self._lower, self._upper)
+            self._joint_target = np.minimum(np.maximum(target, self._lower), self._upper)
         if command.bend_rad is not None:
             self._bend_target = np.asarray(command.bend_rad, dtype=float).reshape(
                 len(b.tendon_links)).copy()
@@ -452,7 +453,7 @@ class Plant:
             return 0.0, 0.0
         s1, s2 = b.loop_sites
         d = self.data
-        dp = float(np.linalg.norm(d.site_xpos[s1] - d.site_xpos[s2]))
+        dp = norm(d.site_xpos[s1] - d.site_xpos[s2])
         r = d.site_xmat[s1].reshape(3, 3).T @ d.site_xmat[s2].reshape(3, 3)
         return dp, _rotation_angle(r)
 
