@@ -13,7 +13,9 @@ allocator's ``prepare`` (the minimum-norm operator of the new Q). Two schedules,
 
 The thread schedule is not deterministic (when an update lands depends on the machine), which is
 why the simulation runs inline. The worker holds the GIL while it computes; a real-time loop
-sleeps most of each cycle, which is when the worker runs.
+sleeps most of each cycle, which is when the worker runs. The worker never dies: an exception in
+an update is kept in ``error`` and that update counts as failed (the old model stays, the
+commands say ``model_ok=False``), where inline it would reach the caller.
 """
 
 from __future__ import annotations
