@@ -343,3 +343,60 @@ def test_world_objects_may_not_take_the_robots_or_the_simulators_names(tmp_path_
     refused(["sim", "loop-link", "--scenario", "scenario.toml", "--no-animation", "--out",
              "run"], folder, capsys, "scenario file, object names of robot or simulator parts",
             "scenario.toml", "objects[0].name")
+
+
+@FUZZ
+@given(summary=st.text(max_size=40))
+def test_urdf_is_well_formed_xml_whatever_the_free_text(tmp_path_factory, summary):
+    import xml.etree.ElementTree as ElementTree
+    from dataclasses import replace
+
+    from flexair.description import load_robot
+    from flexair.io.urdf import write_urdf
+
+    folder = fresh(tmp_path_factory)
+    description = replace(load_robot("loop-link"), summary=summary)
+    ElementTree.parse(write_urdf(description, folder / "robot.urdf"))  # raises if malformed
+    COUNTS["robot file, free text -> flexair export --urdf (well-formed)"] = COUNTS.get(
+        "robot file, free text -> flexair export --urdf (well-formed)", 0) + 1
+
+
+def _chain_robot(links: int) -> str:
+    rigid = [{"name": f"l{i}", "kind": "rigid", "length_m": 0.01, "mass_kg": 0.01}
+             for i in range(links)]
+    joints = [{"name": f"j{i}", "kind": "fixed", "parent": f"l{i}", "child": f"l{i + 1}"}
+              for i in range(links - 1)]
+    thrusters = [{"name": f"r{k}", "link": "l0", "kind": "fixed", "sigma_m": 0.01 * (-1) ** k,
+                  "position_m": [0.05 * (k % 2), 0.05 * (k // 2), 0.0], "thrust_min_n": 0.0,
+                  "thrust_max_n": 30.0} for k in range(4)]
+    return dumps({"name": "chain", "links": rigid, "joints": joints, "thrusters": thrusters})
+
+
+@pytest.mark.parametrize("links", [1, 2000])
+def test_robots_without_joints_or_with_long_fixed_chains_load_and_model(tmp_path, capsys,
+                                                                        links):
+    (tmp_path / "robot.toml").write_text(_chain_robot(links), encoding="utf-8")
+    assert main(["model", str(tmp_path / "robot.toml"), "--json"]) == 0
+    assert "Traceback" not in capsys.readouterr().err
+
+
+def test_a_robot_without_joints_flies(tmp_path, capsys):
+    (tmp_path / "robot.toml").write_text(_chain_robot(1), encoding="utf-8")
+    code = main(["sim", str(tmp_path / "robot.toml"), "--duration", "0.3", "--no-animation",
+                 "--out", str(tmp_path / "run"), "--json"])
+    assert code in (0, 1) and "Traceback" not in capsys.readouterr().err  # flown, logged
+    assert (tmp_path / "run" / "log.npz").is_file()
+
+
+def test_silent_nonsense_is_refused(tmp_path, capsys):
+    """Targets beyond the joint's limits; a latency the flight never outlasts."""
+    data = tomllib.loads(SCENARIO)
+    data["joint_moves"][0]["targets"]["q1"] = 100.0
+    (tmp_path / "scenario.toml").write_text(dumps(data), encoding="utf-8")
+    refused(["sim", "loop-link", "--scenario", "scenario.toml", "--out", "run"], tmp_path,
+            capsys, "scenario file, joint targets beyond the limits", "joint_moves[0].targets.q1",
+            "limits")
+    sensors = {**LOOP_DATA.get("sensors", {}), "mocap_latency_s": 500.0}
+    (tmp_path / "robot.toml").write_text(dumps({**LOOP_DATA, "sensors": sensors}))
+    refused(["sim", "robot.toml", "--scenario", "hover", "--duration", "10", "--out", "run"],
+            tmp_path, capsys, "robot file, latency beyond the flight", "mocap_latency_s")

@@ -46,7 +46,12 @@ def _vec(values) -> str:
 
 
 def _comment(text: str) -> str:
-    return "<!-- " + text.replace("--", "- -") + " -->"
+    """An XML comment of any text: characters XML 1.0 forbids dropped, no ``--`` inside."""
+    text = "".join(c for c in text if c in "\t\n\r" or "\x20" <= c <= "\ud7ff"
+                   or "\ue000" <= c <= "\ufffd" or c >= "\U00010000")
+    while "--" in text:
+        text = text.replace("--", "- -")
+    return "<!-- " + text + " -->"
 
 
 def _parent_joint(description: Description, kin: KinematicModel, index: int) -> Joint | None:
