@@ -26,6 +26,7 @@ import numpy as np
 from flexair.description import load_robot
 from flexair.description.schema import Description, FlexibleLink
 from flexair.design.loader import load_design
+from flexair.design.material import Material
 from flexair.design.sections import CompositeStrip, FlatStrip, FoldedStrip
 from flexair.design.stiffness import section_stiffness
 from flexair.errors import FlexairError
@@ -44,9 +45,15 @@ MIN_LOOP_WIDTH_MM = 3.0
 LOOP_HEIGHT_RATIO = 2.0 / 3.0  # folded.height_m = (2/3) flat.height_m (CHOSEN proportion, tied)
 
 
-def composite(strip_height_mm: float, loop_width_mm: float):
-    """The composite design with the two identified dimensions replaced (rest as CHOSEN)."""
+def composite(strip_height_mm: float, loop_width_mm: float, youngs_gpa: float | None = None):
+    """The composite design with the two identified dimensions (and, in stage 2, PLA's E)
+    replaced; the rest as CHOSEN."""
     chosen = load_design("composite")
+    if youngs_gpa is not None:
+        material = chosen.material
+        nu = material.youngs_modulus_pa / (2.0 * material.shear_modulus_pa) - 1.0
+        chosen = replace(chosen, material=Material.isotropic(youngs_gpa * 1e9, nu,
+                                                             material.density_kg_m3, "PLA"))
     flat, folded = chosen.section.flat, chosen.section.folded
     section = CompositeStrip(
         FlatStrip(flat.thickness_m, strip_height_mm * 1e-3),
@@ -86,11 +93,12 @@ FAST = {"trim_s": 14.0, "record_s": 3.0, "check_linearity": False}  # protocol: 
 
 
 def measure_target(name: str, strip_height_mm: float, loop_width_mm: float,
-                   stiff_joints: float | None, damping_ratio: float | None, fast: bool) -> dict:
+                   stiff_joints: float | None, damping_ratio: float | None, fast: bool,
+                   youngs_gpa: float | None = None) -> dict:
     """T1 or T2 at one point: the least-damped structural closed-loop mode of the paper's
     baseline arm (thrust minimisation, Q at 20 Hz, thrust5 from motion capture)."""
     target = TARGETS[name]
-    stiffness = section_stiffness(composite(strip_height_mm, loop_width_mm))
+    stiffness = section_stiffness(composite(strip_height_mm, loop_width_mm, youngs_gpa))
     robot = with_section(load_robot(target["robot"]), stiffness, stiff_joints, damping_ratio)
     settings = modes_settings(robot, objective="thrust", q_rate_hz=20.0, **(FAST if fast else {}))
     try:
@@ -116,14 +124,14 @@ def measure_target(name: str, strip_height_mm: float, loop_width_mm: float,
 
 def measure(strip_height_mm: float, loop_width_mm: float, stiff_joints: float | None,
             damping_ratio: float | None = None, fast: bool = False,
-            pool: ProcessPoolExecutor | None = None) -> dict:
-    stiffness = section_stiffness(composite(strip_height_mm, loop_width_mm))
+            pool: ProcessPoolExecutor | None = None, youngs_gpa: float | None = None) -> dict:
+    stiffness = section_stiffness(composite(strip_height_mm, loop_width_mm, youngs_gpa))
     point = {"strip_height_mm": strip_height_mm, "loop_width_mm": loop_width_mm,
              "ei_horizontal_n_m2": stiffness.ei_horizontal_n_m2,
              "ei_vertical_n_m2": stiffness.ei_vertical_n_m2, "gj_n_m2": stiffness.gj_n_m2,
              "section_mass_per_length_kg_m": stiffness.mass_per_length_kg_m,
-             "damping_ratio": damping_ratio, "fast": fast}
-    args = [(n, strip_height_mm, loop_width_mm, stiff_joints, damping_ratio, fast)
+             "damping_ratio": damping_ratio, "fast": fast, "youngs_gpa": youngs_gpa}
+    args = [(n, strip_height_mm, loop_width_mm, stiff_joints, damping_ratio, fast, youngs_gpa)
             for n in TARGETS]
     results = (pool.map(measure_target, *zip(*args, strict=True)) if pool
                else [measure_target(*a) for a in args])
@@ -207,6 +215,8 @@ def main() -> None:
     parser.add_argument("--jobs", type=int, default=2, help="targets measured in parallel")
     parser.add_argument("--resume", default=None, metavar="JSON",
                         help="points already measured (an identify.json), searched on from")
+    parser.add_argument("--youngs-gpa", type=float, default=None,
+                        help="with --evaluate: PLA's E in GPa (protocol stage 2; 2.0-3.5)")
     parser.add_argument("--damping", type=float, default=None,
                         help="with --evaluate: the links' damping ratio (default: the robot's)")
     args = parser.parse_args()
@@ -219,7 +229,8 @@ def main() -> None:
           f" (+-{TOLERANCE_HZ} Hz); baseline arm; {joints}", flush=True)
     with ProcessPoolExecutor(args.jobs) as pool:
         if args.evaluate:
-            points = [measure(*args.evaluate, args.stiff_joints, args.damping, pool=pool)]
+            points = [measure(*args.evaluate, args.stiff_joints, args.damping, pool=pool,
+                              youngs_gpa=args.youngs_gpa)]
             print_point(points[0])
             result = points[0]
         else:

@@ -27,10 +27,10 @@ length_m = 0.3
 shape = "composite"
 [section.flat]
 thickness_m = 0.0008
-height_m = 0.024
+height_m = 0.016
 [section.folded]
 width_m = 0.007
-height_m = 0.016
+height_m = 0.010667
 wall_thickness_m = 0.0006
 """
 
