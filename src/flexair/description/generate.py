@@ -252,10 +252,17 @@ def _rigid_link(name: str, length: float, mass: float, com: float | None = None)
     return lines + [""]
 
 
+# CHOSEN: a generated robot's links keep the stiffness the built-in composite section had before
+# it was identified from the paper's frequencies (issue 19), so these synthetic allocation and
+# control test robots do not change when the paper's link model does.
+GENERATED_SPRING = ("spring = { ei_horizontal_n_m2 = 0.434, ei_vertical_n_m2 = 3.654, "
+                    "gj_n_m2 = 0.481 }")
+
+
 def _flexible(name: str, length: float, mass: float, segments: int) -> list[str]:
     return ["[[links]]", f'name = "{name}"', 'kind = "flexible"', f"length_m = {length:.4f}",
             f"mass_kg = {mass:.4f}", f"model_segments = {segments}", "sim_segments = 8",
-            "width_m = 0.012", "height_m = 0.02", 'spring = { design = "composite" }', ""]
+            "width_m = 0.012", "height_m = 0.02", GENERATED_SPRING, ""]
 
 
 def _revolute(name: str, parent: str, child: str, angle: float) -> list[str]:
