@@ -112,16 +112,20 @@ def format_result(result: ModesResult, show_all: bool = False) -> str:
                      "shape")
     lines.append(f"  closed loop fitted on {s['record_used_s']:.2f} s of response "
                  f"(non-linear part {s['nonlinearity']:.1e})")
-    for title, modes in (("closed loop (with the controller)", result.closed_loop),
-                         ("open loop (structure alone, commands held)", result.open_loop)):
+    for title, modes, closed in (
+            ("closed loop (with the controller)", result.closed_loop, True),
+            ("open loop (structure alone, commands held)", result.open_loop, False)):
         lines.append(f"  {title}:")
         lines.append("      f (Hz)   zeta     kind        dominant motion"
                      "                  link strain / kinetic")
         for mode in modes:
             if mode.damping_ratio > HIDDEN_DAMPING and not show_all:
                 continue
+            note = ("  (slower than the record: not resolved)"
+                    if closed and not result.resolved(mode) else "")
             lines.append(f"    {mode.frequency_hz:8.3f}  {mode.damping_ratio:+7.4f}  "
-                         f"{mode.kind:<10}  {mode.motion:<32} {mode.structural_share:6.2f}")
+                         f"{mode.kind:<10}  {mode.motion:<32} {mode.structural_share:6.2f}"
+                         f"{note}")
     least = result.least_damped()
     if least is not None:
         lines.append(f"  least-damped structural closed-loop mode: {least.frequency_hz:.3f} Hz, "

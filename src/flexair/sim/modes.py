@@ -46,6 +46,7 @@ DIRECTION_NAMES = {"horizontal": "in-plane bending", "vertical": "vertical bendi
                    "torsion": "twist"}
 STRUCTURAL_SHARE = 0.25  # flexible-hinge strain energy / kinetic energy of a structural mode
 SHAPE_TOLERANCE_RAD = 0.03  # flagged beyond this (the CHOSEN tendon servo droops 2 %)
+MIN_DIVERGENCE_PER_S = 0.02  # slower real poles are the free body's drift, not a divergence
 MIN_RESPONSE_SAMPLES = 60  # 0.3 s at 200 Hz: the shortest response ERA is given
 
 
@@ -129,8 +130,14 @@ class ModesResult:
         """The least-damped oscillating mode of ``kind`` (a divergence has no frequency: see
         ``divergences``)."""
         modes = [m for m in (self.closed_loop if loop == "closed" else self.open_loop)
-                 if m.kind == kind and m.frequency_hz > 0]
+                 if m.kind == kind and m.frequency_hz > 0
+                 and (loop != "closed" or self.resolved(m))]
         return min(modes, key=lambda m: m.damping_ratio, default=None)
+
+    def resolved(self, mode: Mode) -> bool:
+        """A closed-loop mode with at least one period inside the record ERA was given (a
+        slower one, fitted from a fraction of its period, is not a measurement)."""
+        return mode.frequency_hz * self.record_used_s >= 1.0
 
     def divergences(self, loop: str = "closed") -> list[Mode]:
         """Growing real poles (frequency 0, damping -1): the shape creeps away without
@@ -156,7 +163,8 @@ class ModesResult:
             "closed_loop_divergences": [
                 {**m.summary(), "growth_rate_per_s": m.growth_rate_per_s}
                 for m in self.divergences()],
-            "closed_loop": [m.summary() for m in self.closed_loop],
+            "closed_loop": [{**m.summary(), "resolved": self.resolved(m)}
+                            for m in self.closed_loop],
             "closed_loop_real_poles_per_s": self.closed_loop_real_poles,
             "open_loop": [m.summary() for m in self.open_loop],
             "nonlinearity": self.nonlinearity,
@@ -493,8 +501,8 @@ def modes_from_eigen(z: np.ndarray, shapes: np.ndarray, dt: float, energy: Energ
             if zi.real <= 0:
                 continue
             real.append(float(s.real))
-            if s.real < 1e-6 or abs(s.real) > 2.0 * math.pi * max_frequency_hz:
-                continue  # a decaying (or z = 1) real pole is no mode; a growing one is
+            if s.real < MIN_DIVERGENCE_PER_S or abs(s.real) > 2.0 * math.pi * max_frequency_hz:
+                continue  # a decaying (or z ~ 1: free body, integrator) real pole is no mode
             s, frequency, shape = complex(s.real, 0.0), 0.0, np.real(shape)
         elif s.imag < 0 or frequency > max_frequency_hz:
             continue
