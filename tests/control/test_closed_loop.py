@@ -71,6 +71,22 @@ def test_q_is_rebuilt_at_the_low_rate_only():
     assert all(updates)
 
 
+def test_a_frozen_q_is_never_rebuilt_after_its_freeze_time():
+    # the mechanism arm that cuts every path from the measured configuration into Q
+    from flexair.control import StateEstimate
+
+    description = load_robot("loop-link")
+    controller = Controller(description, ControllerSettings.from_description(
+        description, q_frozen_after_s=0.25))
+    joints = description.initial_joint_angles()
+    estimate = StateEstimate(np.zeros(3), np.eye(3), np.zeros(3), np.zeros(3))
+    updates = [(k * 0.005, controller.step(k * 0.005, estimate, joints,
+                                           Setpoint(np.zeros(3))).q_updated)
+               for k in range(200)]
+    assert sum(u for t, u in updates if t < 0.25) == 5  # 20 Hz until the freeze
+    assert not any(u for t, u in updates if t >= 0.25)
+
+
 def test_a_nan_estimate_holds_the_last_command_within_bounds():
     description = load_robot("loop-link")
     controller = Controller(description)

@@ -131,13 +131,21 @@ def write_report(summary: dict, results: list[dict], out_dir: Path) -> dict:
                 "; ".join(failures) or "-",
                 _spread_text(arm["signals"]["lambda5"]["peak_amplitude"]),
                 _spread_text(arm["signals"]["psi_roll"]["peak_amplitude"]),
+                _spread_text(arm["signals"]["lambda5"].get("paper_window_peak_amplitude", {})),
+                _spread_text(arm["signals"]["psi_roll"].get("paper_window_peak_amplitude", {})),
+                _spread_text(arm["signals"]["lambda5"].get("half_peak_to_peak", {})),
+                _spread_text(arm["signals"]["lambda5"].get("high_percentile_amplitude", {})),
+                _spread_text(arm["signals"]["psi_roll"].get("half_peak_to_peak", {})),
+                _spread_text(arm["signals"]["psi_roll"].get("high_percentile_amplitude", {})),
                 _spread_text(arm["lambda5_mean"]),
                 _spread_text(arm["nullspace_norm_mean"]),
                 _spread_text(arm["saturated_fraction"], 2),
                 _shape_text(arm.get("shape", [])),
             ])
         report.table(["arm", "role", "flights", "failures", "lambda5 peak (N)",
-                      "psi_roll peak (rad)", "lambda5 mean (N)", "null-space |.| (N)",
+                      "psi_roll peak (rad)", "lambda5 peak, paper-like window",
+                      "psi_roll peak, paper-like window", "lambda5 half p-p", "lambda5 p99",
+                      "psi_roll half p-p", "psi_roll p99", "lambda5 mean (N)", "null-space |.| (N)",
                       "saturated", "shape reached"], arm_rows,
                      caption=f"{name}: per arm, over seeds. Shape reached: every rigid joint "
                      f"within {JOINT_TOLERANCE_RAD:g} rad and every tendon bend within "

@@ -25,7 +25,7 @@ from flexair.viz.scene import THRUST_SCALE_M_PER_N
 FPS = 25.0
 CLIP_S = 4.0
 QPOS_FILE = "vibration-qpos.npz"
-CAMERA_DISTANCE_M = 1.1
+CAMERA_DISTANCE_M = 0.7  # frames thrust5's unit and its ~0.5 m link, not the whole robot
 CAMERA_ELEVATION_DEG = -20.0
 
 
@@ -175,7 +175,7 @@ def render_vibration(description: Description, arms: list[tuple[str, Path]],
         axes.set_axis_off()
         shown.append(axes.imshow(images[k][0], interpolation="nearest"))
         labels.append(figure.text(k / len(clips) + 0.01, 0.97, "", fontsize=10,
-                                  family="monospace", va="top"))
+                                  family="monospace", va="top", color="white"))
     times = clips[0][1]["t"][:n]
 
     def draw(i: int) -> None:
