@@ -111,5 +111,19 @@ def main(args: argparse.Namespace) -> int:
         print(json.dumps(summary, indent=2))
     else:
         for key, value in summary.items():
-            print(f"{key:>16}: {value}")
+            if key == "allocation" and "divergence" in value:
+                _print_allocation(value)
+            else:
+                print(f"{key:>16}: {value}")
     return 0 if result.status == "ok" else 1
+
+
+def _print_allocation(allocation: dict) -> None:
+    """The run's allocation summary in three lines (run.json has all of it)."""
+    means = ", ".join(f"{name} {mean:.2f}" for name, mean in allocation["thrust_mean_n"].items())
+    print(f"{'thrust mean (N)':>16}: {means}")
+    print(f"{'null space (N)':>16}: mean {allocation['nullspace_mean_n']:.3f}, "
+          f"max {allocation['nullspace_max_n']:.3f}")
+    flagged = [f"{name} {flag['seconds']:.1f} s from {flag['first_s']:.1f} s"
+               for name, flag in allocation["divergence"].items() if flag["episodes"]]
+    print(f"{'divergence':>16}: {', '.join(flagged) or 'none'}")
