@@ -222,7 +222,7 @@ class Allocator:
         if not (self._q_valid and math.isfinite(check)):
             if not self._updated:
                 raise AllocationError("call update(Q) before solve()")
-            if not (self._q_valid and self._finite_overflow(w, demand, check)):
+            if not (self._q_valid and self._finite_overflow(w, demand, prev)):
                 return self._invalid(w)
         rhs = w if self._all_rows else w[self._row_index]
         if check > self._demand_limit:  # rare: maybe a demand far beyond any reachable wrench
@@ -249,12 +249,12 @@ class Allocator:
         return self._best_effort(w, rhs, target, prev, outcome == INFEASIBLE)
 
     @staticmethod
-    def _finite_overflow(w: np.ndarray, demand: float, check: float) -> bool:
+    def _finite_overflow(w: np.ndarray, demand: float, prev: np.ndarray | None) -> bool:
         """True if only the wrench's square overflowed (|w| ~ 1e155 or more, every entry
-        finite and prev fine): an unreachable demand, not an invalid one."""
+        finite, prev's square finite): an unreachable demand, not an invalid one."""
         if math.isfinite(demand) or not np.isfinite(w).all():
             return False
-        return math.isinf(check) and demand == check
+        return prev is None or math.isfinite(prev.dot(prev))
 
     def _scaled_demand(self, rhs: np.ndarray) -> np.ndarray | None:
         """``rhs`` scaled down to DEMAND_REACH x the farthest reachable wrench if it is beyond
