@@ -16,6 +16,34 @@ def serial_description():
     return load_robot("serial-link")
 
 
+# The composite section's stiffness before its identification from the paper's frequencies
+# (issue 19; the same values the worked examples keep as CHOSEN). Tests of physics or analysis
+# that need a calm link, whatever the identified section does, fly the built-in robots with it.
+CALM_COMPOSITE = {"ei_horizontal_n_m2": 0.434, "ei_vertical_n_m2": 3.654, "gj_n_m2": 0.481}
+
+
+def with_calm_links(description):
+    """The robot with every flexible link at the pre-identification composite stiffness."""
+    from flexair.description.schema import FlexibleLink, with_spring_scale
+
+    spring = next(link.spring for link in description.links if isinstance(link, FlexibleLink))
+    return with_spring_scale(
+        description,
+        horizontal=CALM_COMPOSITE["ei_horizontal_n_m2"] / spring.ei_horizontal_n_m2,
+        vertical=CALM_COMPOSITE["ei_vertical_n_m2"] / spring.ei_vertical_n_m2,
+        torsion=CALM_COMPOSITE["gj_n_m2"] / spring.gj_n_m2)
+
+
+@pytest.fixture(scope="session")
+def calm_loop_description(loop_description):
+    return with_calm_links(loop_description)
+
+
+@pytest.fixture(scope="session")
+def calm_serial_description(serial_description):
+    return with_calm_links(serial_description)
+
+
 @pytest.fixture(scope="session")
 def loop_model(loop_description):
     return RobotModel(loop_description)

@@ -109,14 +109,13 @@ def test_mapping_errors_are_one_line(bags, cli, capsys, tmp_path):
         parse_mapping('name = "x"\ncolour = 1\n')
 
 
+# The hover flies the pre-identification link: with the identified (softer) section the
+# loop-link's own takeoff oscillates at 5.1 Hz, above the injected wave this test recovers.
 @pytest.mark.slow
-@pytest.mark.xfail(strict=False, reason="with the composite section identified from the "
-                   "paper's frequencies (issue 19) the loop-link's own takeoff oscillates at "
-                   "5.1 Hz (lambda5 1.9 N, psi_roll 0.11 rad in 0.5-5 s), above the injected "
-                   "0.3 N / 0.01 rad wave")
 @pytest.mark.parametrize("style, version, storage", [("jsk", 1, None), ("flexair", 2, "mcap")])
 def test_an_oscillation_injected_into_a_real_hover_is_recovered_from_a_jittery_bag(
-        style, version, storage, loop_description, tmp_path, cli, capsys):
+        style, version, storage, calm_loop_description, tmp_path, cli, capsys):
+    loop_description = calm_loop_description
     from flexair.control import ControllerSettings
     from flexair.sim.runner import RunSettings, run
     from flexair.sim.scenario import builtin_scenarios
