@@ -48,10 +48,6 @@ def test_without_thrust5_flies_the_authors_climb_and_reports_margins(summary):
     assert result["seeds"][0]["seed"] == 0
 
 
-@pytest.mark.xfail(strict=False, reason="with the composite section identified from the "
-                   "paper's frequencies (issue 19; softer: EI_v 1.11, GJ 0.26 N m^2) the "
-                   "force-limited grasp does not lift the box: a held-out manipulation result "
-                   "not reproduced by the identified model")
 def test_grasp_box_lifts_and_holds(summary):
     result = summary[0]["experiments"]["grasp-box"]
     m = result["measurements"]
