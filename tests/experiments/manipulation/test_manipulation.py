@@ -103,6 +103,9 @@ def test_other_verdicts_can_fail():
     assert payload_verdict([light, row], [light])[0] == "reproduced"
     assert payload_verdict([light, row], [light, row])[0] == "partial"
     assert payload_verdict([light, {**row, "verdict": "partial"}], [])[0] == "not-reproduced"
+    text = payload_verdict([light, {**row, "verdict": "partial"}], [])[1]
+    assert "although" in text and str(light["mass_kg"]) in text  # a lighter mass did hold
+    assert "no mass tried" in payload_verdict([{**row, "verdict": "partial"}], [])[1]
     base = {"slip_limit_n_m": 6.0, "peak_joint_deflection_deg": 1.0, "peak_impact_force_n": 50.0,
             "stable": True}
     rigid = {**base, "peak_joint_torque_demand_n_m": 9.0, "belt_slips": True}

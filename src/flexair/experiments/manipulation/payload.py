@@ -43,8 +43,11 @@ def payload_verdict(with_rows: list[dict], without_rows: list[dict]) -> tuple[st
     paper = [r for r in with_rows if abs(r["mass_kg"] - PAPER_KG) < 1e-9]
     best_with, best_without = heaviest(with_rows), heaviest(without_rows)
     if not paper or paper[0]["verdict"] != "reproduced":
-        return NOT_REPRODUCED, f"683 g was not lifted and held with thrust5 (heaviest: "\
-            f"{best_with} kg)"
+        text = "683 g was not lifted and held with thrust5"
+        if best_with is None:
+            return NOT_REPRODUCED, text + " (no mass tried was)"
+        # a grip's outcome need not be monotone in mass: say which mass did hold
+        return NOT_REPRODUCED, text + f", although {best_with} kg was (heaviest that held)"
     text = (f"683 g lifted and held with thrust5; heaviest tried that held: with thrust5 "
             f"{best_with} kg, without {best_without} kg")
     if best_without is not None and best_with <= best_without:
