@@ -3,6 +3,7 @@
 import pytest
 
 from flexair.description import load_robot
+from flexair.description.generate import PRE_IDENTIFICATION_COMPOSITE
 from flexair.model import RobotModel
 
 
@@ -16,10 +17,10 @@ def serial_description():
     return load_robot("serial-link")
 
 
-# The composite section's stiffness before its identification from the paper's frequencies
-# (issue 19; the same values the worked examples keep as CHOSEN). Tests of physics or analysis
-# that need a calm link, whatever the identified section does, fly the built-in robots with it.
-CALM_COMPOSITE = {"ei_horizontal_n_m2": 0.434, "ei_vertical_n_m2": 3.654, "gj_n_m2": 0.481}
+# Tests of physics or analysis that need a calm link, whatever the identified section does, fly
+# the built-in robots with the composite's stiffness from before its identification (issue 19),
+# the values the generated robots and worked examples keep as CHOSEN.
+CALM_COMPOSITE = PRE_IDENTIFICATION_COMPOSITE
 
 
 def with_calm_links(description):

@@ -255,8 +255,10 @@ def _rigid_link(name: str, length: float, mass: float, com: float | None = None)
 # CHOSEN: a generated robot's links keep the stiffness the built-in composite section had before
 # it was identified from the paper's frequencies (issue 19), so these synthetic allocation and
 # control test robots do not change when the paper's link model does.
-GENERATED_SPRING = ("spring = { ei_horizontal_n_m2 = 0.434, ei_vertical_n_m2 = 3.654, "
-                    "gj_n_m2 = 0.481 }")
+PRE_IDENTIFICATION_COMPOSITE = {"ei_horizontal_n_m2": 0.434, "ei_vertical_n_m2": 3.654,
+                                "gj_n_m2": 0.481}
+GENERATED_SPRING = "spring = { " + ", ".join(
+    f"{key} = {value}" for key, value in PRE_IDENTIFICATION_COMPOSITE.items()) + " }"
 
 
 def _flexible(name: str, length: float, mass: float, segments: int) -> list[str]:
