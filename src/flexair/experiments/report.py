@@ -91,14 +91,17 @@ def write_report(summary: dict, results: list[dict], out_dir: Path) -> dict:
                          "simulation": b["peak_amplitude"]["median"]})
     report.heading("Results beside the paper's", 2)
     report.paragraph(
-        "**Calibrated vs predicted.** The flexible link's unknown stiffness is identified from "
-        "the paper's frequencies only (protocol: `docs/identification.md`): the least-damped "
-        "structural mode of the morphed loop-link near 3 Hz and of the bent serial-link near "
-        "2 Hz. Where the design files carry the identified values (their provenance comments "
-        "say so), the baseline frequencies of loop-objective and serial-objective are "
-        "**calibrated** figures and agree by construction; every other figure here (the "
-        "amplitudes, the reductions, the Q-rate results, the takeoff outcome, the flat and "
-        "folded designs' behaviour) is a **prediction**, never used to choose a parameter.")
+        "**Calibrated vs predicted.** The flexible link's unknown values are identified from "
+        "the paper's frequencies only (protocol v2: `docs/identification-v2.md`; v1, refuted "
+        "by its held-out checks: `docs/identification.md`): the least-damped structural mode "
+        "of the morphed loop-link near 3 Hz and of the bent serial-link near 2 Hz. The baseline "
+        "frequencies of loop-objective and serial-objective are therefore **calibrated** "
+        "figures (fit targets, whether or not the fit met them: see its result table), and "
+        "two facts were admissibility constraints of the fit, so they are not predictions "
+        "either: the composite link does not buckle, and the robots hover in their hover "
+        "shapes. Every other figure here (the amplitudes, the reductions, the Q-rate results, "
+        "the takeoff outcome, the flat and folded designs' behaviour) is a **prediction**, "
+        "never used to choose a parameter.")
     report.table(["experiment", "signal", "paper baseline", "paper proposed", "paper -%",
                   "sim baseline", "sim proposed", "sim -%", "sim baseline, paper-like window",
                   "sim baseline, half p-p", "paper f (Hz)", "sim baseline f (Hz)", "verdict"],
