@@ -1,11 +1,12 @@
 """Where points fly: a process pool on this machine, or Ray tasks on a cluster.
 
-Both backends take the same ``Point`` objects, run the same ``evaluate_point`` and yield
-``(point, row)`` as points finish, in whatever order they finish. Neither schedules anything
-itself beyond keeping at most ``workers`` points in flight: that bound is what lets the local
-backend tell which point killed its worker process (the few in flight are re-flown one by one,
-and only the one that kills its worker again is recorded as an error), and what keeps a huge
-sweep from being queued on a Ray cluster all at once.
+Both backends take the same items (sweep ``Point`` objects, or ``flexair reproduce``'s jobs:
+anything with a ``key``), run the same module-level function on each (``evaluate_point`` for
+sweeps) and yield ``(item, row)`` as items finish, in whatever order they finish. Neither
+schedules anything itself beyond keeping at most ``workers`` points in flight: that bound is
+what lets the local backend tell which point killed its worker process (the few in flight are
+re-flown one by one, and only the one that kills its worker again is recorded as an error), and
+what keeps a huge sweep from being queued on a Ray cluster all at once.
 
 Ray is optional (``pip install 'flexair[ray]'``) and imported only when its backend is used.
 """
@@ -34,16 +35,21 @@ class Backend(Protocol):
     name: str
     workers: int
 
-    def run(self, points: Sequence[Point]) -> Iterator[tuple[Point, dict[str, Any]]]:
+    def run(self, points: Sequence[Any]) -> Iterator[tuple[Any, dict[str, Any]]]:
         """Fly ``points``; yield each with its result row as it finishes."""
         ...
 
 
 def error_row(point: Point, status: str, reason: str) -> dict[str, Any]:
+    """A sweep point's row when it could not be flown (its metrics empty)."""
     row: dict[str, Any] = {name: None for name in point.metrics}
     row.update({"key": point.key, "index": point.index, "status": status, "reason": reason,
                 "wall_time_s": None})
     return row
+
+
+Function = Callable[[Any], dict[str, Any]]  # module-level: it is pickled to the workers
+ErrorRow = Callable[[Any, str, str], dict[str, Any]]  # (item, status, reason) -> its row
 
 
 class LocalBackend:
@@ -51,12 +57,13 @@ class LocalBackend:
 
     name = "local"
 
-    def __init__(self, workers: int | None = None,
-                 function: Callable[[Point], dict[str, Any]] = evaluate_point) -> None:
+    def __init__(self, workers: int | None = None, function: Function = evaluate_point,
+                 failed: ErrorRow = error_row) -> None:
         if workers is not None and workers < 1:
             raise FlexairError("--workers must be at least 1")
         self.workers = workers or max(1, os.cpu_count() or 1)
-        self.function = function  # a module-level function (it is pickled to the workers)
+        self.function = function
+        self.failed = failed
 
     def run(self, points: Sequence[Point]) -> Iterator[tuple[Point, dict[str, Any]]]:
         queue = deque(points)
@@ -67,7 +74,7 @@ class LocalBackend:
                 lone: list[Point] = []
                 yield from self._pool(deque([point]), 1, lone)
                 for dead in lone:
-                    yield dead, error_row(dead, *WORKER_DIED)
+                    yield dead, self.failed(dead, *WORKER_DIED)
 
     def _pool(self, queue: deque[Point], workers: int, suspects: list[Point]
               ) -> Iterator[tuple[Point, dict[str, Any]]]:
@@ -96,7 +103,7 @@ class LocalBackend:
                         broken = True
                         continue
                     except Exception as error:  # noqa: BLE001 - e.g. a result that won't pickle
-                        row = error_row(point, "error", one_line(error))
+                        row = self.failed(point, "error", one_line(error))
                     yield point, row
         except BaseException:
             pool.shutdown(wait=False, cancel_futures=True)
@@ -126,9 +133,12 @@ class RayBackend:
     name = "ray"
 
     def __init__(self, address: str | None = None, workers: int | None = None,
-                 ship_code: bool = False) -> None:
+                 ship_code: bool = False, function: Function = evaluate_point,
+                 failed: ErrorRow = error_row) -> None:
         if workers is not None and workers < 1:
             raise FlexairError("--workers must be at least 1")
+        self.function = function
+        self.failed = failed
         self.ray = import_ray()
         self.address = address
         self.workers = workers or 0  # 0 until connected: then the cluster's CPUs
@@ -165,7 +175,7 @@ class RayBackend:
         try:
             if not self.workers:
                 self.workers = max(1, int(ray.cluster_resources().get("CPU", 1)))
-            task = ray.remote(num_cpus=1)(evaluate_point)
+            task = ray.remote(num_cpus=1)(self.function)
             queue = deque(points)
             while queue or inflight:
                 while queue and len(inflight) < self.workers:
@@ -177,7 +187,7 @@ class RayBackend:
                     try:
                         row = ray.get(ref)
                     except ray.exceptions.RayError as error:  # worker or node died (retried)
-                        row = error_row(point, "error", f"ray: {one_line(error)}"[:500])
+                        row = self.failed(point, "error", f"ray: {one_line(error)}"[:500])
                     yield point, row
         except BaseException:
             for ref in inflight:  # stopped early: nothing left running on the cluster
@@ -209,12 +219,14 @@ def check_reachable(address: str, timeout_s: float = 5.0) -> None:
 
 
 def make_backend(name: str, workers: int | None = None, address: str | None = None,
-                 ship_code: bool = False) -> Backend:
-    """The backend called ``name`` (``local`` or ``ray``), with one-line errors."""
+                 ship_code: bool = False, function: Function = evaluate_point,
+                 failed: ErrorRow = error_row) -> Backend:
+    """The backend called ``name`` (``local`` or ``ray``) running ``function`` on each item
+    (``failed`` makes the row of an item whose worker died), with one-line errors."""
     if name == "local":
         if address:
             raise FlexairError("--address goes with --backend ray")
-        return LocalBackend(workers)
+        return LocalBackend(workers, function, failed)
     if name == "ray":
-        return RayBackend(address, workers, ship_code)
+        return RayBackend(address, workers, ship_code, function, failed)
     raise FlexairError(f"unknown backend {name!r} (choose {' or '.join(BACKENDS)})")
