@@ -28,8 +28,8 @@ def test_every_experiment_states_its_criterion_and_the_paper_figures():
 
 @pytest.mark.slow
 def test_a_shortened_experiment_writes_results_and_report(tmp_path):
-    summary = reproduce(tmp_path, only=["loop-objective"], quick=True, seeds=1, workers=1,
-                        progress=False, duration_s=10.0, scan=False, animations=True)
+    run = reproduce(tmp_path, only=["loop-objective"], quick=True, seeds=1, workers=1,
+                    progress=False, duration_s=10.0, scan=False, animations=True)
     results = json.loads((tmp_path / "results.json").read_text())
     experiment = results["experiments"]["loop-objective"]
     assert set(experiment["arms"]) == {"thrust-min", "thrust-difference-min"}
@@ -43,10 +43,11 @@ def test_a_shortened_experiment_writes_results_and_report(tmp_path):
     assert (tmp_path / "report.html").read_text().count("data:image/png;base64") >= 1
     assert (tmp_path / "report.md").exists()
     assert (tmp_path / "runs" / "loop-objective" / "thrust-min" / "seed0" / "log.npz").exists()
-    assert summary["paths"]["html"].endswith("report.html")
+    assert run.paths["html"].endswith("report.html")
+    assert run.results["loop-objective"].verdict.value == experiment["verdict"]
     gifs = list((tmp_path / "animations").glob("*.gif"))
     assert [g.name for g in gifs] == ["loop-objective-vibration.gif"]  # both arms side by side
-    animation = summary["animations"]["loop-objective"]
+    animation = experiment["animation"]
     assert animation["fps"] >= 25 and animation["frames"] >= 50
     assert animation["arms"] == ["thrust-min", "thrust-difference-min"]
     for arm in experiment["arms"].values():  # every run records its shape

@@ -6,8 +6,8 @@ import pytest
 from flexair.description import load_robot
 from flexair.experiments.definitions import EXPERIMENTS
 from flexair.experiments.execute import run_arm
-from flexair.experiments.reproduce import summarise_experiment
 from flexair.experiments.shape import JOINT_TOLERANCE_RAD, check_shape
+from flexair.experiments.vibration_summary import summarise_experiment
 
 MORPH = np.array([1.5, 1.3, 1.5])
 

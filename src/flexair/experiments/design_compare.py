@@ -15,15 +15,17 @@ The thresholds that classify a design are module constants, printed with the res
 from __future__ import annotations
 
 import json
-from dataclasses import replace
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
 
 from flexair.analysis.summary import jsonable
+from flexair.analysis.verdict import Verdict
 from flexair.control import ControllerSettings
 from flexair.description import Description, FlexibleLink, load_robot
 from flexair.design import builtin_stiffness
+from flexair.experiments.protocol import JOB_FIELDS, Experiment, Job, Plan
 from flexair.report import Report
 from flexair.report.figures import new_figure
 from flexair.sim.runner import RunSettings, run
@@ -110,42 +112,114 @@ def fly_design(design: str, seed: int = 0, duration_s: float | None = None,
     })
 
 
-def compare_designs(out_dir: str | Path, designs: tuple[str, ...] = DESIGNS, seed: int = 0,
-                    duration_s: float | None = None, progress=None) -> dict:
-    out_dir = Path(out_dir)
-    out_dir.mkdir(parents=True, exist_ok=True)
-    flights = []
-    for design in designs:
-        flights.append(fly_design(design, seed, duration_s, out_dir / "runs" / design))
-        if progress is not None:
-            progress(design)
-    verdicts = _paper_ordering(flights)
-    summary = {"designs": [{k: v for k, v in f.items() if k != "series"} for f in flights],
-               "thresholds": {"twist_deg": TWIST_LIMIT_DEG, "sag_mm": SAG_LIMIT_MM,
-                              "vertical_oscillation_mm": OSCILLATION_LIMIT_MM},
-               "paper_ordering": verdicts}
-    report = Report("flexair: leaf-spring designs in flight (paper Fig. 2)")
+def design_job(out_dir: str, design: str, seed: int, duration_s: float | None,
+               run_dir: str) -> dict:
+    """One design's flight (a job of ``flexair reproduce``) into ``out_dir/run_dir``."""
+    return fly_design(design, seed, duration_s, Path(out_dir) / run_dir)
+
+
+@dataclass(frozen=True)
+class DesignResult:
+    """The flights (their measures, without series), the thresholds and the paper's three
+    orderings, each held or not; ``series`` (per design) only for the figure."""
+
+    designs: tuple[dict, ...]
+    paper_ordering: dict[str, tuple[bool, str]]
+    series: tuple[dict, ...] = ()
+
+    @property
+    def verdict(self) -> Verdict:
+        """REPRODUCED: every ordering of the paper's Fig. 2 holds; PARTIAL: some do."""
+        held = [ok for ok, _ in self.paper_ordering.values()]
+        if not held:
+            return Verdict.NOT_RUN
+        if all(held):
+            return Verdict.REPRODUCED
+        return Verdict.PARTIAL if any(held) else Verdict.NOT_REPRODUCED
+
+    @property
+    def explanation(self) -> str:
+        return "; ".join(f"{claim}: {'yes' if ok else 'no'} ({text})"
+                         for claim, (ok, text) in self.paper_ordering.items())
+
+    def to_json(self) -> dict:
+        return {"designs": list(self.designs),
+                "thresholds": {"twist_deg": TWIST_LIMIT_DEG, "sag_mm": SAG_LIMIT_MM,
+                               "vertical_oscillation_mm": OSCILLATION_LIMIT_MM},
+                "paper_ordering": self.paper_ordering, "verdict": self.verdict.value}
+
+
+def summarise_designs(flights: list[dict]) -> DesignResult:
+    flights = [f for f in flights if f.get("status") != "error"] + [
+        {"design": f.get("design"), "status": "failed", "reason": f"error: {f.get('reason')}",
+         "flew_s": 0.0} for f in flights if f.get("status") == "error"]
+    return DesignResult(tuple({k: v for k, v in f.items() if k not in ("series", *JOB_FIELDS)}
+                              for f in flights),
+                        _paper_ordering(flights),
+                        tuple({"design": f["design"], "series": f["series"]} for f in flights
+                              if f.get("series")))
+
+
+def design_section(report: Report, result: DesignResult) -> None:
     report.paragraph(
         "The loop-link robot flown with each design: take off, hover in the O shape, morph "
         "q1 = q3 -> 1.5 rad. Thresholds: hover twist > "
         f"{TWIST_LIMIT_DEG} deg twists, hover sag > {SAG_LIMIT_MM} mm sags, post-takeoff "
         f"vertical oscillation > {OSCILLATION_LIMIT_MM} mm oscillates.")
     rows = [[f["design"], f["status"] + (f" ({f['reason']} at {f['flew_s']:.1f} s)"
-                                         if f["reason"] else ""),
-             f["stiffness"]["ei_vertical_n_m2"], f["stiffness"]["gj_n_m2"], f["sag_mm"],
-             f["twist_hover_deg"], f["twist_morphed_deg"], f["tilt_hover_deg"],
-             f["tilt_morphed_deg"], f["vertical_oscillation_mm"]] for f in flights]
+                                         if f.get("reason") else ""),
+             f.get("stiffness", {}).get("ei_vertical_n_m2"),
+             f.get("stiffness", {}).get("gj_n_m2"), f.get("sag_mm"),
+             f.get("twist_hover_deg"), f.get("twist_morphed_deg"), f.get("tilt_hover_deg"),
+             f.get("tilt_morphed_deg"), f.get("vertical_oscillation_mm")]
+            for f in result.designs]
     report.table(["design", "flight", "EI_v (N m^2)", "GJ (N m^2)", "sag (mm)",
                   "twist hover (deg)", "twist morphed (deg)", "tilt hover (deg)",
                   "tilt morphed (deg)", "vertical osc. (mm)"], rows,
                  caption="Flights per design")
-    for claim, (ok, text) in verdicts.items():
+    for claim, (ok, text) in result.paper_ordering.items():
         report.status("ok" if ok else "not-reproduced", claim, text)
-    report.figure(_figure(flights), "designs", "thrust5's height in the base frame and its roll, "
-                  "per design.")
+    if result.series:
+        report.figure(_figure(result.series), "designs", "thrust5's height in the base frame "
+                      "and its roll, per design.")
+
+
+def compare_designs(out_dir: str | Path, designs: tuple[str, ...] = DESIGNS, seed: int = 0,
+                    duration_s: float | None = None, progress=None) -> dict:
+    """``flexair design compare``: the designs flown one after the other, report and JSON."""
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    flights = []
+    for design in designs:
+        flights.append(design_job(str(out_dir), design, seed, duration_s, f"runs/{design}"))
+        if progress is not None:
+            progress(design)
+    result = summarise_designs(flights)
+    summary = result.to_json()
+    report = Report("flexair: leaf-spring designs in flight (paper Fig. 2)")
+    design_section(report, result)
     summary["paths"] = {k: str(v) for k, v in report.write(out_dir).items()}
     (out_dir / "designs.json").write_text(json.dumps(jsonable(summary), indent=2) + "\n")
     return summary
+
+
+class DesignComparison(Experiment):
+    """The paper's Fig. 2 as an experiment of ``flexair reproduce`` (one job per design)."""
+
+    name = "design-compare"
+    title = "Leaf-spring designs in flight (paper Fig. 2)"
+
+    def jobs(self, plan: Plan) -> list[Job]:
+        return [Job(self.name, design, design_job,
+                    (design, plan.seeds[0], plan.duration_s, f"runs/{self.name}/{design}"),
+                    {"design": design}) for design in DESIGNS]
+
+    def summarise(self, rows: list[dict], plan: Plan) -> DesignResult:
+        return summarise_designs(rows)
+
+    def report_section(self, report: Report, result: DesignResult, plan: Plan) -> None:
+        report.heading(self.title, 2)
+        design_section(report, result)
 
 
 def _paper_ordering(flights: list[dict]) -> dict:
@@ -180,7 +254,7 @@ def _paper_ordering(flights: list[dict]) -> dict:
     return out
 
 
-def _figure(flights: list[dict]):
+def _figure(flights: tuple[dict, ...]):
     figure, axes = new_figure(2, 1, figsize=(10.0, 6.0))
     for f in flights:
         t = np.array(f["series"]["t"])
@@ -195,4 +269,4 @@ def _figure(flights: list[dict]):
     return figure
 
 
-__all__ = ["DESIGNS", "compare_designs", "fly_design", "with_design"]
+__all__ = ["DESIGNS", "DesignComparison", "compare_designs", "fly_design", "with_design"]

@@ -1,4 +1,4 @@
-"""The reproduce report: the paper's figures beside the simulation's, per experiment and signal.
+"""The vibration experiments' report sections: the paper's figures beside the simulation's.
 
 Every number and figure here is computed from this run's logs. Where the simulation does not
 show a finding, the verdict says so; a run off its commanded shape makes the verdict INVALID.
@@ -8,13 +8,14 @@ time (``flexair.experiments.mechanism.mechanism_rule``), not written in advance.
 
 from __future__ import annotations
 
-from pathlib import Path
+from collections.abc import Sequence
 
 import numpy as np
 
 from flexair.analysis import amplitude_spectrum
+from flexair.experiments.protocol import verdict_status
 from flexair.experiments.shape import BEND_TOLERANCE_RAD, CHORD_TOLERANCE_M, JOINT_TOLERANCE_RAD
-from flexair.report import Report, Status
+from flexair.report import Report
 from flexair.report.figures import arm_comparison_figure, bar_summary_figure
 
 UNITS = {"lambda5": "N", "psi_roll": "rad"}
@@ -36,11 +37,6 @@ def _spread_text(spread: dict, digits: int = 3) -> str:
             f"{_fmt(spread['max'], digits)}]")
 
 
-def _status_cell(verdict: str) -> Status:
-    return Status({"reproduced": "ok", "partial": "partial", "not-reproduced": "not-reproduced",
-                   "invalid": "invalid", "not-run": "skipped"}.get(verdict, "failed"), verdict)
-
-
 def _shape_text(shapes: list[dict]) -> str:
     """'5/5' reached, with the flown chord (median over seeds) beside the commanded one."""
     if not shapes:
@@ -55,12 +51,10 @@ def _shape_text(shapes: list[dict]) -> str:
     return text
 
 
-def write_report(summary: dict, results: list[dict], out_dir: Path) -> dict:
-    report = Report("flexair: the paper's vibration-suppression experiments in simulation")
-    seeds = summary["seeds"]
+def paper_overview(report: Report, experiments: dict[str, dict]) -> None:
+    """The vibration experiments' peaks beside the paper's, in one table and one figure."""
     report.paragraph(
-        f"Mode: **{'quick' if summary['quick'] else 'full'}**, seeds {seeds[0]}-{seeds[-1]} "
-        f"({len(seeds)} per arm), wall time {summary['elapsed_s']:.0f} s. Signals: thrust5's "
+        "Vibration experiments. Signals: thrust5's "
         "command lambda5 and thrust5's true roll psi_roll; single-sided Hann-windowed FFT "
         "amplitude over each scenario's analysis window; the dominant peak in the stated band. "
         "Simulation values are the median over seeds with [min-max]. Beside the long-window "
@@ -69,7 +63,7 @@ def write_report(summary: dict, results: list[dict], out_dir: Path) -> dict:
     )
     rows = []
     bars = []
-    for name, exp in summary["experiments"].items():
+    for name, exp in experiments.items():
         baseline, proposed = list(exp["arms"])
         for signal in ("lambda5", "psi_roll"):
             paper = exp["paper"][signal]
@@ -84,7 +78,7 @@ def write_report(summary: dict, results: list[dict], out_dir: Path) -> dict:
                 _spread_text(b.get("paper_window_peak_amplitude", {})),
                 _spread_text(b.get("half_peak_to_peak", {})),
                 _fmt(paper["frequency_hz"], 2), _spread_text(b["peak_frequency_hz"], 2),
-                _status_cell(exp["verdict"]),
+                verdict_status(exp["verdict"]),
             ])
             bars.append({"label": f"{name}\n{signal}", "unit": UNITS[signal],
                          "paper": paper["baseline"],
@@ -113,110 +107,73 @@ def write_report(summary: dict, results: list[dict], out_dir: Path) -> dict:
     except ValueError:
         pass
 
-    for name, exp in summary["experiments"].items():
-        report.heading(exp["title"], 2)
-        report.paragraph(f"Robot **{exp['robot']}**. Scenario: {exp['scenario']}. "
-                         f"Band {exp['band_hz'][0]:g}-{exp['band_hz'][1]:g} Hz.")
-        report.paragraph(f"Paper: {exp['paper_outcome']}. Criterion (declared before "
-                         f"running): {exp['criterion']}. Amplitude floors: "
-                         + ", ".join(f"{s} {_fmt(v)} {UNITS[s]}" for s, v in
-                                     exp.get("amplitude_floor", {}).items()) + ".")
-        report.status(_status_cell(exp["verdict"]).state, exp["verdict"],
-                      exp["verdict_explanation"])
-        arm_rows = []
-        for label, arm in exp["arms"].items():
-            statuses = arm["status"]
-            failures = [f"{r} at {t:.1f} s" for s, r, t in zip(statuses, arm["reasons"],
-                                                                 arm["failed_at_s"], strict=False)
-                        if s != "ok" and t is not None]
-            arm_rows.append([
-                label, arm["role"], f"{statuses.count('ok')}/{len(statuses)} flew",
-                "; ".join(failures) or "-",
-                _spread_text(arm["signals"]["lambda5"]["peak_amplitude"]),
-                _spread_text(arm["signals"]["psi_roll"]["peak_amplitude"]),
-                _spread_text(arm["signals"]["lambda5"].get("paper_window_peak_amplitude", {})),
-                _spread_text(arm["signals"]["psi_roll"].get("paper_window_peak_amplitude", {})),
-                _spread_text(arm["signals"]["lambda5"].get("half_peak_to_peak", {})),
-                _spread_text(arm["signals"]["lambda5"].get("high_percentile_amplitude", {})),
-                _spread_text(arm["signals"]["psi_roll"].get("half_peak_to_peak", {})),
-                _spread_text(arm["signals"]["psi_roll"].get("high_percentile_amplitude", {})),
-                _spread_text(arm["lambda5_mean"]),
-                _spread_text(arm["nullspace_norm_mean"]),
-                _spread_text(arm["saturated_fraction"], 2),
-                _shape_text(arm.get("shape", [])),
-            ])
-        report.table(["arm", "role", "flights", "failures", "lambda5 peak (N)",
-                      "psi_roll peak (rad)", "lambda5 peak, paper-like window",
-                      "psi_roll peak, paper-like window", "lambda5 half p-p", "lambda5 p99",
-                      "psi_roll half p-p", "psi_roll p99", "lambda5 mean (N)", "null-space |.| (N)",
-                      "saturated", "shape reached"], arm_rows,
-                     caption=f"{name}: per arm, over seeds. Shape reached: every rigid joint "
-                     f"within {JOINT_TOLERANCE_RAD:g} rad and every tendon bend within "
-                     f"{BEND_TOLERANCE_RAD:g} rad of its target over the analysis window, and "
-                     f"the flexible section's flown chord within {CHORD_TOLERANCE_M:g} m of the "
-                     "commanded shape's.")
-        figure = _comparison_figure(name, exp, results)
-        if figure is not None:
-            report.figure(figure, f"{name}-seed0",
-                          "Seed 0: lambda5 and psi_roll over time (analysis window shaded) and "
-                          "their amplitude spectra, baseline blue, proposed orange.")
-        _controls_section(report, exp)
-        _animation_section(report, name, summary.get("animations", {}).get(name, {}))
-        _scan_section(report, name, exp)
-        measured = exp.get("mechanism_measured") or {}
-        if measured.get("text"):
-            report.paragraph("**Mechanism, measured** (first seed): " + measured["text"])
-        mechanism = exp.get("mechanism") or {}
-        if mechanism.get("text"):
-            report.paragraph("**Mechanism, from the model:** " + mechanism["text"])
-    _manipulation_section(report, summary.get("manipulation"), out_dir)
-    _sweep_section(report, out_dir.parent / "sweep")  # flexair sweep's default folder
-    if summary.get("faults"):
-        from flexair.faults.suite import add_fault_table
 
-        add_fault_table(report, summary["faults"])
-    paths = report.write(out_dir)
-    return {key: str(path) for key, path in paths.items()}
+def experiment_section(report: Report, name: str, exp: dict, series_rows: Sequence[dict],
+                       animation: dict) -> None:
+    """One vibration experiment: its criterion, verdict, arms, figures, controls, scan and
+    mechanism."""
+    report.heading(exp["title"], 2)
+    report.paragraph(f"Robot **{exp['robot']}**. Scenario: {exp['scenario']}. "
+                     f"Band {exp['band_hz'][0]:g}-{exp['band_hz'][1]:g} Hz.")
+    report.paragraph(f"Paper: {exp['paper_outcome']}. Criterion (declared before "
+                     f"running): {exp['criterion']}. Amplitude floors: "
+                     + ", ".join(f"{s} {_fmt(v)} {UNITS[s]}" for s, v in
+                                 exp.get("amplitude_floor", {}).items()) + ".")
+    report.status(verdict_status(exp["verdict"]).state, exp["verdict"],
+                  exp["verdict_explanation"])
+    arm_rows = []
+    for label, arm in exp["arms"].items():
+        statuses = arm["status"]
+        failures = [f"{r} at {t:.1f} s" for s, r, t in zip(statuses, arm["reasons"],
+                                                             arm["failed_at_s"], strict=False)
+                    if s != "ok" and t is not None]
+        arm_rows.append([
+            label, arm["role"], f"{statuses.count('ok')}/{len(statuses)} flew",
+            "; ".join(failures) or "-",
+            _spread_text(arm["signals"]["lambda5"]["peak_amplitude"]),
+            _spread_text(arm["signals"]["psi_roll"]["peak_amplitude"]),
+            _spread_text(arm["signals"]["lambda5"].get("paper_window_peak_amplitude", {})),
+            _spread_text(arm["signals"]["psi_roll"].get("paper_window_peak_amplitude", {})),
+            _spread_text(arm["signals"]["lambda5"].get("half_peak_to_peak", {})),
+            _spread_text(arm["signals"]["lambda5"].get("high_percentile_amplitude", {})),
+            _spread_text(arm["signals"]["psi_roll"].get("half_peak_to_peak", {})),
+            _spread_text(arm["signals"]["psi_roll"].get("high_percentile_amplitude", {})),
+            _spread_text(arm["lambda5_mean"]),
+            _spread_text(arm["nullspace_norm_mean"]),
+            _spread_text(arm["saturated_fraction"], 2),
+            _shape_text(arm.get("shape", [])),
+        ])
+    report.table(["arm", "role", "flights", "failures", "lambda5 peak (N)",
+                  "psi_roll peak (rad)", "lambda5 peak, paper-like window",
+                  "psi_roll peak, paper-like window", "lambda5 half p-p", "lambda5 p99",
+                  "psi_roll half p-p", "psi_roll p99", "lambda5 mean (N)", "null-space |.| (N)",
+                  "saturated", "shape reached"], arm_rows,
+                 caption=f"{name}: per arm, over seeds. Shape reached: every rigid joint "
+                 f"within {JOINT_TOLERANCE_RAD:g} rad and every tendon bend within "
+                 f"{BEND_TOLERANCE_RAD:g} rad of its target over the analysis window, and "
+                 f"the flexible section's flown chord within {CHORD_TOLERANCE_M:g} m of the "
+                 "commanded shape's.")
+    figure = _comparison_figure(name, exp, series_rows)
+    if figure is not None:
+        report.figure(figure, f"{name}-seed0",
+                      "Seed 0: lambda5 and psi_roll over time (analysis window shaded) and "
+                      "their amplitude spectra, baseline blue, proposed orange.")
+    _controls_section(report, exp)
+    _animation_section(report, name, animation)
+    _scan_section(report, name, exp)
+    measured = exp.get("mechanism_measured") or {}
+    if measured.get("text"):
+        report.paragraph("**Mechanism, measured** (first seed): " + measured["text"])
+    mechanism = exp.get("mechanism") or {}
+    if mechanism.get("text"):
+        report.paragraph("**Mechanism, from the model:** " + mechanism["text"])
 
 
-def _sweep_section(report: Report, sweep_root: Path) -> None:
-    """Figures of the built-in sweeps, when they have been run (``flexair sweep q-rate --plot``)."""
-    found = [(name, png) for name in ("q-rate", "serial-q-rate", "weight-y")
-             for png in sorted((sweep_root / name).glob("*.png"))] if sweep_root.is_dir() else []
-    if not found:
-        return
-    report.heading("Parameter sweeps", 2)
-    report.paragraph(f"From `{sweep_root}` (run with `flexair sweep NAME --plot`); the sweeps are "
-                     "not rerun by reproduce, so check their dates against this report's.")
-    for name, png in found:
-        report.figure(png, f"sweep-{name}-{png.stem}", f"sweep {name}: {png.stem}")
-
-
-def _manipulation_section(report: Report, manipulation: dict | None, out_dir: Path) -> None:
-    if not manipulation:
-        return
-    report.heading("Manipulation experiments (paper Sec. VI-C to VI-F)", 2)
-    rows = [[name, result.get("paper_outcome", "-"),
-             result.get("simulation_outcome") or result.get("reason", "-"),
-             _status_cell(result.get("verdict", "not-run"))]
-            for name, result in manipulation.get("experiments", {}).items()]
-    report.table(["experiment", "paper", "simulation", "verdict"], rows,
-                 caption="Each under the criterion stated in its section of the manipulation "
-                 "report")
-    html = Path(manipulation["paths"]["html"])
-    try:
-        link = html.relative_to(out_dir)
-    except ValueError:
-        link = html
-    report.paragraph(f"Details, figures and measurements: `{link}`.")
-
-
-def _comparison_figure(name: str, exp: dict, results: list[dict]):
+def _comparison_figure(name: str, exp: dict, series_rows: Sequence[dict]):
     arms = []
     colors = {"baseline": "#1f77b4", "proposed": "#ff7f0e"}
     for label, arm in exp["arms"].items():
-        run = next((r for r in results if r["experiment"] == name and r["arm"] == label
-                    and r.get("series")), None)
+        run = next((r for r in series_rows if r["arm"] == label), None)
         if run is None or len(run["series"]["t"]) < 10:
             continue
         t = np.array(run["series"]["t"])

@@ -1,184 +1,20 @@
-"""``flexair reproduce``: every experiment, both arms, several seeds -> results.json and a report.
+"""A vibration experiment's rows summarised: per arm over seeds, reductions, verdict, scan.
 
-Jobs (experiment x arm x seed) run in a process pool over this machine's cores, with a progress
-bar. Each finished job's log is kept under ``runs/``; figures are drawn from seed 0's runs. The
-verdict of each experiment is decided by the criterion stated in its definition, over all seeds.
+The rows are ``run_arm``'s (error rows too: a job that raised or whose worker died has only its
+identity, status and reason). Every figure is the median over seeds with min and max.
 """
 
 from __future__ import annotations
 
-import json
-import os
-import time
-from collections.abc import Sequence
-from concurrent.futures import ProcessPoolExecutor, as_completed
-from dataclasses import asdict, dataclass
-from pathlib import Path
+from dataclasses import asdict
 
 import numpy as np
-from tqdm import tqdm
 
 from flexair.analysis.flight import SIGNALS
-from flexair.analysis.summary import jsonable
 from flexair.errors import FlexairError
-from flexair.experiments.definitions import EXPERIMENTS, Arm, Experiment
-from flexair.experiments.execute import run_arm
+from flexair.experiments.definitions import Experiment
 from flexair.experiments.mechanism import mechanism_rule
-from flexair.experiments.report import write_report
 from flexair.experiments.verdicts import experiment_verdict, paper_reference
-
-DEFAULT_SEEDS = 5
-QUICK_SEEDS = 1
-QUICK_SCAN = (1.0, 0.5)  # --quick: the design's stiffness and one more compliant point
-
-
-@dataclass(frozen=True)
-class Job:
-    """One flight of ``flexair reproduce``: an arm of an experiment at a seed and stiffness."""
-
-    experiment: str
-    arm: Arm
-    seed: int
-    duration_s: float | None
-    run_dir: str
-    stiffness_scale: float = 1.0
-    keep_series: bool = False
-
-
-def _job(job: Job) -> dict:
-    experiment = EXPERIMENTS[job.experiment]
-    try:
-        return run_arm(experiment, job.arm, job.seed, job.duration_s, job.run_dir,
-                       keep_series=job.keep_series, stiffness_scale=job.stiffness_scale)
-    except FlexairError as error:  # a run that cannot even start is recorded, not lost
-        return {"experiment": job.experiment, "arm": job.arm.label, "role": job.arm.role,
-                "seed": job.seed, "stiffness_scale": job.stiffness_scale, "status": "failed",
-                "reason": f"error: {error}", "signals": {}, "diagnostics": {},
-                "failed_at_s": 0.0}
-
-
-def experiment_jobs(experiment: Experiment, seeds: list[int], duration_s: float | None,
-                    scales: tuple[float, ...], out_dir: Path) -> list[Job]:
-    """Both arms and the equal-operating-point controls on every seed; the stiffness scan and
-    the mechanism arms (one feedback path cut at a time) at the first seed."""
-    name, first = experiment.name, seeds[0]
-    runs = out_dir / "runs" / name
-    jobs = [Job(name, arm, seed, duration_s, str(runs / arm.label / f"seed{seed}"),
-                keep_series=seed == first and arm.role != "control")
-            for arm in (*experiment.arms, *experiment.controls) for seed in seeds]
-    for arm in experiment.arms:
-        jobs += [Job(name, arm, first, duration_s, str(runs / arm.label / f"stiffness{s:g}"), s)
-                 for s in scales if s != 1.0]  # the main runs' first seed is the 1.0 point
-    control = experiment.control_arm
-    jobs += [Job(name, control, first, duration_s,
-                 str(runs / "control-model-p5" / f"stiffness{s:g}"), s)
-             for s in sorted({1.0, *scales}, reverse=True)]
-    for path, arm in experiment.mechanism_arms.items():
-        if arm.label != control.label:  # the model-pose cut is the scan's 1.0 point
-            jobs.append(Job(name, arm, first, duration_s,
-                            str(runs / f"mechanism-{path}" / f"seed{first}")))
-    return jobs
-
-
-def reproduce(
-    out_dir: str | Path,
-    *,
-    only: Sequence[str] | None = None,
-    quick: bool = False,
-    seeds: int | None = None,
-    first_seed: int = 0,
-    workers: int | None = None,
-    progress: bool = True,
-    duration_s: float | None = None,
-    scan: bool = True,
-    animations: bool = True,
-    manipulation: dict | None = None,
-    faults: list[dict] | None = None,
-) -> dict:
-    """Run the experiments and write results.json, report.html, report.md and figures.
-
-    ``duration_s`` overrides every scenario's length (tests use it to run a few seconds);
-    ``scan`` adds each experiment's stiffness scan (both arms, the first seed); ``animations``
-    renders the first seed's flights (GIF + stills, for the report).
-    """
-    names = list(only) if only else list(EXPERIMENTS)
-    unknown = [n for n in names if n not in EXPERIMENTS]
-    if unknown:
-        raise FlexairError(f"unknown experiment {unknown[0]!r} (experiments: "
-                           f"{', '.join(EXPERIMENTS)})")
-    out_dir = Path(out_dir)
-    out_dir.mkdir(parents=True, exist_ok=True)
-    n_seeds = seeds if seeds is not None else (QUICK_SEEDS if quick else DEFAULT_SEEDS)
-    seed_list = list(range(first_seed, first_seed + n_seeds))
-    jobs: list[Job] = []
-    for name in names:
-        experiment = EXPERIMENTS[name]
-        duration = duration_s or (experiment.quick_duration_s if quick else None)
-        scales = (QUICK_SCAN if quick else experiment.stiffness_scan) if scan else ()
-        jobs += experiment_jobs(experiment, seed_list, duration, scales, out_dir)
-    workers = workers or max(1, min(len(jobs), os.cpu_count() or 1))
-    started = time.perf_counter()
-    results: list[dict] = []
-    bar = tqdm(total=len(jobs), desc="flexair reproduce", unit="run", disable=not progress)
-    try:
-        if workers == 1:
-            for job in jobs:
-                results.append(_job(job))
-                bar.update()
-        else:
-            with ProcessPoolExecutor(max_workers=workers) as pool:
-                futures = [pool.submit(_job, job) for job in jobs]
-                for future in as_completed(futures):
-                    results.append(future.result())
-                    bar.update()
-    finally:
-        bar.close()
-        elapsed = time.perf_counter() - started
-        summary = summarise(names, results, quick=quick, seeds=seed_list, elapsed_s=elapsed)
-        (out_dir / "results.json").write_text(json.dumps(jsonable(summary), indent=2) + "\n")
-    if animations:
-        summary["animations"] = _animate(names, results, out_dir, progress)
-    if manipulation is not None:
-        summary["manipulation"] = manipulation
-    if faults is not None:
-        summary["faults"] = faults
-    summary["paths"] = write_report(summary, results, out_dir)
-    (out_dir / "results.json").write_text(json.dumps(jsonable(summary), indent=2) + "\n")
-    return summary
-
-
-def _animate(names: list[str], results: list[dict], out_dir: Path, progress: bool) -> dict:
-    """Per experiment: both arms of the first seed side by side, at the flight's own pace, over
-    the few seconds around the baseline's largest lambda5 oscillation (``flexair.viz.vibration``).
-    """
-    from flexair.description import load_robot
-    from flexair.viz.vibration import largest_oscillation_window, render_vibration
-
-    out: dict = {}
-    for name in tqdm(names, desc="animations", unit="experiment", disable=not progress):
-        experiment = EXPERIMENTS[name]
-        runs = [next((r for r in results if r["experiment"] == name and r["arm"] == arm.label
-                      and r.get("series") and r.get("qpos_file")), None)
-                for arm in experiment.arms]
-        if any(r is None for r in runs):
-            continue
-        baseline = runs[0]
-        try:
-            t = np.array(baseline["series"]["t"])
-            window = largest_oscillation_window(t, np.array(baseline["series"]["lambda5"]),
-                                                tuple(baseline["window_s"]))
-            animation = render_vibration(
-                load_robot(experiment.robot), [(r["arm"], Path(r["qpos_file"])) for r in runs],
-                window, out_dir / "animations" / f"{name}-vibration.gif", title="")
-        except (FlexairError, OSError, ValueError) as error:
-            out[name] = {"error": str(error)}
-            continue
-        out[name] = {"gif": str(animation.path.relative_to(out_dir)),
-                     "still": str(animation.still), "window_s": list(animation.window_s),
-                     "fps": animation.fps, "frames": animation.frames,
-                     "size_px": list(animation.size_px), "renderer": animation.renderer,
-                     "arms": [r["arm"] for r in runs]}
-    return out
 
 
 def _spread(values: list[float | None]) -> dict:
@@ -187,26 +23,6 @@ def _spread(values: list[float | None]) -> dict:
         return {"median": None, "min": None, "max": None, "n": 0}
     return {"median": float(np.median(finite)), "min": float(np.min(finite)),
             "max": float(np.max(finite)), "n": len(finite)}
-
-
-def summarise(names: list[str], results: list[dict], *, quick: bool, seeds: list[int],
-              elapsed_s: float) -> dict:
-    experiments = {}
-    for name in names:
-        experiment = EXPERIMENTS[name]
-        mine = [r for r in results if r["experiment"] == name]
-        main = [r for r in mine if r.get("stiffness_scale", 1.0) == 1.0]
-        experiments[name] = summarise_experiment(experiment, main)
-        experiments[name]["stiffness_scan"] = summarise_scan(experiment, mine, seeds[0])
-        experiments[name]["controls"] = summarise_controls(experiment, main)
-        experiments[name]["mechanism_measured"] = summarise_mechanism(experiment, main,
-                                                                      seeds[0])
-    return {
-        "quick": quick,
-        "seeds": seeds,
-        "elapsed_s": elapsed_s,
-        "experiments": experiments,
-    }
 
 
 SIGNAL_FIGURES = ("peak_amplitude", "peak_frequency_hz", "paper_window_peak_amplitude",
@@ -351,3 +167,13 @@ def summarise_scan(experiment: Experiment, runs: list[dict], seed: int) -> list[
                                                  else None)
         rows.append(row)
     return rows
+
+
+def summarise_rows(experiment: Experiment, rows: list[dict], first_seed: int) -> dict:
+    """The whole summary of one experiment (what results.json holds for it)."""
+    main = [r for r in rows if r.get("stiffness_scale", 1.0) == 1.0]
+    summary = summarise_experiment(experiment, main)
+    summary["stiffness_scan"] = summarise_scan(experiment, rows, first_seed)
+    summary["controls"] = summarise_controls(experiment, main)
+    summary["mechanism_measured"] = summarise_mechanism(experiment, main, first_seed)
+    return summary

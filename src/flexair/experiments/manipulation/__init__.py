@@ -2,18 +2,21 @@
 
 ``MANIPULATION`` maps a name to ``(run, report)``: ``run(out_dir, quick) -> dict`` returns plain
 data (status, measurements, paper outcome, simulation outcome, verdict with a reason) and
-``report(report, result)`` adds a section. ``reproduce_manipulation`` runs a selection and
-writes ``manipulation.json`` and a report.
+``report(report, result)`` adds a section. ``ManipulationScenario`` makes each one an experiment
+of ``flexair reproduce`` (``flexair.experiments.protocol``); ``reproduce_manipulation`` runs a
+selection and also writes ``manipulation.json``.
 """
 
 from __future__ import annotations
 
 import json
-import time
 from collections.abc import Callable, Sequence
+from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 from flexair.analysis.summary import jsonable
+from flexair.analysis.verdict import Verdict
 from flexair.errors import FlexairError
 from flexair.experiments.manipulation.grasp import (
     report_grasp,
@@ -27,6 +30,7 @@ from flexair.experiments.manipulation.impact import report_impact, run_impact
 from flexair.experiments.manipulation.painting import report_painting, run_painting
 from flexair.experiments.manipulation.payload import report_payload, run_payload
 from flexair.experiments.manipulation.thrust5 import report_without_thrust5, run_without_thrust5
+from flexair.experiments.protocol import JOB_FIELDS, Experiment, Job, Plan
 from flexair.report import Report
 
 Runner = Callable[..., dict]
@@ -53,41 +57,77 @@ def _strip_series(value):
     return value
 
 
+def fly_scenario(out_dir: str, name: str, quick: bool) -> dict:
+    """One scenario, all its seeds (a job of ``flexair reproduce``), in out_dir/manipulation."""
+    run, _ = MANIPULATION[name]
+    return run(Path(out_dir) / "manipulation", quick=quick)
+
+
+@dataclass(frozen=True)
+class ManipulationResult:
+    """A scenario's verdict and reason, and its own data (``data``: the runner's dict)."""
+
+    name: str
+    data: dict[str, Any]
+
+    @property
+    def verdict(self) -> Verdict:
+        return Verdict(self.data.get("verdict", Verdict.NOT_RUN))
+
+    @property
+    def explanation(self) -> str:
+        return self.data.get("reason", "")
+
+    def to_json(self) -> dict[str, Any]:
+        return _strip_series({k: v for k, v in self.data.items() if k not in JOB_FIELDS})
+
+
+class ManipulationScenario(Experiment):
+    """One scenario of ``MANIPULATION`` as an experiment: one job flies every seed."""
+
+    def __init__(self, name: str) -> None:
+        self.name = name
+        self.title = f"manipulation: {name}"
+
+    def jobs(self, plan: Plan) -> list[Job]:
+        return [Job(self.name, "all-seeds", fly_scenario, (self.name, plan.quick))]
+
+    def summarise(self, rows: list[dict], plan: Plan) -> ManipulationResult:
+        (row,) = rows
+        if row.get("status") == "error":  # the job raised or its worker died: recorded
+            row = {**row, "verdict": Verdict.NOT_RUN.value,
+                   "reason": f"error: {row.get('reason', '')}"}
+        return ManipulationResult(self.name, row)
+
+    def report_section(self, report: Report, result: ManipulationResult, plan: Plan) -> None:
+        data = result.data
+        if data.get("status") == "error":
+            report.heading(self.name, 2)
+            report.status("failed", "error", data["reason"])
+            return
+        _, add_section = MANIPULATION[self.name]
+        add_section(report, data)
+        if len(data.get("seeds", [])) > 1:
+            report.table(["seed", "verdict", "outcome"],
+                         [[r["seed"], r["verdict"], r["reason"]] for r in data["seeds"]],
+                         caption=f"{self.name}: every seed (verdict = the worst)")
+
+
 def reproduce_manipulation(names: Sequence[str] | None, out_dir: str | Path,
                            quick: bool = False) -> dict:
-    """Run the named manipulation experiments (all if None); write JSON and a report."""
+    """Run the named manipulation experiments (all if None) through ``flexair reproduce``'s
+    runner, one after the other; write its report and ``manipulation.json``."""
+    from flexair.experiments.reproduce import reproduce
+
     selected = list(names) if names else list(MANIPULATION)
     unknown = [n for n in selected if n not in MANIPULATION]
     if unknown:
         raise FlexairError(f"unknown manipulation experiment {unknown[0]!r} "
                            f"(choose from {', '.join(MANIPULATION)})")
-    out_dir = Path(out_dir)
-    out_dir.mkdir(parents=True, exist_ok=True)
-    report = Report("flexair: the paper's manipulation experiments in simulation")
-    report.paragraph(f"Mode: **{'quick' if quick else 'full'}**. Every number below comes from "
-                     "this run; a verdict says whether the simulation shows the paper's outcome "
-                     "under the criterion stated before the run.")
-    results: dict = {}
-    for name in selected:
-        run, add_section = MANIPULATION[name]
-        started = time.perf_counter()
-        try:
-            result = run(out_dir, quick=quick)
-        except FlexairError as error:  # recorded, not lost
-            result = {"name": name, "status": "failed", "verdict": "not-run",
-                      "reason": f"error: {error}"}
-            report.heading(name, 2)
-            report.status("failed", "error", str(error))
-        else:
-            add_section(report, result)
-            if len(result.get("seeds", [])) > 1:
-                report.table(["seed", "verdict", "outcome"],
-                             [[r["seed"], r["verdict"], r["reason"]] for r in result["seeds"]],
-                             caption=f"{name}: every seed (verdict = the worst)")
-        result["wall_time_s"] = time.perf_counter() - started
-        results[name] = result
-    summary = {"quick": quick, "experiments": _strip_series(results)}
-    paths = report.write(out_dir)
-    summary["paths"] = {k: str(v) for k, v in paths.items()}
-    (out_dir / "manipulation.json").write_text(json.dumps(jsonable(summary), indent=2) + "\n")
+    run = reproduce(out_dir, only=selected, quick=quick, workers=1, progress=False)
+    summary = {"quick": quick,
+               "experiments": {name: run.results[name].to_json() for name in selected},
+               "paths": run.paths}
+    (Path(out_dir) / "manipulation.json").write_text(json.dumps(jsonable(summary), indent=2)
+                                                     + "\n")
     return summary

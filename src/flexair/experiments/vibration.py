@@ -1,0 +1,161 @@
+"""The paper's vibration-suppression comparisons (Sec. VI-B) as experiments of the protocol.
+
+One ``VibrationComparison`` per definition in ``flexair.experiments.definitions``: its jobs are
+both arms and the equal-operating-point controls on every seed, plus, at the first seed, the
+stiffness scan and the mechanism arms (one feedback path cut at a time); its result is the
+summary of ``flexair.experiments.vibration_summary`` with the verdict by the declared rules;
+its section is drawn by ``flexair.experiments.report``.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from flexair.analysis.verdict import Verdict
+from flexair.errors import FlexairError
+from flexair.experiments.definitions import Arm
+from flexair.experiments.definitions import Experiment as Definition
+from flexair.experiments.protocol import Experiment, Job, Plan, Row
+from flexair.report import Report
+
+DEFAULT_SEEDS = 5
+QUICK_SEEDS = 1
+QUICK_SCAN = (1.0, 0.5)  # --quick: the design's stiffness and one more compliant point
+
+
+def fly_arm(out_dir: str, experiment: Definition, arm: Arm, seed: int, duration_s: float | None,
+            run_dir: str, stiffness_scale: float, keep_series: bool) -> Row:
+    """One flight (a job): ``run_arm`` into ``out_dir/run_dir``; a run that cannot even start
+    is recorded as failed, not lost."""
+    from flexair.experiments.execute import run_arm
+
+    try:
+        return run_arm(experiment, arm, seed, duration_s, str(Path(out_dir) / run_dir),
+                       keep_series=keep_series, stiffness_scale=stiffness_scale)
+    except FlexairError as error:
+        return {"experiment": experiment.name, "arm": arm.label, "role": arm.role,
+                "seed": seed, "stiffness_scale": stiffness_scale, "status": "failed",
+                "reason": f"error: {error}", "signals": {}, "diagnostics": {},
+                "failed_at_s": 0.0}
+
+
+@dataclass(frozen=True)
+class VibrationResult:
+    """One comparison's summary (``summary``: what results.json holds), the first seed's
+    series for the figures and the side-by-side animation."""
+
+    name: str
+    summary: dict[str, Any]
+    series_rows: tuple[Row, ...] = ()
+    animation: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def verdict(self) -> Verdict:
+        return Verdict(self.summary["verdict"])
+
+    @property
+    def explanation(self) -> str:
+        return self.summary["verdict_explanation"]
+
+    def to_json(self) -> dict[str, Any]:
+        return {**self.summary, "animation": self.animation} if self.animation else self.summary
+
+
+class VibrationComparison(Experiment):
+    """Baseline arm vs proposed arm of one definition, over seeds."""
+
+    def __init__(self, definition: Definition) -> None:
+        self.definition = definition
+        self.name = definition.name
+        self.title = definition.title
+
+    def duration_s(self, plan: Plan) -> float | None:
+        return plan.duration_s or (self.definition.quick_duration_s if plan.quick else None)
+
+    def scales(self, plan: Plan) -> tuple[float, ...]:
+        if not plan.scan:
+            return ()
+        return QUICK_SCAN if plan.quick else self.definition.stiffness_scan
+
+    def jobs(self, plan: Plan) -> list[Job]:
+        """Both arms and the equal-operating-point controls on every seed; the stiffness scan
+        and the mechanism arms (one feedback path cut at a time) at the first seed."""
+        experiment, seeds, duration = self.definition, list(plan.seeds), self.duration_s(plan)
+        scales, first = self.scales(plan), plan.seeds[0]
+
+        def job(arm: Arm, seed: int, run_dir: str, scale: float = 1.0,
+                keep_series: bool = False) -> Job:
+            return Job(self.name, run_dir.removeprefix(f"runs/{self.name}/"), fly_arm,
+                       (experiment, arm, seed, duration, run_dir, scale, keep_series),
+                       {"arm": arm.label, "role": arm.role, "seed": seed,
+                        "stiffness_scale": scale})
+
+        runs = f"runs/{self.name}"
+        jobs = [job(arm, seed, f"{runs}/{arm.label}/seed{seed}",
+                    keep_series=seed == first and arm.role != "control")
+                for arm in (*experiment.arms, *experiment.controls) for seed in seeds]
+        for arm in experiment.arms:
+            jobs += [job(arm, first, f"{runs}/{arm.label}/stiffness{s:g}", s)
+                     for s in scales if s != 1.0]  # the main runs' first seed is the 1.0 point
+        control = experiment.control_arm
+        jobs += [job(control, first, f"{runs}/control-model-p5/stiffness{s:g}", s)
+                 for s in sorted({1.0, *scales}, reverse=True)]
+        for path, arm in experiment.mechanism_arms.items():
+            if arm.label != control.label:  # the model-pose cut is the scan's 1.0 point
+                jobs.append(job(arm, first, f"{runs}/mechanism-{path}/seed{first}"))
+        return jobs
+
+    def summarise(self, rows: list[Row], plan: Plan) -> VibrationResult:
+        from flexair.experiments.vibration_summary import summarise_rows
+
+        # a job that raised or whose worker died has only its identity, status and reason
+        rows = [row if row.get("status") != "error" else
+                {"signals": {}, "diagnostics": {}, "failed_at_s": 0.0, **row} for row in rows]
+        summary = summarise_rows(self.definition, rows, plan.seeds[0])
+        series = tuple(r for r in rows if r.get("series"))
+        animation = self.animate(series, plan) if plan.animations else {}
+        return VibrationResult(self.name, summary, series, animation)
+
+    def animate(self, series_rows: Sequence[Row], plan: Plan) -> dict[str, Any]:
+        """Both arms of the first seed side by side, at the flight's own pace, over the few
+        seconds around the baseline's largest lambda5 oscillation (``flexair.viz.vibration``)."""
+        from flexair.description import load_robot
+        from flexair.viz.vibration import largest_oscillation_window, render_vibration
+
+        runs = [next((r for r in series_rows if r["arm"] == arm.label and r.get("qpos_file")),
+                     None) for arm in self.definition.arms]
+        if any(r is None for r in runs):
+            return {}
+        baseline = runs[0]
+        try:
+            t = np.array(baseline["series"]["t"])
+            window = largest_oscillation_window(t, np.array(baseline["series"]["lambda5"]),
+                                                tuple(baseline["window_s"]))
+            animation = render_vibration(
+                load_robot(self.definition.robot),
+                [(r["arm"], Path(r["qpos_file"])) for r in runs], window,
+                plan.out_dir / "animations" / f"{self.name}-vibration.gif", title="")
+        except (FlexairError, OSError, ValueError) as error:
+            return {"error": str(error)}
+        return {"gif": str(animation.path.relative_to(plan.out_dir)),
+                "still": str(animation.still), "window_s": list(animation.window_s),
+                "fps": animation.fps, "frames": animation.frames,
+                "size_px": list(animation.size_px), "renderer": animation.renderer,
+                "arms": [r["arm"] for r in runs]}
+
+    def report_section(self, report: Report, result: VibrationResult, plan: Plan) -> None:
+        from flexair.experiments.report import experiment_section
+
+        experiment_section(report, self.name, result.summary, result.series_rows,
+                           result.animation)
+
+    @classmethod
+    def overview(cls, report: Report, results: Sequence[VibrationResult], plan: Plan) -> None:
+        from flexair.experiments.report import paper_overview
+
+        paper_overview(report, {r.name: r.summary for r in results})
