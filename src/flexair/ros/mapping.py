@@ -35,8 +35,8 @@ from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
 
-from flexair.description.loader import TableReader
 from flexair.errors import FlexairError
+from flexair.tables import TableReader
 
 BUILTIN_DIR = "mappings"
 
