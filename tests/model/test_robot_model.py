@@ -128,3 +128,19 @@ def test_the_general_3d_path_agrees_with_the_planar_fast_path(loop_model, loop_d
     slow.update({"q1": 1.25, "q2": 1.3, "q3": 1.25})
     np.testing.assert_allclose(slow.Q, fast.Q, atol=1e-6)
     np.testing.assert_allclose(slow.cog_base_m, fast.cog_base_m, atol=1e-9)
+
+
+def test_a_rebuilt_model_continues_from_the_closed_shape(loop_description, loop_model):
+    """A model rebuilt in flight (a payload's mass added) closes where the flying one has
+    walked to, past the range a cold closure converges in (the grasps close to ~2 rad)."""
+    from flexair.experiments.manipulation.flight import with_payload
+
+    walked = ModelState(loop_model)
+    for q13 in np.linspace(1.0, 1.95, 40):
+        walked.update({"q1": q13, "q2": 1.3, "q3": q13})
+    heavier = RobotModel(with_payload(loop_description, loop_description.base_link,
+                                      (0.3, 0.4, 0.0), 0.5))
+    state = ModelState(heavier).continue_from(walked)
+    state.update({"q1": 1.95, "q2": 1.3, "q3": 1.95})
+    np.testing.assert_allclose(state.q, walked.q, atol=1e-6)
+    assert state.closure.position_error_m < 1e-7

@@ -192,6 +192,18 @@ class ModelState:
         allocation_matrix(model.layout, self.positions_m, self.axes_z, self.axes_y, out=self.Q)
         return self
 
+    def continue_from(self, other: ModelState) -> ModelState:
+        """Warm-start the loop closure from ``other``'s last closed shape (a model of the same
+        joints rebuilt in flight, e.g. with a grasped payload's mass added). A cold closure
+        converges only near the hover shape (on the loop-link, not past q1 = q3 ~ 1.86 rad),
+        a warm-started one follows the shape wherever the flexible section reaches."""
+        if other.model.kinematics.n_joints != self.model.kinematics.n_joints:
+            raise FlexairError("continue_from needs a model with the same joints")
+        self.q = other.q.copy()
+        self._closed_once = other._closed_once
+        self._q_before = None if other._q_before is None else other._q_before.copy()
+        return self
+
     def _predict(self, q: np.ndarray) -> np.ndarray | None:
         """Secant predictor of the loop's joints: extrapolate the last two closed shapes along
         the rigid joints' motion (the shape moves smoothly in flight), so Newton usually needs

@@ -216,6 +216,32 @@ def _margins_beyond(ctx: CycleContext, direction_world: np.ndarray
     return (result.margins.get(label) or 0.0, result.min_force_n, result.min_torque_n_m)
 
 
+def _switch_model(ctx: CycleContext, description: Description, settings: ControllerSettings,
+                  state: dict) -> None:
+    """Replace the controller by one on ``description`` (same joints and thrusters), its loop
+    closure warm-started from the old model's closed shape (a cold closure does not converge
+    at a closed grasp's joint angles) and its first model built now, at the plant's joint
+    angles. Should even that fail, the old controller flies on and the switch is tried again
+    next cycle (``model_switch_deferred`` counts the cycles): a rebuilt model never leaves the
+    controller without a Q."""
+    switched = Controller(description, settings)
+    if switched.model.layout.names != ctx.controller.model.layout.names:
+        raise FlexairError("model_after must have the same thrusters")
+    switched.state.continue_from(ctx.controller.state)
+    b = ctx.plant.built
+    angles = dict(zip(b.rigid_joints, ctx.plant.data.qpos[b.rigid_qpos], strict=True))
+    angles.update({n: float(ctx.controller.state.q[ctx.controller.model.kinematics
+                                                   .joint_index(n)])
+                   for n in switched.model.commanded_virtual})
+    if not switched.update_model(angles):
+        ctx.log.meta["model_switch_deferred"] = ctx.log.meta.get("model_switch_deferred", 0) + 1
+        return
+    switched.pose = ctx.controller.pose
+    ctx.controller = switched
+    ctx.log.meta["model_switched_at_s"] = ctx.t
+    state["switch_at"] = None
+
+
 def fly(plant_description: Description, plan: FlightPlan, settings: ControllerSettings,
         *, model_description: Description | None = None, seed: int = 0,
         hook: Hook | None = None, plant_options: PlantOptions | None = None,
@@ -254,13 +280,7 @@ def fly(plant_description: Description, plan: FlightPlan, settings: ControllerSe
     def before(ctx: CycleContext) -> None:
         switch_at = state["switch_at"]
         if switch_at is not None and ctx.t >= switch_at - 1e-9:
-            switched = Controller(model_after, settings)
-            if switched.model.layout.names != ctx.controller.model.layout.names:
-                raise FlexairError("model_after must have the same thrusters")
-            switched.pose = ctx.controller.pose
-            ctx.controller = switched
-            ctx.log.meta["model_switched_at_s"] = ctx.t
-            state["switch_at"] = None
+            _switch_model(ctx, model_after, settings, state)
         if plan.grip is not None:
             _grip(plan.grip, ctx, grasped, state)
         if plan.press is not None:

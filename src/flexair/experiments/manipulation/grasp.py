@@ -91,6 +91,15 @@ class GraspCase:
     # a soft bag (flex film) holding the objects: they must still be inside it at the end of
     # the hold (inside its vertices' bounding box)
     soft_bag: FlexBag | None = None
+    # a static block the objects rest on (None: the ground); lifting is measured from its top
+    support: WorldObject | None = None
+
+    @property
+    def rest_height_m(self) -> float:
+        """Height of the surface the objects rest on before the grasp (0: the ground)."""
+        if self.support is None:
+            return 0.0
+        return float(self.support.position_m[2] + self.support.size_m[2])
 
 
 def box_case(mass_kg: float = 0.3) -> GraspCase:
@@ -137,7 +146,14 @@ def l_case() -> GraspCase:
 BAG_MASS_KG = 0.05
 BOTTLE_MASS_KG = 0.5
 BAG_SIZE_M = (0.70, 0.22, 0.12)  # the closed bag's edge lengths (collapsed: about the O's size)
-BAG_CENTRE_M = (0.14, 0.425, 0.07)
+# The bag lies on a block: a film bag collapses to its bottle's height (0.09 m), below the
+# link plane (0.10-0.14 m above the ground with the robot on its legs, 0.04 m more in the
+# grasp's hover), so on the ground the loop passes over it (seen: a 0.3 N grip at q1 = q3 =
+# 1.87 rad). CHOSEN: a 0.10 m block of the bag's footprint under it (inside the O; the links
+# pass 3-4 cm over its top in the grasp's hover and close on the bag). A narrower block let
+# the film drape over its edges and the bottle roll off. The lift is measured from its top.
+SUPPORT_HEIGHT_M = 0.10
+BAG_CENTRE_M = (0.14, 0.425, SUPPORT_HEIGHT_M + 0.07)
 BAG_COUNT = (8, 3, 3)  # film vertices along each edge
 BOTTLE_RADIUS_M = 0.04
 BOTTLE_HALF_LENGTH_M = 0.09  # cylindrical part; 0.26 m long in all
@@ -168,9 +184,11 @@ def bag_case(seed: int = 0, close_rad: float = 2.0) -> GraspCase:
                           + 0.01),
                          rpy_rad=(0.0, float(np.pi / 2), yaw), mass_kg=BOTTLE_MASS_KG,
                          friction=0.5, rgba=(0.3, 0.6, 0.9, 1.0))
+    block = WorldObject("bag_support", "box", (sx / 2, sy / 2, SUPPORT_HEIGHT_M / 2),
+                        (cx, cy, SUPPORT_HEIGHT_M / 2), rgba=(0.5, 0.5, 0.5, 1.0))
     return GraspCase("grasp-bag", "Grasping a bag holding a loose bottle", (bottle,),
                      "a plastic bag containing a randomly placed plastic bottle was grasped "
-                     "(Fig. hold_various_objects (a))", soft_bag=bag,
+                     "(Fig. hold_various_objects (a))", soft_bag=bag, support=block,
                      close_joints=(("q1", close_rad), ("q3", close_rad)))
 
 
@@ -242,7 +260,8 @@ def run_grasp(case: GraspCase, out_dir: str | Path, quick: bool = False, seed: i
     grip_force = GRIP_SAFETY * total * 9.81 / friction
     plan = FlightPlan(duration, vertical_profile(((TAKEOFF_S[0], TAKEOFF_S[1], HOVER_RISE_M),
                                                   (lift_at, LIFT_DURATION_S, LIFT_M))),
-                      start_on_ground=True, objects=case.objects,
+                      start_on_ground=True,
+                      objects=case.objects + ((case.support,) if case.support else ()),
                       model_switch_s=lift_at - MASS_KNOWN_BEFORE_LIFT_S,
                       grip=Grip(CLOSE_AT_S, case.close_joints, grip_force),
                       grip_names=(PREFIX + bag.name,) if bag else ())
@@ -295,7 +314,9 @@ def run_grasp(case: GraspCase, out_dir: str | Path, quick: bool = False, seed: i
     bottom = log.array("object_bottom")
     hold = t >= lift_at + LIFT_DURATION_S
     grasped = (t >= lift_at - 0.5) & (t < lift_at)
-    lifted = bool(result.status == "ok" and hold.any() and bottom[hold][-1].min() > LIFT_OK_M)
+    rest = case.rest_height_m
+    lifted = bool(result.status == "ok" and hold.any()
+                  and bottom[hold][-1].min() - rest > LIFT_OK_M)
     slip_by_object = (np.max(np.linalg.norm(rel[hold] - rel[grasped][-1], axis=2), axis=0)
                       if hold.any() and grasped.any() else None)
     slip = float(slip_by_object.max()) if slip_by_object is not None else None
@@ -338,7 +359,8 @@ def run_grasp(case: GraspCase, out_dir: str | Path, quick: bool = False, seed: i
         "contact_force_hold_n": float(np.median(log.array("contact_force_n")[during]))
         if during.any() else None,
         "object_rise_m": float(np.mean(bottom[-1] - bottom[0])) if len(t) else None,
-        "object_bottom_max_m": float(bottom.min(axis=1).max()) if len(t) else None,
+        "object_lift_max_m": float(bottom.min(axis=1).max()) - rest if len(t) else None,
+        "rest_height_m": rest,
         "robot_base_rise_m": float(log.array("position_true")[-1, 2]
                                    - log.array("position_true")[grasped][-1, 2])
         if grasped.any() else None,
@@ -361,7 +383,8 @@ def run_grasp(case: GraspCase, out_dir: str | Path, quick: bool = False, seed: i
     return {"name": case.name, "title": case.title, "status": "ok",
             "criterion": (f"grasp closed until a contact force of {grip_force:.1f} N "
                           f"({GRIP_SAFETY:g} x m g / mu); "
-                          f"lifted: every object's bottom > {LIFT_OK_M} m above the ground at "
+                          f"lifted: every object's bottom > {LIFT_OK_M} m above the surface it "
+                          f"rested on ({rest:g} m) at "
                           f"the end of a {hold_s:g} s hold, robot not failed"
                           + (f", {', '.join(inside_names)} still inside {bag.name}"
                              if bag else "")
@@ -377,9 +400,9 @@ def grasp_verdict(m: dict) -> tuple[str, str]:
     if m["robot_status"] != "ok":
         return NOT_REPRODUCED, f"the robot failed ({m['robot_reason']}) at {m['flown_s']:.1f} s"
     if not m["lifted_and_held"]:
-        highest = m.get("object_bottom_max_m")
+        highest = m.get("object_lift_max_m")
         if highest is not None and highest > LIFT_OK_M:
-            return NOT_REPRODUCED, (f"the object was lifted (bottom up to {highest:.2f} m) but "
+            return NOT_REPRODUCED, (f"the object was lifted ({highest:.2f} m above its rest) but "
                                     "dropped out of the grasp before the end of the hold")
         return NOT_REPRODUCED, "the object was not lifted (it stayed on the ground)"
     if m.get("inside_container_end") is False:
