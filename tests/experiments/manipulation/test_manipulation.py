@@ -51,10 +51,10 @@ def test_without_thrust5_flies_the_authors_climb_and_reports_margins(summary):
 def test_grasp_box_lifts_and_holds(summary):
     result = summary[0]["experiments"]["grasp-box"]
     m = result["measurements"]
-    # lifted and held by a force-limited grip (the slip criterion decides reproduced/partial)
+    # lifted and held by a stall grip (the slip criterion decides reproduced/partial)
     assert result["verdict"] in ("reproduced", "partial"), result["reason"]
     assert m["lifted_and_held"] and m["slip_m"] < 0.2
-    assert m["grip_force_hold_median_n"] > 0.5 * m["grip_force_target_n"]
+    assert m["grip_force_hold_median_n"] > 9.81 * m["object_mass_kg"]  # squeezed, not resting
     assert m["contacts_hold_median"] >= 2 and m["flex_contact_geoms_hold_median"] >= 1
 
 

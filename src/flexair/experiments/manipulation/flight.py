@@ -34,23 +34,26 @@ Hook = Callable[[float, Plant], dict]
 
 @dataclass(frozen=True)
 class Grip:
-    """Close joints until a contact force, not to a position (a force-controlled grasp).
+    """Close joints on an object until a force stops them, not to a position.
 
-    From ``start_s`` the joints move toward ``limits`` (rad; the servos' speed limit applies)
-    while the contact force between the robot and the plan's free objects (the sum of the
-    contact-force magnitudes, as tactile skins on the links would measure it) is below
-    ``force_n``; at or above it they hold where their servos are; below ``resume_ratio`` x
-    ``force_n`` they close again.
+    From ``start_s`` the joints' targets move toward ``limits`` (rad; the servos' speed limit
+    applies). With ``force_n`` None (a *stall* grasp, the paper's position-controlled joints)
+    they keep pressing: the joints stop where the object's reaction reaches the servos' torque
+    limit (the description's ``max_torque_n_m``), and that torque sets the squeeze. With a
+    ``force_n`` they hold where their servos are once the contact force between the robot and
+    the plan's free objects (the sum of the contact-force magnitudes, as tactile skins would
+    measure it) reaches it, and close again below ``resume_ratio`` x ``force_n``. The contact
+    force is logged either way (``grip_force_n``).
     """
 
     start_s: float
     limits: tuple[tuple[str, float], ...]
-    force_n: float
+    force_n: float | None = None
     resume_ratio: float = 0.8
 
     def __post_init__(self) -> None:
-        if not self.force_n > 0:
-            raise ValueError("the grip force must be positive")
+        if self.force_n is not None and not self.force_n > 0:
+            raise ValueError("the grip force must be positive (or None: close until stall)")
 
 
 @dataclass(frozen=True)
@@ -157,7 +160,9 @@ def _grip(grip: Grip, ctx: CycleContext, objects: set[str], state: dict) -> None
     ctx.log.append(grip_force_n=force, grip_holding=float(state["holding"]))
     if ctx.t < grip.start_s - 1e-9:
         return
-    if force >= grip.force_n:
+    if grip.force_n is None:
+        state["holding"] = False
+    elif force >= grip.force_n:
         state["holding"] = True
     elif force < grip.resume_ratio * grip.force_n:
         state["holding"] = False

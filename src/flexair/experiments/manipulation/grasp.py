@@ -49,7 +49,6 @@ from flexair.experiments.manipulation.flight import (
 )
 from flexair.report import Report
 from flexair.report.figures import new_figure
-from flexair.sim.builder import SimSettings
 from flexair.sim.flexbag import BAG_PHYSICS, PREFIX, FlexBag, bag_vertices
 from flexair.sim.physics import PhysicsOptions
 from flexair.sim.plant import PlantOptions
@@ -64,10 +63,15 @@ CLOSE_TO_RAD = 1.5  # commanded q1 = q3 (the paper's morphing angle)
 LIFT_M = 0.5
 LIFT_DURATION_S = 3.0
 MASS_KNOWN_BEFORE_LIFT_S = 1.0  # the object's mass enters the model this long before the lift
-# The grasp closes q1 = q3 until a contact force, not to a position (``flight.Grip``): the
-# force that holds the object's known weight by friction with a margin,
-# GRIP_SAFETY x m g / mu, mu the robot's friction (the lower of the two surfaces'). CHOSEN: 2.
-GRIP_SAFETY = 2.0
+# The grasp is a *stall* grasp (``flight.Grip`` without a force): q1 = q3 are commanded toward
+# ``close_joints`` and stop where the object pushes back with the servos' torque limit (the
+# robot file's max_torque_n_m, 31.8 N m CHOSEN there), as the paper's position-controlled
+# joints do. The former rule (hold once the summed contact force reaches 2 m g / mu) assumed
+# two opposed contacts; the loop touches an object at 3-6 points with non-opposed normals whose
+# in-plane balance takes most of each friction cone (683 g, seed 0: 19 N of tangential force at
+# the contacts for a 6.7 N weight, link1's contact at mu), so the object slid out at 683 g
+# and the L (11 N target) was never lifted. MuJoCo combines the two surfaces' friction by
+# their maximum (0.8 box vs 0.6 robot), not the lower.
 # MuJoCo's soft friction creeps under a sustained tangential load at the default impratio of 1
 # (a held object slides slowly out of a grip that holds it well inside its friction cone);
 # a frictional-to-normal impedance ratio > 1 (elliptic cones) makes friction stiff. Grasps fly
@@ -256,14 +260,13 @@ def run_grasp(case: GraspCase, out_dir: str | Path, quick: bool = False, seed: i
     hold_s = 2.0 if quick else 5.0
     lift_at = CLOSE_AT_S + case.close_s
     duration = lift_at + LIFT_DURATION_S + hold_s
-    friction = SimSettings.from_description(full).robot_friction
-    grip_force = GRIP_SAFETY * total * 9.81 / friction
+    servo_torque = {j.name: j.max_torque_n_m for j in full.rigid_joints}
     plan = FlightPlan(duration, vertical_profile(((TAKEOFF_S[0], TAKEOFF_S[1], HOVER_RISE_M),
                                                   (lift_at, LIFT_DURATION_S, LIFT_M))),
                       start_on_ground=True,
                       objects=case.objects + ((case.support,) if case.support else ()),
                       model_switch_s=lift_at - MASS_KNOWN_BEFORE_LIFT_S,
-                      grip=Grip(CLOSE_AT_S, case.close_joints, grip_force),
+                      grip=Grip(CLOSE_AT_S, case.close_joints),
                       grip_names=(PREFIX + bag.name,) if bag else ())
     inside_names = [o.name for o in case.objects] if bag else []
 
@@ -332,7 +335,6 @@ def run_grasp(case: GraspCase, out_dir: str | Path, quick: bool = False, seed: i
     measurements = {
         "robot_status": result.status,
         "robot_reason": result.reason,
-        "grip_force_target_n": grip_force,
         "grip_force_hold_median_n": float(np.median(log.array("grip_force_n")[during]))
         if during.any() else None,
         "flown_s": result.duration_s,
@@ -381,8 +383,9 @@ def run_grasp(case: GraspCase, out_dir: str | Path, quick: bool = False, seed: i
               "slip": (np.linalg.norm(rel - rel[grasped][-1], axis=2).max(axis=1).tolist()
                        if grasped.any() else [])}
     return {"name": case.name, "title": case.title, "status": "ok",
-            "criterion": (f"grasp closed until a contact force of {grip_force:.1f} N "
-                          f"({GRIP_SAFETY:g} x m g / mu); "
+            "criterion": ("grasp: " + ", ".join(f"{n} closed toward {a:g} rad until its "
+                                                f"servo stalls ({servo_torque[n]:g} N m)"
+                                                for n, a in case.close_joints) + "; "
                           f"lifted: every object's bottom > {LIFT_OK_M} m above the surface it "
                           f"rested on ({rest:g} m) at "
                           f"the end of a {hold_s:g} s hold, robot not failed"
