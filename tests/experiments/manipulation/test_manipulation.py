@@ -107,11 +107,13 @@ def test_other_verdicts_can_fail():
     assert "although" in text and str(light["mass_kg"]) in text  # a lighter mass did hold
     assert "no mass tried" in payload_verdict([{**row, "verdict": "partial"}], [])[1]
     base = {"slip_limit_n_m": 6.0, "peak_joint_deflection_deg": 1.0, "peak_impact_force_n": 50.0,
-            "stable": True}
+            "stable": True, "servo_torque_n_m": 4.0}
     rigid = {**base, "peak_joint_torque_demand_n_m": 9.0, "belt_slips": True}
     soft = {**base, "peak_joint_torque_demand_n_m": 3.0, "belt_slips": False}
     assert impact_verdict(rigid, soft)[0] == "reproduced"
     assert impact_verdict(soft, rigid)[0] == "not-reproduced"
+    # no skip: the report names the skip torque the rigid-link blow would have needed
+    assert "only if it skipped below 3.0 N m" in impact_verdict(soft, soft)[1]
     paint = {"robot_status": "ok", "max_tilt_rad": 0.05, "contact_fraction_press": 1.0,
              "max_deformation_m": 0.15, "contact_force_median_n": 5.0,
              "contact_length_median_m": 0.1, "max_yaw_change_rad": 0.0, "friction": 0.3}

@@ -351,6 +351,8 @@ def run_grasp(case: GraspCase, out_dir: str | Path, quick: bool = False, seed: i
         "slip_before_lift_m": (float(np.max(np.linalg.norm(rel[grasped] - rel[0], axis=2)))
                                if grasped.any() else None),
         "contacts_at_grasp": int(n_contacts[grasped][-1]) if grasped.any() else None,
+        "contact_force_at_grasp_n": float(np.median(log.array("contact_force_n")[grasped]))
+        if grasped.any() else None,
         "contacts_hold_median": float(np.median(n_contacts[during])) if during.any() else None,
         "contact_geoms_hold_median": float(np.median(log.array("n_contact_geoms")[during]))
         if during.any() else None,
@@ -407,7 +409,13 @@ def grasp_verdict(m: dict) -> tuple[str, str]:
         if highest is not None and highest > LIFT_OK_M:
             return NOT_REPRODUCED, (f"the object was lifted ({highest:.2f} m above its rest) but "
                                     "dropped out of the grasp before the end of the hold")
-        return NOT_REPRODUCED, "the object was not lifted (it stayed on the ground)"
+        text = "the object was not lifted (it stayed where it rested)"
+        if m.get("joints_at_grasp_rad") and m.get("contact_force_at_grasp_n") is not None:
+            text += (f": the loop had closed to q = "
+                     f"{', '.join(f'{q:.2f}' for q in m['joints_at_grasp_rad'])} rad with "
+                     f"{m['contact_force_at_grasp_n']:.1f} N of contact force on it before "
+                     "the lift")
+        return NOT_REPRODUCED, text
     if m.get("inside_container_end") is False:
         return NOT_REPRODUCED, (f"lifted, but {', '.join(m['contained'])} ended outside the "
                                 "container")

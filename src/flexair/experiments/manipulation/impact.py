@@ -6,6 +6,10 @@ Model of the blow: the weight is a 2.5 kg sphere (radius 5 cm, steel) at the bot
 swing, where a pendulum moves horizontally; it is released 0.1 s before contact with 1.71 m/s
 toward the loop's centre and its weight compensated (MuJoCo gravcomp), so during the ~0.1 s
 approach and the contact it moves as the pendulum's bob would. The string is not modelled.
+The weight's contact is stiff (``CONTACT_TIMECONST_S``, the weight's geom sets the pair's
+parameters by priority): a metal weight on a rigid link stops in milliseconds, where MuJoCo's
+default soft contact (20 ms) spread the same impulse over ~25 ms at a 5x lower peak force
+(224 N instead of ~1.5 kN at seed 0).
 
 Belt-slip criterion, stated before the run: the rigid joints are belt driven
 (``flexair.sim.belt``, parameters CHOSEN in the robot file's ``[sim] belt``): a belt skips by
@@ -50,6 +54,9 @@ RELEASE_S = 3.0
 APPROACH_S = 0.1
 TILT_OK_RAD = 0.5
 PAPER_SKIP_DEG = 23.6
+# CHOSEN: the stiffest contact the 1 ms step resolves (MuJoCo: timeconst >= 2 x timestep),
+# critically damped
+CONTACT_TIMECONST_S = 0.002
 LOOP_CENTRE_BASE = np.array([0.30, 0.40])
 TARGETS = {  # base-frame point hit (hover shape): the middle of link2, the middle of flex1
     "rigid link (link2)": np.array([0.637, 0.221]),
@@ -69,6 +76,9 @@ def _fly_impact(target_base: np.ndarray, duration_s: float, seed: int) -> dict:
 
     def gravcomp(spec) -> None:
         spec.body("pendulum").gravcomp = 1.0
+        geom = spec.geom("pendulum_geom")
+        geom.priority = 1  # its solref is the contact's
+        geom.solref = [CONTACT_TIMECONST_S, 1.0]
 
     direction = target_base - LOOP_CENTRE_BASE
     direction /= np.linalg.norm(direction)
@@ -120,6 +130,7 @@ def _fly_impact(target_base: np.ndarray, duration_s: float, seed: int) -> dict:
     return {
         "status": result.status, "reason": result.reason, "flown_s": result.duration_s,
         "slip_limit_n_m": slip_limit,
+        "servo_torque_n_m": float(belts.servo_torque.min()),
         "peak_joint_torque_demand_n_m": peak_demand,
         "peak_joint_torque_delivered_n_m": float(np.abs(log.array("joint_torque"))[after].max())
         if after.any() else None,
@@ -159,6 +170,14 @@ def impact_verdict(rigid: dict, flexible: dict) -> tuple[str, str]:
              f"{flexible['peak_impact_force_n']:.0f} N (flexible)")
     if rigid["belt_slips"] and not flexible["belt_slips"] and flexible["stable"]:
         return REPRODUCED, text
+    if not rigid["belt_slips"]:
+        # what the run says is missing: the skip torque the blow would have needed
+        text += (f"; the rigid-link blow would skip a belt only if it skipped below "
+                 f"{rigid['peak_joint_torque_demand_n_m']:.1f} N m, "
+                 f"{rigid['peak_joint_torque_demand_n_m'] / rigid['servo_torque_n_m']:.2f} x "
+                 f"the joint servo's {rigid['servo_torque_n_m']:g} N m (CHOSEN skip torque "
+                 f"{rigid['slip_limit_n_m']:g} N m = "
+                 f"{rigid['slip_limit_n_m'] / rigid['servo_torque_n_m']:.2f} x)")
     if (rigid["stable"] and flexible["stable"] and not rigid["belt_slips"]
             and flexible["peak_joint_torque_demand_n_m"]
             < 0.7 * rigid["peak_joint_torque_demand_n_m"]):

@@ -55,6 +55,10 @@ LOSS_M = 0.5
 HOVER_S = 3.0
 RISE_M = 1.0
 RISE_SPEED_M_S = 0.5  # jsk_aerial_robot navigator: max_teleop_z_vel (default), full stick
+# Reference facts (paper, jsk) used to say what a non-crash would need: a rigid rotor gives
+# 26.5 N at 25.2 V (the model bounds it at 23 N); at full throttle a fixed-pitch prop's thrust
+# goes about as the square of the voltage (speed ~ KV x V, thrust ~ speed^2).
+ROTOR_FULL_N, FULL_VOLTAGE_V = 26.5, 25.2
 
 
 def teleop_rise(t0: float, distance: float, speed: float):
@@ -101,7 +105,9 @@ def _fly_case(description, rise_s: float | None, hold_s: float, seed: int) -> di
     status = log.array("alloc_status")
     deviation = np.linalg.norm(error, axis=1)
     thrust = log.array("thrust_cmd")
-    upper = np.array([19.99 if n == "thrust5" else 22.99 for n in log.meta["thrusters"]])
+    limit = np.array([description.thruster(n).thrust_max_n for n in log.meta["thrusters"]])
+    upper = limit - 0.01
+    rise = after & (t < HOVER_S + duration)
     return {
         "robot": description.name,
         "status": result.status,
@@ -120,6 +126,10 @@ def _fly_case(description, rise_s: float | None, hold_s: float, seed: int) -> di
         if len(t) else None,
         "max_tilt_rad": float(log.array("tilt_true").max()) if len(t) else None,
         "max_thrust_n": thrust.max(axis=0).tolist() if len(t) else [],
+        "thrust_limit_n": limit.tolist(),
+        # the largest share of its limit any thruster was commanded during the rise
+        "peak_thrust_ratio_rise": float((thrust[rise] / limit).max()) if rise.any() else None,
+        "peak_thrust_rise_n": float(thrust[rise].max()) if rise.any() else None,
         "cycles_at_thrust_limit": int(np.sum(np.any(thrust >= upper, axis=1))),
         "series": {"t": t.tolist(), "z_error": error[:, 2].tolist(),
                    "xy_error": np.linalg.norm(error[:, :2], axis=1).tolist(),
@@ -142,8 +152,18 @@ def verdict(with_t5: dict, without_t5: dict) -> tuple[str, str]:
             "recovered: no crash; with thrust5 it tracked the manoeuvre")
     if not ok_with:
         return NOT_REPRODUCED, "the robot with thrust5 also crashed or lost control"
-    return NOT_REPRODUCED, ("without thrust5 the robot neither crashed nor lost control: the "
-                            "simulated rotors have enough reserve for this manoeuvre")
+    text = ("without thrust5 the robot neither crashed nor lost control: the simulated rotors "
+            "have enough reserve for this manoeuvre")
+    ratio, peak = without_t5.get("peak_thrust_ratio_rise"), without_t5.get("peak_thrust_rise_n")
+    if ratio is not None and peak:
+        # what the run says a crash would need: rotors that saturate at the climb's peak command
+        volts = FULL_VOLTAGE_V * np.sqrt(peak / ROTOR_FULL_N)
+        text += (f" (largest rotor command during the climb {peak:.1f} N, {100 * ratio:.0f} % of "
+                 f"its {max(without_t5['thrust_limit_n']):g} N bound); it would saturate with "
+                 f"rotors limited to {peak:.1f} N, i.e. a battery sagging to about {volts:.1f} V "
+                 f"(thrust ~ V^2 from {ROTOR_FULL_N:g} N at {FULL_VOLTAGE_V:g} V), or a climb "
+                 "asking more than the upward reserve")
+    return NOT_REPRODUCED, text
 
 
 def run_without_thrust5(out_dir: str | Path, quick: bool = False) -> dict:
