@@ -7,7 +7,7 @@ from flexair.description import load_robot
 from flexair.experiments.definitions import EXPERIMENTS
 from flexair.experiments.execute import run_arm
 from flexair.experiments.shape import JOINT_TOLERANCE_RAD, check_shape
-from flexair.experiments.vibration_summary import summarise_experiment
+from flexair.experiments.vibration_summary import summarise_rows
 
 MORPH = np.array([1.5, 1.3, 1.5])
 
@@ -48,9 +48,9 @@ def test_an_experiment_with_a_run_off_its_shape_is_invalid_not_unreproduced():
                      "reason": "", "signals": {}, "diagnostics": {},
                      "shape": {"reached": reached,
                                "reason": "" if reached else "q2 off its target"}})
-    summary = summarise_experiment(experiment, runs)
-    assert summary["verdict"] == "invalid"
-    assert "q2 off its target" in summary["verdict_explanation"]
+    summary = summarise_rows(experiment, runs, first_seed=0)
+    assert summary.verdict == "invalid"
+    assert "q2 off its target" in summary.verdict_explanation
 
 
 @pytest.mark.slow

@@ -15,6 +15,7 @@ import numpy as np
 from flexair.analysis import amplitude_spectrum
 from flexair.experiments.protocol import verdict_status
 from flexair.experiments.shape import BEND_TOLERANCE_RAD, CHORD_TOLERANCE_M, JOINT_TOLERANCE_RAD
+from flexair.experiments.vibration_result import ScanArm, ScanRow, Spread, VibrationSummary
 from flexair.report import Report
 from flexair.report.figures import arm_comparison_figure, bar_summary_figure
 
@@ -28,13 +29,12 @@ def _fmt(value, digits: int = 3) -> str:
     return f"{value:.{digits}g}"
 
 
-def _spread_text(spread: dict, digits: int = 3) -> str:
-    if not spread or spread.get("median") is None:
+def _spread_text(spread: Spread, digits: int = 3) -> str:
+    if spread.median is None:
         return "-"
-    if spread["n"] == 1 or spread["min"] == spread["max"]:
-        return _fmt(spread["median"], digits)
-    return (f"{_fmt(spread['median'], digits)} [{_fmt(spread['min'], digits)}-"
-            f"{_fmt(spread['max'], digits)}]")
+    if spread.n == 1 or spread.min == spread.max:
+        return _fmt(spread.median, digits)
+    return f"{_fmt(spread.median, digits)} [{_fmt(spread.min, digits)}-{_fmt(spread.max, digits)}]"
 
 
 def _shape_text(shapes: list[dict]) -> str:
@@ -51,7 +51,7 @@ def _shape_text(shapes: list[dict]) -> str:
     return text
 
 
-def paper_overview(report: Report, experiments: dict[str, dict]) -> None:
+def paper_overview(report: Report, experiments: dict[str, VibrationSummary]) -> None:
     """The vibration experiments' peaks beside the paper's, in one table and one figure."""
     report.paragraph(
         "Vibration experiments. Signals: thrust5's "
@@ -64,25 +64,22 @@ def paper_overview(report: Report, experiments: dict[str, dict]) -> None:
     rows = []
     bars = []
     for name, exp in experiments.items():
-        baseline, proposed = list(exp["arms"])
         for signal in ("lambda5", "psi_roll"):
-            paper = exp["paper"][signal]
-            b = exp["arms"][baseline]["signals"][signal]
-            p = exp["arms"][proposed]["signals"][signal]
+            paper = exp.paper[signal]
+            b = exp.arms[exp.baseline_label].signals[signal]
+            p = exp.arms[exp.proposed_label].signals[signal]
             rows.append([
                 name, f"{signal} ({UNITS[signal]})",
-                _fmt(paper["baseline"]), _fmt(paper["proposed"]),
-                _fmt(paper["reduction_percent"], 3),
-                _spread_text(b["peak_amplitude"]), _spread_text(p["peak_amplitude"]),
-                _spread_text(exp["reduction_percent"][signal], 3),
-                _spread_text(b.get("paper_window_peak_amplitude", {})),
-                _spread_text(b.get("half_peak_to_peak", {})),
-                _fmt(paper["frequency_hz"], 2), _spread_text(b["peak_frequency_hz"], 2),
-                verdict_status(exp["verdict"]),
+                _fmt(paper.baseline), _fmt(paper.proposed), _fmt(paper.reduction_percent, 3),
+                _spread_text(b.peak_amplitude), _spread_text(p.peak_amplitude),
+                _spread_text(exp.reduction_percent[signal].spread, 3),
+                _spread_text(b.paper_window_peak_amplitude),
+                _spread_text(b.half_peak_to_peak),
+                _fmt(paper.frequency_hz, 2), _spread_text(b.peak_frequency_hz, 2),
+                verdict_status(exp.verdict),
             ])
             bars.append({"label": f"{name}\n{signal}", "unit": UNITS[signal],
-                         "paper": paper["baseline"],
-                         "simulation": b["peak_amplitude"]["median"]})
+                         "paper": paper.baseline, "simulation": b.peak_amplitude.median})
     report.heading("Results beside the paper's", 2)
     report.paragraph(
         "**Calibrated vs predicted.** The flexible link's unknown values are identified from "
@@ -108,40 +105,36 @@ def paper_overview(report: Report, experiments: dict[str, dict]) -> None:
         pass
 
 
-def experiment_section(report: Report, name: str, exp: dict, series_rows: Sequence[dict],
-                       animation: dict) -> None:
+def experiment_section(report: Report, name: str, exp: VibrationSummary,
+                       series_rows: Sequence[dict], animation: dict) -> None:
     """One vibration experiment: its criterion, verdict, arms, figures, controls, scan and
     mechanism."""
-    report.heading(exp["title"], 2)
-    report.paragraph(f"Robot **{exp['robot']}**. Scenario: {exp['scenario']}. "
-                     f"Band {exp['band_hz'][0]:g}-{exp['band_hz'][1]:g} Hz.")
-    report.paragraph(f"Paper: {exp['paper_outcome']}. Criterion (declared before "
-                     f"running): {exp['criterion']}. Amplitude floors: "
+    report.heading(exp.title, 2)
+    report.paragraph(f"Robot **{exp.robot}**. Scenario: {exp.scenario}. "
+                     f"Band {exp.band_hz[0]:g}-{exp.band_hz[1]:g} Hz.")
+    report.paragraph(f"Paper: {exp.paper_outcome}. Criterion (declared before "
+                     f"running): {exp.criterion}. Amplitude floors: "
                      + ", ".join(f"{s} {_fmt(v)} {UNITS[s]}" for s, v in
-                                 exp.get("amplitude_floor", {}).items()) + ".")
-    report.status(verdict_status(exp["verdict"]).state, exp["verdict"],
-                  exp["verdict_explanation"])
+                                 exp.amplitude_floor.items()) + ".")
+    report.status(verdict_status(exp.verdict).state, exp.verdict.value,
+                  exp.verdict_explanation)
     arm_rows = []
-    for label, arm in exp["arms"].items():
-        statuses = arm["status"]
-        failures = [f"{r} at {t:.1f} s" for s, r, t in zip(statuses, arm["reasons"],
-                                                             arm["failed_at_s"], strict=False)
+    for label, arm in exp.arms.items():
+        failures = [f"{r} at {t:.1f} s" for s, r, t in zip(arm.status, arm.reasons,
+                                                             arm.failed_at_s, strict=False)
                     if s != "ok" and t is not None]
+        lambda5, psi_roll = arm.signals["lambda5"], arm.signals["psi_roll"]
         arm_rows.append([
-            label, arm["role"], f"{statuses.count('ok')}/{len(statuses)} flew",
-            "; ".join(failures) or "-",
-            _spread_text(arm["signals"]["lambda5"]["peak_amplitude"]),
-            _spread_text(arm["signals"]["psi_roll"]["peak_amplitude"]),
-            _spread_text(arm["signals"]["lambda5"].get("paper_window_peak_amplitude", {})),
-            _spread_text(arm["signals"]["psi_roll"].get("paper_window_peak_amplitude", {})),
-            _spread_text(arm["signals"]["lambda5"].get("half_peak_to_peak", {})),
-            _spread_text(arm["signals"]["lambda5"].get("high_percentile_amplitude", {})),
-            _spread_text(arm["signals"]["psi_roll"].get("half_peak_to_peak", {})),
-            _spread_text(arm["signals"]["psi_roll"].get("high_percentile_amplitude", {})),
-            _spread_text(arm["lambda5_mean"]),
-            _spread_text(arm["nullspace_norm_mean"]),
-            _spread_text(arm["saturated_fraction"], 2),
-            _shape_text(arm.get("shape", [])),
+            label, arm.role, f"{arm.flew}/{len(arm.status)} flew", "; ".join(failures) or "-",
+            _spread_text(lambda5.peak_amplitude), _spread_text(psi_roll.peak_amplitude),
+            _spread_text(lambda5.paper_window_peak_amplitude),
+            _spread_text(psi_roll.paper_window_peak_amplitude),
+            _spread_text(lambda5.half_peak_to_peak),
+            _spread_text(lambda5.high_percentile_amplitude),
+            _spread_text(psi_roll.half_peak_to_peak),
+            _spread_text(psi_roll.high_percentile_amplitude),
+            _spread_text(arm.lambda5_mean_n), _spread_text(arm.nullspace_norm_mean_n),
+            _spread_text(arm.saturated_fraction, 2), _shape_text(arm.shape),
         ])
     report.table(["arm", "role", "flights", "failures", "lambda5 peak (N)",
                   "psi_roll peak (rad)", "lambda5 peak, paper-like window",
@@ -161,18 +154,17 @@ def experiment_section(report: Report, name: str, exp: dict, series_rows: Sequen
     _controls_section(report, exp)
     _animation_section(report, name, animation)
     _scan_section(report, name, exp)
-    measured = exp.get("mechanism_measured") or {}
-    if measured.get("text"):
-        report.paragraph("**Mechanism, measured** (first seed): " + measured["text"])
-    mechanism = exp.get("mechanism") or {}
-    if mechanism.get("text"):
-        report.paragraph("**Mechanism, from the model:** " + mechanism["text"])
+    if exp.mechanism_measured.get("text"):
+        report.paragraph("**Mechanism, measured** (first seed): "
+                         + exp.mechanism_measured["text"])
+    if (exp.mechanism or {}).get("text"):
+        report.paragraph("**Mechanism, from the model:** " + exp.mechanism["text"])
 
 
-def _comparison_figure(name: str, exp: dict, series_rows: Sequence[dict]):
+def _comparison_figure(name: str, exp: VibrationSummary, series_rows: Sequence[dict]):
     arms = []
     colors = {"baseline": "#1f77b4", "proposed": "#ff7f0e"}
-    for label, arm in exp["arms"].items():
+    for label, arm in exp.arms.items():
         run = next((r for r in series_rows if r["arm"] == label), None)
         if run is None or len(run["series"]["t"]) < 10:
             continue
@@ -181,7 +173,7 @@ def _comparison_figure(name: str, exp: dict, series_rows: Sequence[dict]):
         if window[1] - window[0] < 2.0:
             continue
         arms.append({"label": label, "t": t, "lambda5": np.array(run["series"]["lambda5"]),
-                     "psi_roll": np.array(run["series"]["psi_roll"]), "color": colors[arm["role"]],
+                     "psi_roll": np.array(run["series"]["psi_roll"]), "color": colors[arm.role],
                      "window": window})
     if not arms:
         return None
@@ -192,18 +184,18 @@ def _comparison_figure(name: str, exp: dict, series_rows: Sequence[dict]):
                                                   start_time_s=float(arm["t"][0]))
                             for s in ("lambda5", "psi_roll")})
         return arm_comparison_figure(arms, arms[0]["window"], spectra,
-                                     band=tuple(exp["band_hz"]), title=exp["title"],
+                                     band=tuple(exp.band_hz), title=exp.title,
                                      fmax_hz=10.0)
     except ValueError:
         return None
 
 
-def _controls_section(report: Report, exp: dict) -> None:
-    rows = [[c["arm"], str(c["seed"]), c["status"], _fmt(c["lambda5_mean"]),
-             _fmt(c["baseline_lambda5_mean"]), _fmt(c["lambda5_peak"]),
-             _fmt(c["lambda5_reduction_percent"]), _fmt(c["psi_roll_peak"]),
-             _fmt(c["psi_roll_reduction_percent"])]
-            for c in exp.get("controls", [])]
+def _controls_section(report: Report, exp: VibrationSummary) -> None:
+    rows = [[c.arm, str(c.seed), c.status, _fmt(c.lambda5_mean_n),
+             _fmt(c.baseline_lambda5_mean_n), _fmt(c.peak["lambda5"]),
+             _fmt(c.reduction_percent["lambda5"]), _fmt(c.peak["psi_roll"]),
+             _fmt(c.reduction_percent["psi_roll"])]
+            for c in exp.controls]
     if rows:
         report.table(["control arm", "seed", "flight", "lambda5 mean (N)",
                       "baseline lambda5 mean (N)", "lambda5 peak (N)", "-% vs baseline",
@@ -229,28 +221,34 @@ def _animation_section(report: Report, name: str, animation: dict) -> None:
                   f"{animation['gif']}")
 
 
-def _scan_section(report: Report, name: str, exp: dict) -> None:
-    scan = exp.get("stiffness_scan") or []
+def _flight_text(arm: ScanArm) -> str:
+    return f"{arm.status}{' (' + arm.reason + ')' if arm.reason else ''}"
+
+
+def _scan_control(row: ScanRow, baseline: str, proposed: str) -> ScanArm | None:
+    """The scan's model-p5 control arm at this scale (the arm that is neither compared arm)."""
+    return next((a for label, a in row.arms.items() if label not in (baseline, proposed)), None)
+
+
+def _scan_section(report: Report, name: str, exp: VibrationSummary) -> None:
+    scan = exp.stiffness_scan
     if len(scan) < 2:
         return
-    baseline, proposed = list(exp["arms"])
+    baseline, proposed = exp.baseline_label, exp.proposed_label
     rows = []
     for row in scan:
-        arms = row["arms"]
-        if baseline not in arms or proposed not in arms:
+        if baseline not in row.arms or proposed not in row.arms:
             continue
-        b, p = arms[baseline], arms[proposed]
-        control = next((a for label, a in arms.items() if label not in (baseline, proposed)), {})
+        b, p = row.arms[baseline], row.arms[proposed]
+        control = _scan_control(row, baseline, proposed)
         rows.append([
-            f"{row['stiffness_scale']:g}",
-            f"{b['status']}{' (' + b['reason'] + ')' if b['reason'] else ''}",
-            f"{p['status']}{' (' + p['reason'] + ')' if p['reason'] else ''}",
-            _fmt(b["lambda5_peak"]), _fmt(p["lambda5_peak"]),
-            _fmt(row.get("lambda5_reduction_percent")),
-            _fmt(b["psi_roll_peak"]), _fmt(p["psi_roll_peak"]),
-            _fmt(row.get("psi_roll_reduction_percent")),
-            _fmt(b["psi_roll_frequency_hz"], 2),
-            _fmt(control.get("psi_roll_peak")),
+            f"{row.stiffness_scale:g}", _flight_text(b), _flight_text(p),
+            _fmt(b.peak["lambda5"]), _fmt(p.peak["lambda5"]),
+            _fmt(row.reduction_percent.get("lambda5")),
+            _fmt(b.peak["psi_roll"]), _fmt(p.peak["psi_roll"]),
+            _fmt(row.reduction_percent.get("psi_roll")),
+            _fmt(b.frequency_hz["psi_roll"], 2),
+            _fmt(control.peak["psi_roll"] if control else None),
         ])
     report.paragraph(
         "**Stiffness scan** (first seed): the flexible links' vertical-bending and torsion "
@@ -275,17 +273,20 @@ def _scan_section(report: Report, name: str, exp: dict) -> None:
 VIBRATING_RAD = 0.01  # psi_roll peak above which an arm counts as vibrating in the findings
 
 
-def _scan_findings(scan: list[dict], baseline: str, proposed: str) -> str:
+def _scan_peak(row: ScanRow, label: str | None, signal: str) -> float | None:
+    arm = row.arms.get(label) if label else None
+    return arm.peak[signal] if arm else None
+
+
+def _scan_findings(scan: list[ScanRow], baseline: str, proposed: str) -> str:
     """What the scan shows, in words computed from its numbers (threshold stated)."""
     vibrating, suppressed = [], []
     control_calm, control_vibrates, control_failed = [], [], []
     for row in scan:
-        arms = row["arms"]
-        b = arms.get(baseline, {}).get("psi_roll_peak")
-        p = arms.get(proposed, {}).get("psi_roll_peak")
-        control = next((a for label, a in arms.items() if label not in (baseline, proposed)),
-                       None)
-        scale = f"{row['stiffness_scale']:g}"
+        b = _scan_peak(row, baseline, "psi_roll")
+        p = _scan_peak(row, proposed, "psi_roll")
+        control = _scan_control(row, baseline, proposed)
+        scale = f"{row.stiffness_scale:g}"
         if b is None or b < VIBRATING_RAD:
             continue
         vibrating.append(scale)
@@ -293,9 +294,9 @@ def _scan_findings(scan: list[dict], baseline: str, proposed: str) -> str:
             suppressed.append(scale)
         if control is None:
             continue
-        if control.get("status") != "ok":
-            control_failed.append(f"{scale} ({control.get('reason') or 'failed'})")
-        elif control.get("psi_roll_peak") is not None and control["psi_roll_peak"] < 0.5 * b:
+        if control.status != "ok":
+            control_failed.append(f"{scale} ({control.reason or 'failed'})")
+        elif control.peak["psi_roll"] is not None and control.peak["psi_roll"] < 0.5 * b:
             control_calm.append(scale)
         else:
             control_vibrates.append(scale)
@@ -319,20 +320,20 @@ def _scan_findings(scan: list[dict], baseline: str, proposed: str) -> str:
     return text
 
 
-def _scan_figure(name: str, scan: list[dict], baseline: str, proposed: str):
+def _scan_figure(name: str, scan: list[ScanRow], baseline: str, proposed: str):
     from flexair.report.figures import new_figure
 
-    scales = [row["stiffness_scale"] for row in scan]
+    scales = [row.stiffness_scale for row in scan]
     figure, axes = new_figure(1, 2, figsize=(10.0, 4.0))
     for ax, signal, unit in ((axes[0, 0], "lambda5", "N"), (axes[0, 1], "psi_roll", "rad")):
-        controls = [next((label for label in row["arms"] if label not in (baseline, proposed)),
+        controls = [next((label for label in row.arms if label not in (baseline, proposed)),
                          None) for row in scan]
         control = next((c for c in controls if c), None)
         for label, color, style in ((baseline, "#1f77b4", "o-"), (proposed, "#ff7f0e", "o-"),
                                     (control, "#7f7f7f", "s--")):
             if label is None:
                 continue
-            values = [row["arms"].get(label, {}).get(f"{signal}_peak") for row in scan]
+            values = [_scan_peak(row, label, signal) for row in scan]
             points = [(x, v) for x, v in zip(scales, values, strict=True) if v and v > 0]
             if points:
                 ax.plot(*zip(*points, strict=True), style, color=color, label=label)

@@ -21,6 +21,7 @@ from flexair.errors import FlexairError
 from flexair.experiments.definitions import Arm
 from flexair.experiments.definitions import Experiment as Definition
 from flexair.experiments.protocol import Experiment, Job, Plan, Row
+from flexair.experiments.vibration_result import VibrationSummary
 from flexair.report import Report
 
 DEFAULT_SEEDS = 5
@@ -46,24 +47,25 @@ def fly_arm(out_dir: str, experiment: Definition, arm: Arm, seed: int, duration_
 
 @dataclass(frozen=True)
 class VibrationResult:
-    """One comparison's summary (``summary``: what results.json holds), the first seed's
-    series for the figures and the side-by-side animation."""
+    """One comparison's summary, the first seed's series (for the figures, not results.json)
+    and the side-by-side animation."""
 
     name: str
-    summary: dict[str, Any]
+    summary: VibrationSummary
     series_rows: tuple[Row, ...] = ()
     animation: dict[str, Any] = field(default_factory=dict)
 
     @property
     def verdict(self) -> Verdict:
-        return Verdict(self.summary["verdict"])
+        return self.summary.verdict
 
     @property
     def explanation(self) -> str:
-        return self.summary["verdict_explanation"]
+        return self.summary.verdict_explanation
 
     def to_json(self) -> dict[str, Any]:
-        return {**self.summary, "animation": self.animation} if self.animation else self.summary
+        summary = self.summary.to_json()
+        return {**summary, "animation": self.animation} if self.animation else summary
 
 
 class VibrationComparison(Experiment):
