@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Set
 from pathlib import Path
 from typing import Any, TypeVar
 
@@ -64,7 +64,7 @@ class TableReader:
             raise self.fail(self.where(where, field), problem) from None
 
     # -- primitive readers -------------------------------------------------------------------
-    def table(self, data: Any, path: str, allowed: set[str]) -> dict:
+    def table(self, data: Any, path: str, allowed: Set[str]) -> dict:
         if not isinstance(data, dict):
             raise self.fail(path, f"expected a table, got {type(data).__name__}")
         unknown = sorted(set(data) - allowed)

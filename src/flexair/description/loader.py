@@ -7,9 +7,10 @@ is wrong, e.g. ``robot.toml: thrusters[2].link: no link named 'link9'``.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import fields
 from pathlib import Path
-from typing import Any
+from typing import Any, TypeVar
 
 from flexair import checked
 from flexair.description.parts import PartsReader
@@ -24,6 +25,7 @@ from flexair.description.schema import (
 )
 from flexair.description.sim_settings import check_sim_table
 
+T = TypeVar("T")
 ROBOTS_DIR = Path(__file__).parent / "robots"
 OBJECTIVES = ("thrust", "thrust-difference", "regulated-difference")
 MAX_SEGMENTS = checked.MAX_SEGMENTS
@@ -62,40 +64,40 @@ class RobotReader(PartsReader):
         return PidGains(**{f.name: self.number(table, f.name, path, getattr(default, f.name),
                                                non_negative=True) for f in fields(PidGains)})
 
+    def settings(self, data: Any, section: str, kind: type[T],
+                 read: Callable[[dict, str, Any], Any]) -> T:
+        """A settings section: field names and defaults from the dataclass ``kind``, each value
+        read by ``read(table, name, default)``, in field order (the first error is stable)."""
+        names = [f.name for f in fields(kind)]
+        table = self.table(data or {}, section, {*names, "note"})
+        default = kind()
+        return kind(**{name: read(table, name, getattr(default, name)) for name in names})
+
     def control(self, data: Any) -> ControlSettings:
-        """``[control]``: field names and defaults from ``ControlSettings``."""
-        names = [f.name for f in fields(ControlSettings)]  # in order: the first error is stable
-        data = self.table(data or {}, "control", {*names, "note"})
-        default = ControlSettings()
-        values: dict[str, Any] = {}
-        for name in names:
-            value = getattr(default, name)
-            if isinstance(value, PidGains):
-                values[name] = self.gains(data, name, value)
-            elif name == "objective":
-                values[name] = self.string(data, name, "control", value, choices=OBJECTIVES)
-            else:
-                values[name] = self.number(data, name, "control", value, positive=True)
-        if values["q_rate_hz"] > values["rate_hz"]:
-            raise self.fail("control.q_rate_hz", f"{values['q_rate_hz']} Hz is above the "
-                            f"control rate {values['rate_hz']}")
-        return ControlSettings(**values)
+        """``[control]``: gains, the objective, rates (> 0)."""
+        def read(table: dict, name: str, default: Any) -> Any:
+            if isinstance(default, PidGains):
+                return self.gains(table, name, default)
+            if name == "objective":
+                return self.string(table, name, "control", default, choices=OBJECTIVES)
+            return self.number(table, name, "control", default, positive=True)
+
+        control = self.settings(data, "control", ControlSettings, read)
+        if control.q_rate_hz > control.rate_hz:
+            raise self.fail("control.q_rate_hz", f"{control.q_rate_hz} Hz is above the "
+                            f"control rate {control.rate_hz}")
+        return control
 
     def sensors(self, data: Any) -> SensorSettings:
-        """``[sensors]``: field names and defaults from ``SensorSettings`` (rates > 0)."""
-        names = [f.name for f in fields(SensorSettings)]
-        data = self.table(data or {}, "sensors", {*names, "note"})
-        default = SensorSettings()
-        values: dict[str, Any] = {}
-        for name in names:
-            value = getattr(default, name)
-            if isinstance(value, int):
-                values[name] = self.integer(data, name, "sensors", value, low=1,
-                                            high=checked.MAX_ENCODER_COUNTS)
-            else:
-                values[name] = self.number(data, name, "sensors", value,
-                                           positive=name.endswith("_hz"), non_negative=True)
-        return SensorSettings(**values)
+        """``[sensors]``: encoder counts (integers >= 1), rates (> 0), noises (>= 0)."""
+        def read(table: dict, name: str, default: Any) -> Any:
+            if isinstance(default, int):
+                return self.integer(table, name, "sensors", default, low=1,
+                                    high=checked.MAX_ENCODER_COUNTS)
+            return self.number(table, name, "sensors", default,
+                               positive=name.endswith("_hz"), non_negative=True)
+
+        return self.settings(data, "sensors", SensorSettings, read)
 
     # -- the whole file ----------------------------------------------------------------------
     def description(self, data: dict, text: str) -> Description:

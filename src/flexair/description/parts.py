@@ -19,6 +19,18 @@ from flexair.description.schema import (
 )
 from flexair.tables import TableReader, field_default
 
+# the keys each part's table may have (a key not listed is a mistake, named in the error)
+RIGID_LINK_KEYS = frozenset({"name", "kind", "length_m", "mass_kg", "com_m", "inertia_kg_m2",
+                             "width_m", "height_m", "note"})
+FLEXIBLE_LINK_KEYS = frozenset({"name", "kind", "length_m", "mass_kg", "spring", "model_segments",
+                                "sim_segments", "joint_names", "width_m", "height_m", "note"})
+JOINT_KEYS = frozenset({"name", "kind", "parent", "child", "origin_m", "rpy_rad", "axis",
+                        "lower_rad", "upper_rad", "max_speed_rad_s", "max_torque_n_m",
+                        "initial_rad", "note"})
+THRUSTER_KEYS = frozenset({"name", "link", "position_m", "kind", "axis", "gimbal_axis",
+                           "gimbal_limit_rad", "gimbal_speed_rad_s", "sigma_m", "thrust_min_n",
+                           "thrust_max_n", "time_constant_s", "note"})
+
 
 class PartsReader(TableReader):
     """One reader method per part: a table in, its validated dataclass out."""
@@ -31,21 +43,7 @@ class PartsReader(TableReader):
         return self.flexible_link(data, path)
 
     def rigid_link(self, data: dict, path: str) -> RigidLink:
-        self.table(
-            data,
-            path,
-            {
-                "name",
-                "kind",
-                "length_m",
-                "mass_kg",
-                "com_m",
-                "inertia_kg_m2",
-                "width_m",
-                "height_m",
-                "note",
-            },
-        )
+        self.table(data, path, RIGID_LINK_KEYS)
         length = self.number(data, "length_m", path, positive=True)
         mass = self.number(data, "mass_kg", path, positive=True)
         width = self.number(data, "width_m", path, field_default(RigidLink, "width_m"),
@@ -68,23 +66,7 @@ class PartsReader(TableReader):
         )
 
     def flexible_link(self, data: dict, path: str) -> FlexibleLink:
-        self.table(
-            data,
-            path,
-            {
-                "name",
-                "kind",
-                "length_m",
-                "mass_kg",
-                "spring",
-                "model_segments",
-                "sim_segments",
-                "joint_names",
-                "width_m",
-                "height_m",
-                "note",
-            },
-        )
+        self.table(data, path, FLEXIBLE_LINK_KEYS)
         name = self.name(data, "name", path)
         segments = self.integer(data, "model_segments", path, 2)
         names = data.get("joint_names", [f"{name}_v{i + 1}" for i in range(segments)])
@@ -147,25 +129,7 @@ class PartsReader(TableReader):
         )
 
     def joint(self, data: dict, path: str) -> Joint:
-        self.table(
-            data,
-            path,
-            {
-                "name",
-                "kind",
-                "parent",
-                "child",
-                "origin_m",
-                "rpy_rad",
-                "axis",
-                "lower_rad",
-                "upper_rad",
-                "max_speed_rad_s",
-                "max_torque_n_m",
-                "initial_rad",
-                "note",
-            },
-        )
+        self.table(data, path, JOINT_KEYS)
         kind = self.string(data, "kind", path, "revolute", choices=("revolute", "fixed"))
         revolute = kind == "revolute"
         lower = self.number(data, "lower_rad", path, -math.pi if not revolute else None)
@@ -193,25 +157,7 @@ class PartsReader(TableReader):
         )
 
     def thruster(self, data: dict, path: str) -> Thruster:
-        self.table(
-            data,
-            path,
-            {
-                "name",
-                "link",
-                "position_m",
-                "kind",
-                "axis",
-                "gimbal_axis",
-                "gimbal_limit_rad",
-                "gimbal_speed_rad_s",
-                "sigma_m",
-                "thrust_min_n",
-                "thrust_max_n",
-                "time_constant_s",
-                "note",
-            },
-        )
+        self.table(data, path, THRUSTER_KEYS)
         kind = self.string(data, "kind", path, choices=("vectoring", "fixed"))
         axis = self.vector(data, "axis", path, (0.0, 0.0, 1.0), unit=True)
         gimbal = None
