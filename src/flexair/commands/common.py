@@ -30,6 +30,27 @@ def parse_assignments(items: list[str], option: str) -> dict[str, float]:
     return values
 
 
+def add_backend_flags(parser, what: str) -> None:
+    """--backend, --address and --workers, as ``flexair sweep`` and ``flexair reproduce`` take
+    them (``what``: what is in flight, e.g. "points")."""
+    parser.add_argument("--backend", choices=("local", "ray"), default="local",
+                        help="local: a process pool on this machine (default); ray: Ray tasks")
+    parser.add_argument("--address", default=None, metavar="ADDR",
+                        help="Ray cluster to use (auto, HOST:6379 or ray://HEAD:10001); "
+                        "default: start a local Ray instance")
+    parser.add_argument("--workers", type=int, default=None, metavar="N",
+                        help=f"{what} in flight (default: this machine's cores, or the Ray "
+                        "cluster's CPUs)")
+
+
+def check_backend_flags(args) -> None:
+    """One-line errors for the backend flags, before any folder is made."""
+    if args.workers is not None:
+        checked_flag("--workers", checked.integer, args.workers, 1, 1024)
+    if args.address and args.backend != "ray":
+        raise FlexairError("--address goes with --backend ray")
+
+
 RUN_MARKER = ".flexair-run"  # written into every folder a command creates for its output
 
 

@@ -7,7 +7,12 @@ import time
 from pathlib import Path
 
 from flexair import checked
-from flexair.commands.common import checked_flag, output_dir
+from flexair.commands.common import (
+    add_backend_flags,
+    check_backend_flags,
+    checked_flag,
+    output_dir,
+)
 from flexair.errors import FlexairError
 
 
@@ -26,14 +31,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--seed", type=int, default=0, help="first seed")
     parser.add_argument("--seeds", type=int, default=None,
                         help="seeds per arm (default 5, or 1 with --quick)")
-    parser.add_argument("--workers", type=int, default=None,
-                        help="jobs in flight (default: this machine's cores, or the Ray "
-                        "cluster's CPUs)")
-    parser.add_argument("--backend", choices=("local", "ray"), default="local",
-                        help="local: a process pool on this machine (default); ray: Ray tasks")
-    parser.add_argument("--address", default=None, metavar="ADDR",
-                        help="Ray cluster to use (auto, HOST:6379 or ray://HEAD:10001); "
-                        "default: start a local Ray instance")
+    add_backend_flags(parser, "jobs")
     parser.add_argument("--out", default=None, metavar="DIR",
                         help="output folder (default flexair-out/reproduce-DATE-TIME); a folder "
                         "of an earlier, stopped run of the same command is resumed")
@@ -54,10 +52,7 @@ def main(args: argparse.Namespace) -> int:
     checked_flag("--seed", checked.seed, args.seed)
     if args.seeds is not None:
         checked_flag("--seeds", checked.integer, args.seeds, 1, 1000)
-    if args.workers is not None:
-        checked_flag("--workers", checked.integer, args.workers, 1, 1024)
-    if args.address and args.backend != "ray":
-        raise FlexairError("--address goes with --backend ray")
+    check_backend_flags(args)
     if args.backend == "ray":
         from flexair.sweep.backends import import_ray
 

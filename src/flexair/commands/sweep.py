@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from flexair.commands.common import add_backend_flags
 from flexair.errors import FlexairError
 
 
@@ -15,14 +16,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "weight-y) and append one row per point to OUT/results.csv as it finishes. Run again "
         "to resume: points already in the table are skipped.")
     parser.add_argument("spec", nargs="?", help="built-in sweep name or a spec file (TOML)")
-    parser.add_argument("--backend", choices=("local", "ray"), default="local",
-                        help="local: a process pool on this machine (default); ray: Ray tasks")
-    parser.add_argument("--address", default=None, metavar="ADDR",
-                        help="Ray cluster to use (auto, HOST:6379 or ray://HEAD:10001); "
-                        "default: start a local Ray instance")
-    parser.add_argument("--workers", type=int, default=None, metavar="N",
-                        help="points in flight (default: this machine's cores, or the Ray "
-                        "cluster's CPUs)")
+    add_backend_flags(parser, "points")
     parser.add_argument("--out", default=None, metavar="DIR",
                         help="output folder (default flexair-out/sweep/NAME)")
     parser.add_argument("--plot", action="store_true",
