@@ -71,8 +71,12 @@ def test_other_backends_agree_with_daqp(robot, solver, objective):
         assert_valid(result, robot.structure)
         assert np.abs(result.lambda_full - expected.lambda_full).max() < TOLERANCE
         producers.add(result.solver)
-    if solver == "fast":
+    if solver == "fast" and objective is not Objective.REGULATED_DIFFERENCE:
         assert producers == {"fast", "daqp"}  # closed form when inside the box, QP otherwise
+    elif solver == "fast":
+        # regulated-difference restarted (prev=None) targets the baseline's bounded answer
+        # itself, which the closed form reproduces: the QP ran inside the reference update
+        assert producers == {"fast"}
 
 
 def test_a_stream_with_q_every_tenth_cycle_stays_exact():

@@ -96,3 +96,44 @@ def test_thrust_difference_keeps_what_regulated_difference_forgets():
 def test_a_reference_gain_outside_0_1_is_refused(gain):
     with pytest.raises(AllocationError, match="reference_gain"):
         Allocator(LOOP.structure, objective=REGULATED, reference_gain=gain)
+
+
+def _stream_with_active_bounds(robot, rng, cycles):
+    """A fixed Q and a wrench swinging between feasible demands; yields (Q, wrench) pairs."""
+    q, _ = feasible_problem(robot, rng)
+    thrusts = [robot.inner_thrust(rng, near_bounds=0.6) for _ in range(4)]
+    for k in range(cycles):
+        phase = (k / 7.0) % len(thrusts)
+        a, b = int(phase), (int(phase) + 1) % len(thrusts)
+        blend = phase - int(phase)
+        yield q, q @ ((1 - blend) * thrusts[a] + blend * thrusts[b])
+
+
+def test_the_reference_follows_the_baselines_bounded_answer_not_the_unbounded_min_norm():
+    """Issue 14 (generated robot 44): r is a low-pass of what the thrust objective answers,
+    bounds included, so every answer is the projection of a point inside the box, and it is
+    never farther from the baseline's answer than the reference is (the projection onto a
+    feasible set that holds the baseline's answer is non-expansive)."""
+    rng = np.random.default_rng(8)
+    gain = 0.05
+    structure = LOOP.structure
+    allocator = Allocator(structure, objective=REGULATED, reference_gain=gain)
+    reference = None
+    active = outside = 0
+    lam = None
+    for q, wrench in _stream_with_active_bounds(LOOP, rng, 120):
+        allocator.update(q)
+        baseline = exact_allocation(q, wrench, structure)
+        reference = baseline if reference is None else reference + gain * (baseline - reference)
+        lam = allocator.solve(wrench, prev=lam).lambda_full
+        np.testing.assert_allclose(lam, exact_allocation(q, wrench, structure, target=reference),
+                                   atol=1e-5)
+        gap = np.sqrt((lam - baseline) @ (structure.weights * (lam - baseline)))
+        bound = np.sqrt((reference - baseline) @ (structure.weights * (reference - baseline)))
+        assert gap <= bound + 1e-6
+        active += bool(np.any((baseline <= structure.lower + 1e-7)
+                              | (baseline >= structure.upper - 1e-7)))
+        minimum_norm = allocator.operator.gain @ wrench
+        outside += bool(np.any((minimum_norm < structure.lower - 1e-6)
+                               | (minimum_norm > structure.upper + 1e-6)))
+    assert active > 30 and outside > 30  # the stream exercises active bounds, K w off the box

@@ -14,8 +14,8 @@ from typing import NamedTuple
 
 import numpy as np
 
-from flexair.allocation.backends.base import FAILED, INFEASIBLE, SOLVED, Backend
-from flexair.allocation.backends.closed_form import ClosedFormBackend
+from flexair.allocation.backends.base import FAILED, INFEASIBLE, SOLVED, Backend, meets
+from flexair.allocation.backends.closed_form import BOUND_SLACK, ClosedFormBackend
 from flexair.allocation.backends.daqp_qp import DaqpBackend
 from flexair.allocation.backends.osqp_qp import OsqpBackend
 from flexair.allocation.diagnostics import MinNormOperator, min_norm_operator
@@ -82,13 +82,18 @@ class Allocator:
 
     ``Objective.REGULATED_DIFFERENCE`` (flexair's default): ``min (lambda - r)^T W (lambda - r)``
     where the reference ``r`` moves each solve a fraction ``reference_gain`` (``1 - exp(-dt /
-    tau)``) of the way toward the minimum-norm thrust ``K w`` of the current Q and wrench
-    (``prev=None`` restarts it there). Thrust-difference minimisation targets the last answer, so
-    the part of it in Q's null space is an integrator that every change of Q feeds; here the
-    target is a low-pass of minimum-thrust answers, a function of (w, Q) history only: no
-    integrator, the null-space part stays within the recent minimum-thrust solutions, and below
-    1/(2 pi tau) the allocation is minimum thrust (what the baseline flies) while above it a
-    change of Q gets the least change, to first order the thrust-difference answer.
+    tau)``) of the way toward the *baseline's answer* lambda*: what ``Objective.THRUST`` returns
+    for the current Q and wrench, bounds and saturation included (``prev=None`` restarts it
+    there). Thrust-difference minimisation targets the last answer, so the part of it in Q's
+    null space is an integrator that every change of Q feeds; here the target is a low-pass of
+    the baseline's answers, a function of (w, Q) history only: no integrator, and below
+    1/(2 pi tau) the allocation is the baseline's while above it a change of Q gets the least
+    change, to first order the thrust-difference answer. Since every lambda* lies in the box,
+    so does r, and the projection onto the feasible set (which contains lambda*) is
+    non-expansive: ``|lambda - lambda*|_W <= |r - lambda*|_W``, the distance the baseline's own
+    answer moved within the last ~tau, whatever the bounds do. (A low-pass of the unbounded
+    minimum-norm ``K w`` gave only ``|r - K w|_W``, which grows with every swing of the demand
+    beyond the box: generated robot 44 fell with it, see README.)
 
     ``Allocation.solver`` says who produced each answer, ``status`` what kind of answer it is.
     """
@@ -114,6 +119,9 @@ class Allocator:
         self.solver = solver
         self.restoring_eps = float(restoring_eps)
         self._backend = _make_backend(solver, structure)
+        # regulated-difference: the baseline's (minimum-thrust) QP, on its own warm start
+        self._baseline = DaqpBackend(structure) if objective is Objective.REGULATED_DIFFERENCE \
+            else None
         self._fallback = SaturationFallback(structure)
         self._size = structure.size
         self._rows = structure.rows
@@ -175,6 +183,8 @@ class Allocator:
         self._operator = prepared.operator
         self._projector = prepared.operator.null_projector
         self._backend.update(prepared.controlled, prepared.operator)
+        if self._baseline is not None:
+            self._baseline.update(prepared.controlled, prepared.operator)
         self._fallback.update(prepared.controlled, prepared.operator)
         self._q = prepared.q
         self._controlled = prepared.controlled
@@ -267,14 +277,14 @@ class Allocator:
         return rhs * (self._demand_bound / largest)
 
     def _regulate(self, rhs: np.ndarray) -> np.ndarray | None:
-        """Move the reference toward the minimum-norm thrust of this wrench; the first solve, or
-        one after ``prev=None``, starts there. Targeting ``K w`` itself is exactly the
-        minimum-thrust QP, bounds included (on Q lambda = w, lambda^T W K w is constant).
-        None (minimum thrust, reference restarted) if K w overflows (a wrench near 1e300)."""
+        """Move the reference toward the baseline's answer for this wrench; the first solve, or
+        one after ``prev=None``, starts there. None (minimum thrust, reference restarted) if K w
+        overflows (a wrench near 1e300)."""
         minimum = self._operator.gain.dot(rhs)  # type: ignore[union-attr]
         if not math.isfinite(minimum.dot(minimum)):
             self._reference = None
             return None
+        minimum = self._least_thrust(rhs, minimum)
         reference = self._reference
         if reference is None:
             reference = minimum
@@ -282,6 +292,23 @@ class Allocator:
             reference = reference + self.reference_gain * (minimum - reference)
         self._reference = reference
         return reference
+
+    def _least_thrust(self, rhs: np.ndarray, minimum: np.ndarray) -> np.ndarray:
+        """What the thrust objective answers (eq. 7-9, bounded): ``minimum`` = K w itself when it
+        is inside the box (then it is the QP's optimum), else the bounded QP, else (out of reach)
+        the saturated best effort toward least thrust; K w clipped if every solver failed."""
+        lower, upper = self._lower, self._upper
+        clipped = np.minimum(np.maximum(minimum, lower), upper)
+        overshoot = clipped - minimum
+        if overshoot.dot(overshoot) <= BOUND_SLACK * BOUND_SLACK:
+            return minimum
+        x, outcome, _ = self._baseline.solve(rhs, None)  # type: ignore[union-attr]
+        if outcome != SOLVED or not meets(self._controlled, x, rhs, EQUALITY_CHECK):
+            self._baseline.reset()  # type: ignore[union-attr]
+            x, _ = self._fallback.solve(rhs, None)
+        if x is None or not np.isfinite(x).all():
+            return clipped
+        return np.minimum(np.maximum(x, lower), upper)
 
     def _accept(self, x: np.ndarray, w: np.ndarray, check: float, name: str,
                 prev: np.ndarray | None) -> Allocation | None:
