@@ -71,12 +71,14 @@ def test_wrapper_kills_thrust_and_corrupts_mocap(loop_description) -> None:
         FaultyPlant(plant.plant, FaultSchedule((ThrusterFault("rotor9", 0.0),)))
 
 
-@pytest.mark.xfail(strict=False, reason="with the composite section identified from the "
-                   "paper's frequencies (issue 19, softer) the replanned flight's position "
-                   "error peaks at 0.508 m, just over this test's 0.5 m survival limit")
 def test_rigid_rotor_lost_survives_after_replan(loop_description) -> None:
+    """With rotor2's bounds at [0, 0] the unbounded minimum-norm thrust K w still asks rotor2
+    for thrust; regulated-difference's reference once followed K w, stayed outside the box and
+    the robot strayed 0.508 m. Its reference now follows the bounded answer: it holds well
+    within the limit."""
     flight = fly(loop_description, SHORT, FaultSchedule((ThrusterFault("rotor2", 1.0),)))
     assert flight.survived, flight.deciding_figure
+    assert flight.max_position_error_after_m < 0.5 * POSITION_LIMIT_M, flight.deciding_figure
     assert flight.replans and flight.replans[0] == pytest.approx(1.1, abs=0.01)
     assert flight.margins_after.min_torque_n_m < flight.margins_before.min_torque_n_m
 
