@@ -5,7 +5,8 @@ file and loads it back, and flies it from the air (hover, --air seconds) and fro
 (take off to 1 m and hold, --ground seconds) with the thrust objective and with the candidate
 (default: regulated-difference), same seed. Limits and the thrust band: flexair.bench.generated.
 Prints one line per robot and the counts: robots the baseline holds, of those the candidate
-holds, and of those whose every thruster's mean thrust is within the band of the baseline's.
+holds, and of those whose every thruster's mean thrust is within the band of the baseline's; then
+the range of the candidate/baseline mean-thrust ratio (the tracked thruster, every thruster).
 
     nice -n 10 .venv/bin/python benchmarks/bench_generated_robots.py [--robots 50] [--workers 2]
         [--candidate regulated-difference|thrust-difference] [--air 30] [--ground 15]
@@ -18,7 +19,13 @@ import json
 from concurrent.futures import ProcessPoolExecutor
 from functools import partial
 
-from flexair.bench.generated import MAX_POSITION_RMS_M, MAX_TILT_RAD, THRUST_BAND, compare
+from flexair.bench.generated import (
+    MAX_POSITION_RMS_M,
+    MAX_TILT_RAD,
+    THRUST_BAND,
+    compare,
+    thrust_ratio_band,
+)
 
 
 def _line(r: dict) -> str:
@@ -61,6 +68,14 @@ def main() -> int:
     print(f"robots: {len(results)}; the thrust objective holds {len(flown)} (air {args.air:g} s "
           f"and ground {args.ground:g} s); {args.candidate} holds {len(kept)} of those; mean "
           f"thrust of every thruster within the band in {len(banded)} of those")
+    for label, tracked_only in (("the tracked (flexible-link) thruster", True),
+                                ("every thruster", False)):
+        band = thrust_ratio_band(kept, tracked_only)
+        text = f"{band[0]:.2f}-{band[1]:.2f}" if band else "-"
+        print(f"mean thrust of {label}, {args.candidate} / thrust, over those flights: {text}")
+    lost = [r["seed"] for r in flown if not r["candidate_holds"]]
+    if lost:
+        print(f"lost by {args.candidate}: seeds {lost}")
     if args.json:
         with open(args.json, "w", encoding="utf-8") as handle:
             json.dump(results, handle, indent=1)

@@ -4,8 +4,8 @@ Flies tail-link from the air (hover, 30 s, thrust5's pose from motion capture, s
 thrust objective, the paper's thrust-difference objective, thrust-difference with a restoring
 eps (a leak toward minimum thrust), and regulated-difference (tau from the model and two
 others). Prints per arm: status and failure time, tilt and position RMS after 2 s, the
-null-space component at 1, 6, 8 and 10 s, thrust5's mean, and when each divergence flag first
-rose.
+null-space component at 1, 6, 8 and 10 s, thrust5's mean and the range of its 1 s means, and
+when each divergence flag first rose.
 
     nice -n 10 .venv/bin/python benchmarks/bench_tail_link_drift.py [--workers 2]
 """
@@ -50,9 +50,14 @@ def _fly(index: int) -> str:
     first = {name: flag["first_s"] for name, flag in allocation["divergence"].items()
              if flag["first_s"] is not None}
     end = f"failed ({result.reason}) at {t[-1]:.1f} s" if result.status != "ok" else "ok"
+    # thrust5's slow swing: the range of its 1 s means (the drain the null space causes)
+    thrust5 = result.log.array("thrust_cmd")[:, result.log.meta["thrusters"].index("thrust5")]
+    window = max(1, int(round(1.0 / np.median(np.diff(t)))))
+    means = [thrust5[k:k + window].mean() for k in range(0, len(thrust5) - window + 1, window)]
     return (f"{label:<40} {end:<24} tilt {result.max_tilt_rad:.3f} rad, rms "
             f"{result.position_rms_m:.4f} m; null space at 1/6/8/10 s: {'/'.join(at)} N; "
-            f"thrust5 mean {allocation['thrust_mean_n']['thrust5']:.2f} N; first flags {first}")
+            f"thrust5 mean {allocation['thrust_mean_n']['thrust5']:.2f} N (1 s means "
+            f"{min(means):.2f}-{max(means):.2f} N); first flags {first}")
 
 
 def main() -> int:

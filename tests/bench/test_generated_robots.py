@@ -11,7 +11,9 @@ the suite's CPU cost modest; a failing seed reproduces with ``compare(seed)``.
 
 import pytest
 
-from flexair.bench.generated import compare
+from flexair.analysis.allocation import compare_to_baseline
+from flexair.bench.generated import THRUST_BAND, compare, fly, scenarios
+from flexair.description.generate import write_robot
 
 SEEDS = range(10)
 
@@ -34,3 +36,17 @@ def test_its_mean_thrusts_stay_within_the_band_of_the_baselines(results):
     off = [(r["seed"], r["worst_thrust_ratio"]) for r in results
            if r["baseline_holds"] and not r["thrust_within_band"]]
     assert off == []
+
+
+def test_robot_44_hovers_30_s_from_the_air_with_the_default_objective_as_with_thrust(tmp_path):
+    """Generated robot 44 (fixed rotors, a flexible tail, hover ratio 0.55; the thrust
+    objective's rotors sit on a bound ~20 % of the cycles) fell at 13 s with the default
+    objective while its reference followed the unbounded minimum-norm thrust K w. It follows
+    the baseline's bounded answer now."""
+    path = write_robot(44, tmp_path)
+    air = scenarios(30.0, 15.0)["air"]
+    baseline = fly(path, air, "thrust")
+    default = fly(path, air, "regulated-difference")
+    assert baseline.holds, baseline
+    assert default.holds, default
+    assert compare_to_baseline(default.allocation, baseline.allocation, THRUST_BAND)["all_within"]

@@ -72,7 +72,8 @@ def compare(seed: int, candidate: str = "regulated-difference", baseline: str = 
     """Both objectives on generated robot ``seed``, from the air and from the ground."""
     robot = generate_robot(seed)
     out: dict = {"seed": seed, "flexible": robot.flexible, "vectoring": robot.vectoring,
-                 "hover_ratio": robot.hover_ratio, "flights": {}}
+                 "hover_ratio": robot.hover_ratio,
+                 "tracked": robot.description.flexible_thruster, "flights": {}}
     with tempfile.TemporaryDirectory(prefix="flexair-gen-") as directory:
         path = write_robot(seed, directory)
         for where, scenario in scenarios(air_s, ground_s).items():
@@ -90,6 +91,18 @@ def compare(seed: int, candidate: str = "regulated-difference", baseline: str = 
                                     for f in flights)
     out["worst_thrust_ratio"] = _worst_ratio(flights)
     return out
+
+
+def thrust_ratio_band(results: list[dict], tracked_only: bool) -> tuple[float, float] | None:
+    """(lowest, highest) candidate/baseline mean-thrust ratio over the flights both objectives
+    held: of the tracked (flexible-link) thruster only, or of every thruster; None if none."""
+    ratios = []
+    for r in results:
+        for flight in r["flights"].values():
+            for name, row in flight.get("thrust", {}).get("thrusters", {}).items():
+                if row["ratio"] is not None and (not tracked_only or name == r["tracked"]):
+                    ratios.append(row["ratio"])
+    return (float(min(ratios)), float(max(ratios))) if ratios else None
 
 
 def _worst_ratio(flights) -> float | None:
