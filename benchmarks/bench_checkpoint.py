@@ -15,7 +15,7 @@ import time
 
 from flexair.control import ControllerSettings
 from flexair.description import load_robot
-from flexair.sim.log import FlightLog
+from flexair.log import FlightLog
 from flexair.sim.runner import RunSettings, run
 from flexair.sim.scenario import builtin_scenarios
 

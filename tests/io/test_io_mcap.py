@@ -15,7 +15,7 @@ from flexair.io.mcap_log import (
     rotation_to_quaternion,
     write_mcap,
 )
-from flexair.sim.log import FlightLog
+from flexair.log import FlightLog
 
 mcap_reader = pytest.importorskip("mcap.reader")
 

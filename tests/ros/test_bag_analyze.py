@@ -126,9 +126,10 @@ def test_an_oscillation_injected_into_a_real_hover_is_recovered_from_a_jittery_b
     t = log.array("t")
     five = log.meta["thrusters"].index("thrust5")
     wave = np.sin(2 * np.pi * 3.7 * t + 0.4)  # 3.7 Hz: not on a bin, not whole cycles
-    for k, thrust in enumerate(log.columns["thrust_cmd"]):
-        thrust[five] += 0.3 * wave[k]
-        log.columns["psi_roll_true"][k] = log.columns["psi_roll_true"][k] + 0.01 * wave[k]
+    thrust = log.array("thrust_cmd")
+    thrust[:, five] += 0.3 * wave
+    log.set_column("thrust_cmd", thrust)
+    log.set_column("psi_roll_true", log.array("psi_roll_true") + 0.01 * wave)
     bag = write_bag(log, tmp_path / ("f.bag" if version == 1 else "f"), style, version,
                     storage or "sqlite3", jitter_s=0.0005)
     assert cli(["analyze", str(bag), "--window", "0.5", "5", "--json"]) == 0

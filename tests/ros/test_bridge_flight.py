@@ -11,6 +11,7 @@ pytest.importorskip("zenoh")
 pytest.importorskip("rosbags")
 
 from flexair.control import ControllerSettings  # noqa: E402
+from flexair.log import AllocationCode  # noqa: E402
 from flexair.ros.benchmark import compare_flights  # noqa: E402
 from flexair.sim.runner import RunSettings  # noqa: E402
 from flexair.sim.scenario import builtin_scenarios  # noqa: E402
@@ -116,7 +117,7 @@ def test_a_bag_recorded_off_the_wire_gives_the_bridged_flights_peaks(loop_descri
     log = result.log
     thrusters = log.meta["thrusters"]
     # the bag's clock starts at the first command (the estimator needs two cycles first)
-    first = float(log.array("t")[log.array("alloc_status") != -1][0])
+    first = float(log.array("t")[log.array("alloc_status") != AllocationCode.NOT_FLYING][0])
     recorded = read_bag(tmp_path / "recorded", mapping)
     flown = log.array("t") >= first - 1e-9
     bag_t = recorded.array("t")
@@ -126,7 +127,7 @@ def test_a_bag_recorded_off_the_wire_gives_the_bridged_flights_peaks(loop_descri
     np.testing.assert_allclose(recorded.array("psi_roll_true"),
                                log.array("psi_roll_mocap")[flown], atol=1e-12)
     from_bag = analyse_flight(recorded, window=(1.0 - first, 5.0 - first))
-    log.columns["psi_roll_true"] = log.columns["psi_roll_mocap"]  # what the mocap topic carried
+    log.set_column("psi_roll_true", log.array("psi_roll_mocap"))  # what the mocap topic carried
     from_log = analyse_flight(log, window=(1.0, 5.0))
     for name in ("lambda5", "psi_roll"):
         ours, theirs = from_bag["signals"][name], from_log["signals"][name]

@@ -8,7 +8,7 @@ import time
 
 import numpy as np
 
-from flexair.sim.log import FlightLog
+from flexair.log import FlightLog
 
 
 def test_ctrl_c_mid_flight_keeps_the_log(tmp_path):

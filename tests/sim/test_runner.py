@@ -7,8 +7,8 @@ import pytest
 
 from flexair.control import ControllerSettings
 from flexair.description import load_robot
-from flexair.sim import runner as runner_module
-from flexair.sim.log import FlightLog
+from flexair.log import FlightLog
+from flexair.sim.cycle_log import CycleLog
 from flexair.sim.runner import RunSettings, run
 from flexair.sim.scenario import builtin_scenarios
 
@@ -39,15 +39,15 @@ def test_the_same_seed_gives_a_bit_identical_log(serial):
 def test_a_run_that_raises_still_writes_its_log(serial, tmp_path, monkeypatch):
     scenario = builtin_scenarios("serial-link")["hover"].with_duration(3.0)
     calls = {"n": 0}
-    original = runner_module._log_cycle
+    original = CycleLog.write
 
-    def failing_log(log, *args):
+    def failing_write(self, *args):
         calls["n"] += 1
         if calls["n"] == 150:
             raise RuntimeError("controller exploded")
-        original(log, *args)
+        original(self, *args)
 
-    monkeypatch.setattr(runner_module, "_log_cycle", failing_log)
+    monkeypatch.setattr(CycleLog, "write", failing_write)
     with pytest.raises(RuntimeError, match="exploded"):
         run(serial, scenario, RunSettings(ControllerSettings.from_description(serial)),
             out_dir=tmp_path)

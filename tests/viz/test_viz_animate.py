@@ -5,7 +5,7 @@ import pytest
 from PIL import Image
 
 from flexair.errors import FlexairError
-from flexair.sim.log import FlightLog
+from flexair.log import FlightLog
 from flexair.viz import animate as animate_module
 from flexair.viz.animate import animate_flight, still_positions
 from flexair.viz.mujoco_render import RendererUnavailable

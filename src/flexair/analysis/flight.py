@@ -27,12 +27,12 @@ from flexair.analysis.growth import growth, growth_ratio
 from flexair.analysis.peaks import dominant_peak
 from flexair.analysis.spectrum import amplitude_spectrum
 from flexair.analysis.summary import jsonable
+from flexair.log import AllocationCode
 
 SIGNALS = ("lambda5", "psi_roll")
 UNITS = {"lambda5": "N", "psi_roll": "rad"}
 MIN_WINDOW_S = 4.0  # shorter windows resolve peaks too coarsely (0.25 Hz) to be compared
 HIGH_PERCENTILE = 99.0
-ALLOCATION_SATURATED = 1  # the runner's alloc_status code for a saturated allocation
 
 
 @dataclass(frozen=True)
@@ -166,5 +166,5 @@ def flight_metrics(arrays: dict, thruster_names: list[str], flexible_thruster: s
         nullspace_norm_mean=(float(np.mean(arrays["nullspace_norm"][inside]))
                              if any_inside else None),
         saturated_fraction=(float(np.mean(arrays["alloc_status"][inside]
-                                          == ALLOCATION_SATURATED)) if any_inside else None),
+                                          == AllocationCode.SATURATED)) if any_inside else None),
     )

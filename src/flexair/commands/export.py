@@ -29,7 +29,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 
 def _run_dir(source: str) -> Path | None:
-    from flexair.sim.log import FlightLog
+    from flexair.log import FlightLog
 
     path = Path(source)
     return path if path.is_dir() and FlightLog.saved_in(path) else None
@@ -39,7 +39,7 @@ def _description(source: str) -> Description:
     run_dir = _run_dir(source)
     if run_dir is None:
         return load_robot(source)
-    from flexair.sim.log import FlightLog
+    from flexair.log import FlightLog
 
     text = FlightLog.load(run_dir).meta.get("description_text")
     if not text:
@@ -73,7 +73,7 @@ def run(args: argparse.Namespace) -> int:
         if run_dir is None:
             raise FlexairError(f"{args.source}: --mcap needs a run folder (log.npz + run.json)")
         from flexair.io.mcap_log import write_mcap
-        from flexair.sim.log import FlightLog
+        from flexair.log import FlightLog
 
         log = FlightLog.load(run_dir)
         path = write_mcap(log, args.mcap)

@@ -63,7 +63,7 @@ def run_arm(experiment: Experiment, arm: Arm, seed: int, duration_s: float | Non
     qpos_file = None
     if animate:
         qpos_file = save_qpos_window(result.log, window, out_dir)
-        result.log.columns.pop("qpos", None)
+        result.log.drop("qpos")
         result.log.save(out_dir)
     paper_window = (flown_window(experiment.paper_window_s, t, failed)
                     if experiment.paper_window_s else None)

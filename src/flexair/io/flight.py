@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 
 from flexair.errors import FlexairError
-from flexair.sim.log import FlightLog
+from flexair.log import FlightLog
 
 DEFAULT_BAND_HZ = (1.0, 8.0)  # both of the paper's experiments look for the links' modes here
 SIGNAL_NAMES = ("lambda5", "psi_roll")
@@ -81,9 +81,9 @@ def _meta_value(log: FlightLog, key: str, kind: type | tuple[type, ...], default
 
 def flexible_thruster(log: FlightLog) -> str | None:
     """The thruster the paper calls thrust5, from the log's meta or its robot description."""
-    from flexair.io.mcap_log import _flexible_from_text
+    from flexair.io.mcap_fields import flexible_from_text
 
-    return log.meta.get("flexible_thruster") or _flexible_from_text(
+    return log.meta.get("flexible_thruster") or flexible_from_text(
         log.meta.get("description_text"))
 
 
@@ -131,7 +131,11 @@ def paper_signals(log: FlightLog) -> PaperSignals:
         raise FlexairError("the flight has no psi_roll signal")
     psi_roll = _column(arrays, "psi_roll_true", len(t), 1)
     rate = _meta_value(log, "control_rate_hz", (int, float), 0.0)
-    rate = float(rate) if np.isfinite(rate) else 0.0
+    try:
+        rate = float(rate)
+    except OverflowError:  # an integer beyond float range
+        rate = 0.0
+    rate = rate if np.isfinite(rate) else 0.0
     steps = np.diff(t)
     if not np.all(steps > 0):
         raise FlexairError("the flight's clock does not increase")

@@ -10,8 +10,8 @@ from __future__ import annotations
 import numpy as np
 
 from flexair.description import Description
+from flexair.log import FlightLog
 from flexair.model import ModelState, RobotModel
-from flexair.sim.log import FlightLog
 
 
 def synthetic_flight(description: Description, duration_s: float = 8.0, rate_hz: float = 200.0,

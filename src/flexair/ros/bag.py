@@ -16,10 +16,10 @@ from pathlib import Path
 import numpy as np
 
 from flexair.errors import FlexairError
+from flexair.log import FlightLog
 from flexair.ros.mapping import Mapping
 from flexair.ros.types import require_rosbags, typestore
 from flexair.rotations import quaternion_to_rotation
-from flexair.sim.log import FlightLog
 
 POSE_PATHS = {  # message type -> attribute path of its geometry_msgs/Pose-like part
     "geometry_msgs/msg/PoseStamped": ("pose",),
@@ -198,15 +198,13 @@ def _flight(path: Path, mapping: Mapping, series: dict[str, _Series], joint_name
     if mapping.joints and series[mapping.joints].t_ns:
         columns["joints_measured"] = _on_clock(series[mapping.joints], origin, t)
     steps = np.diff(t)
-    log = FlightLog(meta={
+    return FlightLog(columns, meta={
         "robot": mapping.robot or mapping.name,
         "source": f"ROS {ros_version} bag {path.name} (mapping {mapping.name})",
         "flexible_thruster": mapping.thrust.name or "thrust5",
         "rigid_joints": joint_names,
         "control_rate_hz": float(1.0 / np.median(steps)) if np.all(steps > 0) else 0.0,
     })
-    log.columns = {name: list(values) for name, values in columns.items()}
-    return log
 
 
 

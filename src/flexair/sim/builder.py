@@ -27,13 +27,17 @@ What becomes what (frames as in ``flexair.description.schema``: x along a link, 
 
 The ``[sim]`` table of a robot file may override ``SimSettings`` (keys = field names; typed and
 checked when the file is read, see ``flexair.description.sim_settings``).
+
+What the build produces (``BuiltModel``, the names resolved to ids) is in ``built_model``, the
+frame helpers in ``spec_frames``. This module stays at ~500 lines on purpose: it is one walk of
+the robot's tree, and the ``_Builder``'s methods share its state (the MjSpec, the bodies and
+chains built so far, the loop's cut); split further, one walk would be scattered over modules.
 """
 
 from __future__ import annotations
 
-import math
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import mujoco
 import numpy as np
@@ -42,8 +46,10 @@ from flexair.description import Description, FlexibleLink, Joint, RigidLink, rpy
 from flexair.description.sim_settings import SimSettings
 from flexair.errors import DescriptionError, SimulationError
 from flexair.model.mass import combine_parts
+from flexair.sim.built_model import BuiltModel, index_model
 from flexair.sim.flexchain import FlexChain, FlexChainSpec, add_flex_chain
 from flexair.sim.physics import PhysicsOptions, apply_physics_options
+from flexair.sim.spec_frames import TURN_PI, pose, quat_z_to, set_inertial, transform
 from flexair.sim.world import (
     ROBOT_CONTACT,
     VISUAL_ONLY,
@@ -52,113 +58,6 @@ from flexair.sim.world import (
     add_world_object,
     rpy_quat,
 )
-
-
-@dataclass
-class ChainIndex:
-    """Where one flexible link's hinge chain lives in the compiled model."""
-
-    link: str
-    chain: FlexChain = field(repr=False)
-    qpos: dict[str, np.ndarray] = field(default_factory=dict)  # per direction
-    dof: dict[str, np.ndarray] = field(default_factory=dict)
-    tip_site: int = -1
-    horizontal_sign: float = 1.0  # the link's bend at node i is sign * qpos (reversed chains)
-    body_ids: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=int))
-
-
-@dataclass
-class BuiltModel:
-    """The compiled model and every index the plant needs (names resolved once)."""
-
-    model: mujoco.MjModel
-    description: Description
-    settings: SimSettings
-    physics: PhysicsOptions
-    chains: dict[str, ChainIndex]
-    base_body: int
-    base_qpos: int  # first of 7 (x y z qw qx qy qz)
-    base_dof: int  # first of 6
-    imu_site: int
-    gyro_adr: int
-    accel_adr: int
-    rigid_joints: tuple[str, ...]
-    rigid_qpos: np.ndarray
-    rigid_dof: np.ndarray
-    rigid_act: np.ndarray
-    thrusters: tuple[str, ...]
-    thruster_act: np.ndarray
-    thruster_site: np.ndarray
-    vectoring: tuple[str, ...]
-    gimbal_qpos: np.ndarray
-    gimbal_act: np.ndarray
-    tendon_links: tuple[str, ...]
-    tendon_act: np.ndarray
-    tendon_id: np.ndarray
-    loop_eq: int
-    loop_sites: tuple[int, int]
-    anchor_eq: int  # inactive weld base -> the mocap body ``base_stand``
-    anchor_mocap: int
-    link_body: dict[str, int]  # rigid link -> body id
-    flexible_thruster: int  # index into thrusters, -1 if none
-    ground_geom: int
-    robot_geom: np.ndarray  # bool mask over geoms
-    leg_geom: np.ndarray  # bool mask over geoms
-    loop_links: tuple[str, ...]  # links on the loop path from the target to the loop link
-    split_link: str | None  # the rigid link cut in two halves (A, B) to close the loop
-
-    @property
-    def total_mass_kg(self) -> float:
-        robot = np.zeros(self.model.nbody, dtype=bool)
-        robot[self.base_body] = True
-        for b in range(self.model.nbody):
-            if self.model.body_rootid[b] == self.base_body:
-                robot[b] = True
-        return float(self.model.body_mass[robot].sum())
-
-
-def _set_inertial(body: mujoco.MjsBody, mass: float, com: np.ndarray, inertia: np.ndarray,
-                  name: str) -> None:
-    inertia = 0.5 * (inertia + inertia.T)
-    if mass <= 0.0 or np.linalg.eigvalsh(inertia).min() <= 0.0:
-        raise SimulationError(f"{name}: non-positive mass or inertia after combining its parts")
-    moments, axes = np.linalg.eigh(inertia)
-    if moments[0] + moments[1] < moments[2]:
-        # A rigid body's principal moments obey A + B >= C; subtracting a point mass (a rotor
-        # unit moved onto its gimbal) can break that by a hair. Raise the two smaller moments
-        # just enough, so MuJoCo accepts the body (the change is reported by the test suite's
-        # mass-property checks if it ever matters).
-        deficit = moments[2] - moments[0] - moments[1]
-        moments[:2] += deficit / 2 + 1e-12
-        inertia = axes @ np.diag(moments) @ axes.T
-    body.explicitinertial = True
-    body.mass = float(mass)
-    body.ipos = [float(v) for v in com]
-    body.fullinertia = [inertia[0, 0], inertia[1, 1], inertia[2, 2],
-                        inertia[0, 1], inertia[0, 2], inertia[1, 2]]
-
-
-def _quat_z_to(axis: Sequence[float]) -> list[float]:
-    quat = np.zeros(4)
-    mujoco.mju_quatZ2Vec(quat, np.asarray(axis, dtype=float))
-    return quat.tolist()
-
-
-def _transform(pos: Sequence[float] = (0.0, 0.0, 0.0), rot: np.ndarray | None = None) -> np.ndarray:
-    tf = np.eye(4)
-    tf[:3, 3] = pos
-    if rot is not None:
-        tf[:3, :3] = rot
-    return tf
-
-
-_TURN_PI = _transform(rot=np.diag([-1.0, -1.0, 1.0]))  # Rz(pi): a chain walked backwards
-
-
-def _pose(tf: np.ndarray) -> tuple[list[float], list[float]]:
-    quat = np.zeros(4)
-    mujoco.mju_mat2Quat(quat, np.ascontiguousarray(tf[:3, :3]).reshape(9))
-    return tf[:3, 3].tolist(), quat.tolist()
 
 
 @dataclass(frozen=True)
@@ -311,7 +210,7 @@ class _Builder:
             mass, inertia = mass / 2.0, inertia / 2.0  # same CoM: the halves add up exactly
             start, end = (0.0, link.length_m / 2) if half == "A" else (link.length_m / 2,
                                                                        link.length_m)
-        _set_inertial(body, mass, com, inertia, link.name)
+        set_inertial(body, mass, com, inertia, link.name)
         geom = f"{link.name}{'_' + half if half else ''}_geom"
         body.add_geom(
             name=geom, type=mujoco.mjtGeom.mjGEOM_BOX,
@@ -367,31 +266,31 @@ class _Builder:
                 # a solid cylinder along the rotor axis
                 inertia = (mass * (3 * r * r + h * h) / 12 * (np.eye(3) - np.outer(a, a))
                            + mass * r * r / 2 * np.outer(a, a))
-                _set_inertial(mount, mass, np.zeros(3), inertia, f"{thruster.name}_gimbal")
+                set_inertial(mount, mass, np.zeros(3), inertia, f"{thruster.name}_gimbal")
                 mount.add_joint(name=f"{thruster.name}_gimbal", type=mujoco.mjtJoint.mjJNT_HINGE,
                                 axis=list(thruster.gimbal_axis))
                 site_pos = [0.0, 0.0, 0.0]
             else:
                 site_pos = list(thruster.position_m)
-            mount.add_site(name=thruster.name, pos=site_pos, quat=_quat_z_to(thruster.axis),
+            mount.add_site(name=thruster.name, pos=site_pos, quat=quat_z_to(thruster.axis),
                            size=[0.01, 0.01, 0.01])
             mount.add_geom(
                 name=f"{thruster.name}_disc", type=mujoco.mjtGeom.mjGEOM_CYLINDER,
-                size=[0.1, 0.004, 0], pos=site_pos, quat=_quat_z_to(thruster.axis), density=0.0,
+                size=[0.1, 0.004, 0], pos=site_pos, quat=quat_z_to(thruster.axis), density=0.0,
                 rgba=[0.2, 0.5, 0.9, 0.4], **VISUAL_ONLY,
             )
 
     def exit_frame(self, link: str) -> np.ndarray:
         """Where a link's child joints are measured from: its frame (rigid) or its tip."""
         item = self.d.link(link)
-        return _transform((item.length_m, 0, 0)) if isinstance(item, FlexibleLink) else np.eye(4)
+        return transform((item.length_m, 0, 0)) if isinstance(item, FlexibleLink) else np.eye(4)
 
     def joint_frame(self, joint: Joint) -> np.ndarray:
-        return _transform(joint.origin_m, rpy_matrix(joint.rpy_rad))
+        return transform(joint.origin_m, rpy_matrix(joint.rpy_rad))
 
     def add_flexible(self, link: FlexibleLink, parent: mujoco.MjsBody, tf: np.ndarray,
                      reversed_: bool = False) -> FlexChain:
-        pos, quat = _pose(tf)
+        pos, quat = pose(tf)
         chain = add_flex_chain(parent, link.name, self.chain_spec(link), pos, quat,
                                geom_kwargs={**self.robot_geom_kwargs(),
                                             "rgba": [0.9, 0.6, 0.2, 1.0]},
@@ -408,7 +307,7 @@ class _Builder:
             return
         link = self.d.link(name)
         if isinstance(link, RigidLink):
-            pos, quat = _pose(tf)
+            pos, quat = pose(tf)
             body = parent.add_body(name=name, pos=pos, quat=quat)
             self.bodies[name] = body
             half = "A" if self.split is not None and name == self.split.link else ""
@@ -417,7 +316,7 @@ class _Builder:
         else:
             chain = self.add_flexible(link, parent, tf)
             body = chain.root_spec
-            carrier, carrier_tf = chain.tip_body, _transform(chain.tip_pos_m)
+            carrier, carrier_tf = chain.tip_body, transform(chain.tip_pos_m)
         if joint is None:
             body.add_freejoint(name="base_free")
             body.add_site(name="imu", size=[0.01, 0.01, 0.01])
@@ -446,21 +345,21 @@ class _Builder:
         for k, name in enumerate(order):
             link = self.d.link(name)
             if k == 0:  # loop link: F_target = F_link * tip * W^-1
-                forward = (_transform((link.length_m, 0, 0))
-                           @ np.linalg.inv(_transform(loop.origin_m, rpy_matrix(loop.rpy_rad))))
+                forward = (transform((link.length_m, 0, 0))
+                           @ np.linalg.inv(transform(loop.origin_m, rpy_matrix(loop.rpy_rad))))
             else:
                 joint = self.parent_joint[order[k - 1]]
                 forward = self.exit_frame(name) @ self.joint_frame(joint)
-            own = (_transform((link.length_m, 0, 0)) @ _TURN_PI
+            own = (transform((link.length_m, 0, 0)) @ TURN_PI
                    if isinstance(link, FlexibleLink) else np.eye(4))
             tf = attach_offset @ np.linalg.inv(attach_turn) @ np.linalg.inv(forward) @ own
             next_of[name] = tf
             if isinstance(link, FlexibleLink):
                 chain = self.add_flexible(link, parent_body, tf, reversed_=True)
                 parent_body = chain.tip_body
-                attach_turn, attach_offset = _TURN_PI, _transform(chain.tip_pos_m)
+                attach_turn, attach_offset = TURN_PI, transform(chain.tip_pos_m)
             else:
-                pos, quat = _pose(tf)
+                pos, quat = pose(tf)
                 body = parent_body.add_body(name=f"{name}_B" if name == self.split.link
                                             else name, pos=pos, quat=quat)
                 if name == self.split.link:
@@ -606,77 +505,7 @@ class _Builder:
             model = self.spec.compile()
         except ValueError as error:
             raise SimulationError(f"MuJoCo could not compile {self.d.name}: {error}") from None
-        return self.index(model)
-
-    def index(self, m: mujoco.MjModel) -> BuiltModel:
-        def joint_ids(names: Sequence[str]) -> np.ndarray:
-            return np.array([m.joint(n).id for n in names], dtype=int)
-
-        chains = {}
-        for name, chain in self.chains.items():
-            idx = ChainIndex(link=name, chain=chain, tip_site=m.site(chain.tip_site).id,
-                             body_ids=np.array([m.body(b).id for b in
-                                                [chain.root_body, *chain.segment_bodies]]),
-                             horizontal_sign=chain.horizontal_sign)
-            for direction, names in chain.joints.items():
-                ids = joint_ids(names)
-                idx.qpos[direction] = m.jnt_qposadr[ids]
-                idx.dof[direction] = m.jnt_dofadr[ids]
-            chains[name] = idx
-        rigid = tuple(j.name for j in self.d.rigid_joints)
-        rigid_ids = joint_ids(rigid)
-        vectoring = tuple(t.name for t in self.d.thrusters if t.kind == "vectoring")
-        gimbal_ids = joint_ids([f"{t}_gimbal" for t in vectoring])
-        base = m.body(self.d.base_link).id
-        free = m.joint("base_free").id
-        robot_mask = np.zeros(m.ngeom, dtype=bool)
-        robot_mask[[m.geom(g).id for g in self.robot_geoms]] = True
-        leg_mask = np.zeros(m.ngeom, dtype=bool)
-        if self.leg_geoms:
-            leg_mask[[m.geom(g).id for g in self.leg_geoms]] = True
-        thrusters = tuple(t.name for t in self.d.thrusters)
-        loop_sites = ((m.site(self.loop_site_names[0]).id, m.site(self.loop_site_names[1]).id)
-                      if self.loop_site_names else (-1, -1))
-        return BuiltModel(
-            model=m,
-            description=self.d,
-            settings=self.s,
-            physics=self.physics,
-            chains=chains,
-            base_body=base,
-            base_qpos=int(m.jnt_qposadr[free]),
-            base_dof=int(m.jnt_dofadr[free]),
-            imu_site=m.site("imu").id,
-            gyro_adr=int(m.sensor_adr[m.sensor("gyro").id]),
-            accel_adr=int(m.sensor_adr[m.sensor("accel").id]),
-            rigid_joints=rigid,
-            rigid_qpos=m.jnt_qposadr[rigid_ids],
-            rigid_dof=m.jnt_dofadr[rigid_ids],
-            rigid_act=np.array([m.actuator(f"{j}_servo").id for j in rigid], dtype=int),
-            thrusters=thrusters,
-            thruster_act=np.array([m.actuator(f"{t}_thrust").id for t in thrusters], dtype=int),
-            thruster_site=np.array([m.site(t).id for t in thrusters], dtype=int),
-            vectoring=vectoring,
-            gimbal_qpos=m.jnt_qposadr[gimbal_ids],
-            gimbal_act=np.array([m.actuator(f"{t}_gimbal_servo").id for t in vectoring],
-                                dtype=int),
-            tendon_links=self.tendon_links,
-            tendon_act=np.array([m.actuator(f"{n}_tendon").id for n in self.tendon_links],
-                                dtype=int),
-            tendon_id=np.array([m.tendon(f"{n}_bend").id for n in self.tendon_links], dtype=int),
-            loop_eq=m.equality("loop_weld").id if self.d.loop is not None else -1,
-            anchor_eq=m.equality("base_anchor").id,
-            anchor_mocap=int(m.body_mocapid[m.body("base_stand").id]),
-            loop_sites=loop_sites,
-            link_body={n: m.body(n).id for n in self.bodies},
-            flexible_thruster=(thrusters.index(self.d.flexible_thruster)
-                               if self.d.flexible_thruster else -1),
-            ground_geom=m.geom("ground").id,
-            robot_geom=robot_mask,
-            leg_geom=leg_mask,
-            loop_links=self.loop_links,
-            split_link=self.split.link if self.split else None,
-        )
+        return index_model(model, self)
 
 
 def build_model(
@@ -693,29 +522,3 @@ def build_model(
     settings = settings or SimSettings.from_description(description)
     physics = physics or PhysicsOptions()
     return _Builder(description, settings, physics).build(objects, spec_hook)
-
-
-def loop_turning_rad(description: Description, joint_angles: dict[str, float]) -> float:
-    """In-plane turning the flexible links of the loop must make to close it (rad).
-
-    Heading change along the loop from the target frame to the loop link's tip is 2 pi winding
-    plus the weld's yaw; the rigid joints (z-axis hinges, fixed yaw offsets) provide part of it.
-    Used for the constant-curvature first guess of the closed shape.
-    """
-    loop = description.loop
-    if loop is None:
-        return 0.0
-    parent_joint = {j.child: j for j in description.joints}
-
-    def rigid_turning(link: str) -> float:
-        total = 0.0
-        while link != description.base_link:
-            joint = parent_joint[link]
-            total += joint.rpy_rad[2]
-            if joint.kind == "revolute":
-                total += joint.axis[2] * joint_angles.get(joint.name, joint.initial_rad)
-            link = joint.parent
-        return total
-
-    return (2.0 * math.pi * loop.winding + loop.rpy_rad[2]
-            + rigid_turning(loop.target) - rigid_turning(loop.link))

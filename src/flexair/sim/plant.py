@@ -26,10 +26,13 @@ import numpy as np
 from flexair.description import Description
 from flexair.errors import SimulationError
 from flexair.model.small_vectors import norm
-from flexair.sim.builder import BuiltModel, SimSettings, build_model, loop_turning_rad
+from flexair.sim.builder import SimSettings, build_model
+from flexair.sim.built_model import BuiltModel
 from flexair.sim.physics import PhysicsOptions
 from flexair.sim.sensors import SensorOptions, SensorReading, SensorSuite
-from flexair.sim.world import WorldObject, rpy_quat
+from flexair.sim.settle import settle
+from flexair.sim.truth import ContactForce, LoggedTruth, TrueState
+from flexair.sim.world import WorldObject
 
 
 @dataclass(frozen=True)
@@ -58,39 +61,6 @@ class Command(NamedTuple):
     gimbal_rad: np.ndarray | None = None
     joint_target_rad: np.ndarray | None = None
     bend_rad: np.ndarray | None = None
-
-
-@dataclass(frozen=True)
-class TrueState:
-    """Ground truth (world frame unless ``_base``; base angular velocity in the base frame)."""
-
-    t_s: float
-    base_position_m: np.ndarray
-    base_rotation: np.ndarray
-    base_velocity_m_s: np.ndarray
-    base_angular_velocity_rad_s: np.ndarray
-    com_position_m: np.ndarray
-    joint_angles_rad: np.ndarray
-    joint_velocities_rad_s: np.ndarray
-    gimbal_angles_rad: np.ndarray
-    thrust_n: np.ndarray  # after the motor lag
-    bend_rad: np.ndarray  # total horizontal bend of each tendon link
-    thrust5_position_m: np.ndarray
-    thrust5_rotation: np.ndarray
-    thrust5_position_base_m: np.ndarray
-    u5_base: np.ndarray
-    psi_roll_rad: float
-    loop_error_m: float
-    loop_error_rad: float
-    qpos: np.ndarray
-    qvel: np.ndarray
-
-
-class ContactForce(NamedTuple):
-    robot_geom: str
-    other_geom: str
-    position_m: np.ndarray
-    force_on_robot_n: np.ndarray  # world frame
 
 
 def _rotation_angle(r: np.ndarray) -> float:
@@ -132,14 +102,13 @@ class Plant:
         self._thrust = np.zeros(len(b.thrusters))
         self._t5_site = b.thruster_site[b.flexible_thruster] if b.flexible_thruster >= 0 else -1
         self._t5_body = int(self.model.site_bodyid[self._t5_site]) if self._t5_site >= 0 else -1
+        self._nan3, self._nan33 = np.full(3, np.nan), np.full((3, 3), np.nan)
         # what true_state and failure read every cycle, indexed once
         self._robot_bodies = np.flatnonzero(self.model.body_rootid == b.base_body)
         self._bend_index = [(b.chains[n].horizontal_sign, b.chains[n].qpos["horizontal"])
                             for n in b.tendon_links]
         self._robot_not_leg = np.asarray(b.robot_geom, dtype=bool) & ~np.asarray(b.leg_geom,
                                                                                   dtype=bool)
-        flex = [dof for c in b.chains.values() for dof in c.dof.values()]
-        self._flex_dofs = np.concatenate(flex) if flex else np.zeros(0, dtype=int)
         sensor_options = self.options.sensors or SensorOptions.from_settings(description.sensors)
         self._sensor_options = sensor_options
         self._settle_cache: dict = {}
@@ -174,7 +143,7 @@ class Plant:
         key = (tuple(np.round(angles, 9)), tuple(np.round(bend, 9)), bool(on_ground),
                tuple(np.round(position_m, 9)), round(float(yaw_rad), 9))
         if key not in self._settle_cache:
-            self._settle_cache[key] = self._settle(angles, bend, on_ground, position_m, yaw_rad)
+            self._settle_cache[key] = settle(self, angles, bend, on_ground, position_m, yaw_rad)
         qpos, act = self._settle_cache[key]
         mujoco.mj_resetData(self.model, self.data)
         self.data.qpos[:] = qpos
@@ -207,104 +176,6 @@ class Plant:
         self._servo = np.array(joints, dtype=float)
         self.data.ctrl[b.gimbal_act] = gimbals
         self.data.ctrl[b.tendon_act] = bend
-
-    def _initial_qpos(self, angles: np.ndarray, bend: np.ndarray,
-                      position_m: tuple[float, float, float], yaw_rad: float) -> np.ndarray:
-        b, m = self.built, self.model
-        qpos = m.qpos0.copy()
-        qpos[b.base_qpos:b.base_qpos + 3] = position_m
-        qpos[b.base_qpos + 3:b.base_qpos + 7] = rpy_quat((0.0, 0.0, yaw_rad))
-        qpos[b.rigid_qpos] = angles
-        loop_chains = [c for name, c in b.chains.items() if name in b.loop_links]
-        if loop_chains:
-            turning = loop_turning_rad(self.description, dict(zip(
-                [j.name for j in self._rigid], angles, strict=True)))
-            length = sum(c.chain.spec.length_m for c in loop_chains)
-            for c in loop_chains:
-                per_hinge = turning * c.chain.spec.segment_length_m / length
-                qpos[c.qpos["horizontal"]] = c.horizontal_sign * per_hinge
-        for name, value in zip(b.tendon_links, bend, strict=True):
-            c = b.chains[name]
-            qpos[c.qpos["horizontal"]] = c.horizontal_sign * value / len(c.qpos["horizontal"])
-        return qpos
-
-    def _settle(self, angles: np.ndarray, bend: np.ndarray, on_ground: bool,
-                position_m: tuple[float, float, float], yaw_rad: float) -> tuple[np.ndarray,
-                                                                                 np.ndarray]:
-        """Relax the shape in free fall-less space, then place it (and settle it on the ground).
-
-        Relaxation: gravity and thrust off, the flexible hinges' damping raised (c += 0.05 s * k)
-        so the loop's elastic transient dies in well under a second; the servos hold the joints.
-        With no external force the robot only moves internally, so its base pose is simply put
-        back to the requested one afterwards.
-        """
-        m, b = self.model, self.built
-        d = mujoco.MjData(m)
-        saved_damping = m.dof_damping.copy()
-        saved_gravity = m.opt.gravity.copy()
-        saved_gain = m.actuator_gainprm[b.thruster_act, 0].copy()
-        chunk = 50
-        chunks = max(1, int(round(self.options.settle_time_s / self.dt / chunk)))
-        m.dof_damping[self._flex_dofs] += 0.05 * m.jnt_stiffness[m.dof_jntid[self._flex_dofs]]
-        try:
-            d.qpos[:] = self._initial_qpos(angles, bend, (position_m[0], position_m[1], 1.0),
-                                           yaw_rad)
-            base_q = d.qpos[b.base_qpos:b.base_qpos + 7].copy()
-            self._servo_hold(d, angles, bend)
-            m.opt.gravity[:] = 0.0
-            m.actuator_gainprm[b.thruster_act, 0] = 0.0
-            for k in range(chunks):
-                mujoco.mj_step(m, d, chunk)
-                if k >= 4 and np.all(np.abs(d.qvel[b.base_dof + 6:]) < 1e-4):  # 0 dofs: settled
-                    break
-            if not np.all(np.isfinite(d.qpos)):
-                raise SimulationError("the plant diverged while closing the loop")
-            m.opt.gravity[:] = saved_gravity
-            m.actuator_gainprm[b.thruster_act, 0] = saved_gain
-            d.qpos[b.base_qpos:b.base_qpos + 7] = base_q
-            d.qvel[:] = 0.0
-            d.act[:] = 0.0
-            if on_ground:
-                d.qpos[b.base_qpos + 2] -= self._lowest_point(d) - 1e-4
-                for k in range(chunks):
-                    mujoco.mj_step(m, d, chunk)
-                    if k >= 10 and np.abs(d.qvel).max() < 1e-3:
-                        break
-                if not np.all(np.isfinite(d.qpos)):
-                    raise SimulationError("the plant diverged while settling on the ground")
-            else:
-                d.qpos[b.base_qpos + 2] = position_m[2]
-        finally:
-            m.dof_damping[:] = saved_damping
-            m.opt.gravity[:] = saved_gravity
-            m.actuator_gainprm[b.thruster_act, 0] = saved_gain
-        return d.qpos.copy(), d.act.copy()
-
-    def _servo_hold(self, d: mujoco.MjData, angles: np.ndarray, bend: np.ndarray) -> None:
-        b = self.built
-        d.ctrl[b.rigid_act] = angles
-        d.ctrl[b.gimbal_act] = 0.0
-        d.ctrl[b.tendon_act] = bend
-        d.ctrl[b.thruster_act] = 0.0
-
-    def _lowest_point(self, d: mujoco.MjData) -> float:
-        """Lowest z of the robot's geoms (exact for spheres/capsules/boxes)."""
-        m = self.model
-        mujoco.mj_kinematics(m, d)
-        lowest = np.inf
-        for g in np.nonzero(self.built.robot_geom)[0]:
-            z = d.geom_xpos[g][2]
-            size = m.geom_size[g]
-            rot = d.geom_xmat[g].reshape(3, 3)
-            kind = m.geom_type[g]
-            if kind == mujoco.mjtGeom.mjGEOM_SPHERE:
-                low = z - size[0]
-            elif kind == mujoco.mjtGeom.mjGEOM_CAPSULE:
-                low = z - abs(rot[2, 2]) * size[1] - size[0]
-            else:
-                low = z - np.abs(rot[2, :]) @ size
-            lowest = min(lowest, low)
-        return float(lowest)
 
     def hold_base(self, hold: bool = True) -> None:
         """Weld the base to the world where it is now (a test stand), or release it.
@@ -481,36 +352,59 @@ class Plant:
             out.append(ContactForce(m.geom(robot).name, name, c.pos.copy(), force))
         return out
 
-    def true_state(self) -> TrueState:
+    def logged_truth(self) -> LoggedTruth:
+        """The truth the run loop logs each cycle, cheaply: vectors may be views into MjData,
+        valid until the next ``step`` (copy what you keep)."""
         d, b = self.data, self.built
         masses = self.model.body_mass[self._robot_bodies]  # read now: a fault may add a payload
-        base_rot = d.xmat[b.base_body].reshape(3, 3).copy()
-        base_pos = d.xpos[b.base_body].copy()
+        base_rot = d.xmat[b.base_body].reshape(3, 3)
+        base_pos = d.xpos[b.base_body]
         com = (d.xipos[self._robot_bodies] * masses[:, None]).sum(axis=0) / masses.sum()
         if self._t5_site >= 0:
-            p5 = d.site_xpos[self._t5_site].copy()
-            r5 = d.site_xmat[self._t5_site].reshape(3, 3).copy()
+            p5 = d.site_xpos[self._t5_site]
+            r5 = d.site_xmat[self._t5_site].reshape(3, 3)
         else:
-            p5, r5 = np.full(3, np.nan), np.full((3, 3), np.nan)
-        err_m, err_rad = self.loop_closure_error()
-        bend = np.array([sign * d.qpos[index].sum() for sign, index in self._bend_index])
-        return TrueState(
-            t_s=self.time_s,
+            p5, r5 = self._nan3, self._nan33
+        if b.loop_eq >= 0:
+            s1, s2 = b.loop_sites
+            loop_error_m = norm(d.site_xpos[s1] - d.site_xpos[s2])
+        else:
+            loop_error_m = 0.0
+        return LoggedTruth(
             base_position_m=base_pos,
             base_rotation=base_rot,
-            base_velocity_m_s=d.qvel[b.base_dof:b.base_dof + 3].copy(),
-            base_angular_velocity_rad_s=d.qvel[b.base_dof + 3:b.base_dof + 6].copy(),
             com_position_m=com,
-            joint_angles_rad=d.qpos[b.rigid_qpos].copy(),
-            joint_velocities_rad_s=d.qvel[b.rigid_dof].copy(),
-            gimbal_angles_rad=d.qpos[b.gimbal_qpos].copy(),
-            thrust_n=d.actuator_force[b.thruster_act].copy(),
-            bend_rad=bend,
+            bend_rad=np.array([sign * d.qpos[index].sum() for sign, index in self._bend_index]),
             thrust5_position_m=p5,
             thrust5_rotation=r5,
             thrust5_position_base_m=base_rot.T @ (p5 - base_pos),
             u5_base=base_rot.T @ r5[:, 2],
             psi_roll_rad=self.psi_roll_rad(),
+            thrust_n=d.actuator_force[b.thruster_act],
+            loop_error_m=loop_error_m,
+        )
+
+    def true_state(self) -> TrueState:
+        d, b = self.data, self.built
+        logged = self.logged_truth()
+        err_m, err_rad = self.loop_closure_error()
+        return TrueState(
+            t_s=self.time_s,
+            base_position_m=logged.base_position_m.copy(),
+            base_rotation=logged.base_rotation.copy(),
+            base_velocity_m_s=d.qvel[b.base_dof:b.base_dof + 3].copy(),
+            base_angular_velocity_rad_s=d.qvel[b.base_dof + 3:b.base_dof + 6].copy(),
+            com_position_m=logged.com_position_m,
+            joint_angles_rad=d.qpos[b.rigid_qpos].copy(),
+            joint_velocities_rad_s=d.qvel[b.rigid_dof].copy(),
+            gimbal_angles_rad=d.qpos[b.gimbal_qpos].copy(),
+            thrust_n=logged.thrust_n.copy(),
+            bend_rad=logged.bend_rad,
+            thrust5_position_m=logged.thrust5_position_m.copy(),
+            thrust5_rotation=logged.thrust5_rotation.copy(),
+            thrust5_position_base_m=logged.thrust5_position_base_m,
+            u5_base=logged.u5_base,
+            psi_roll_rad=logged.psi_roll_rad,
             loop_error_m=err_m,
             loop_error_rad=err_rad,
             qpos=d.qpos.copy(),

@@ -1,16 +1,19 @@
 """The one simulation loop: physics at its rate, the controller at the control rate.
 
-Per control cycle: read the sensors, estimate the state, let the controller allocate from what the
-sensors give (never the true state), send the command, step the physics, log every signal. A
-failure (divergence, tilt beyond the limit, a link hitting the ground) ends the run with a reason;
-the log is saved on every exit path.
+``run`` reads top to bottom: set the flight up (``_Flight``: plant, controller, estimator, the
+scenario's ``Timeline``, the ``CycleLog`` writer), fly its cycles, finish (summary, allocation
+statistics, save). Per control cycle (``_Flight.cycle``): advance the timeline, read the sensors,
+estimate the state, let the controller allocate from what the sensors give (never the true
+state), send the command, log the cycle, step the physics, then let the ``FailureMonitor`` judge
+it. A failure (divergence, tilt beyond the limit, a link hitting the ground) ends the run with a
+reason; the log is saved on every exit path.
 """
 
 from __future__ import annotations
 
 import time
 from collections.abc import Callable
-from dataclasses import asdict, dataclass, field, replace
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
@@ -26,15 +29,16 @@ from flexair.control import (
 )
 from flexair.description import Description
 from flexair.errors import FlexairError, SimulationError
+from flexair.log import FlightLog
 from flexair.model import MeasuredThrusterPose
-from flexair.sim.log import FlightLog
+from flexair.sim.cycle_log import CycleLog, flight_meta, tilt_from_zz
 from flexair.sim.plant import Command as PlantCommand
 from flexair.sim.plant import Plant, PlantOptions
-from flexair.sim.scenario import Scenario, setpoint_height
+from flexair.sim.scenario import Scenario
 from flexair.sim.scenario_file import check_scenario
+from flexair.sim.timeline import Timeline
 
 AIRBORNE_M = 0.15  # CoG this far above its resting height: the robot has taken off
-STATUS_CODES = {"optimal": 0, "saturated": 1, "solver-failure": 2, "invalid-input": 3}
 
 
 @dataclass(frozen=True)
@@ -105,7 +109,7 @@ class RunHooks:
 
 def base_tilt_rad(rotation: np.ndarray) -> float:
     """Angle between the base's z axis and the world's (the failure checks' tilt)."""
-    return float(np.arccos(max(-1.0, min(1.0, float(rotation[2, 2])))))  # (np.clip: 5x slower)
+    return tilt_from_zz(rotation[2, 2])
 
 
 def run(
@@ -123,212 +127,174 @@ def run(
     built from, for the cases where the paper's controller knows something the plant carries
     differently (a grasped object's mass entered into the model beforehand).
     """
-    hooks = hooks or RunHooks()
     check_scenario(scenario, description)
     if settings.thrust5_pose_source not in ("mocap", "model"):
         raise FlexairError("thrust5_pose_source must be 'mocap' or 'model'")
-    plant_options = settings.plant
-    if scenario.objects:
-        plant_options = replace(plant_options, objects=tuple(scenario.objects))
-    plant = Plant(description, seed=settings.seed, options=plant_options)
-    if hooks.wrap_plant is not None:
-        plant = hooks.wrap_plant(plant)
-    controller = Controller(controller_description or description, settings.controller)
-    estimator = Estimator(settings.estimator)
-    model = controller.model
-    built = plant.built
-    # name-based maps between the controller's layout order and the plant's actuator order
-    thrust_order = np.array([model.layout.names.index(n) for n in built.thrusters])
-    gimbal_order = np.array([model.layout.names.index(n) for n in built.vectoring], dtype=int)
-    rigid_names = list(built.rigid_joints)
-    flexible_thruster = description.flexible_thruster
-
-    joints = {**description.initial_joint_angles(), **scenario.initial_joints}
-    if scenario.start_on_ground:
-        plant.reset(joints, on_ground=True)
-    else:
-        plant.reset(joints, on_ground=False, position_m=(0.0, 0.0, scenario.start_height_m))
-    control_period = 1.0 / settings.controller.rate_hz
-    steps_per_cycle = max(1, int(round(control_period / plant.dt)))
-    if abs(steps_per_cycle * plant.dt - control_period) > 1e-9 * control_period + 1e-12:
-        # else the loop would fly at another rate than the one it logs
-        raise SimulationError(f"controller rate {settings.controller.rate_hz:g} Hz is not the "
-                              f"physics rate {1.0 / plant.dt:g} Hz divided by a whole number")
-    truth0 = plant.true_state()
-    ground_cog_z = float(truth0.com_position_m[2])
-    setpoint = Setpoint(position_m=truth0.com_position_m.copy())
-    joint_target = np.array([joints[n] for n in rigid_names])
-    bend_target = np.zeros(len(built.tendon_links))
-    commanded_virtual: dict[str, float] = {n: 0.0 for n in model.commanded_virtual}
-    pending_joint_moves = sorted(scenario.joint_moves, key=lambda m: m.t_s)
-    pending_bends = sorted(scenario.bend_moves, key=lambda m: m.t_s)
-
-    log = FlightLog(meta={
-        "robot": description.name,
-        "description_text": description.text,
-        "scenario": scenario.to_dict(),
-        "settings": {"controller": asdict(settings.controller), "seed": settings.seed,
-                     "thrust5_pose_source": settings.thrust5_pose_source},
-        "thrusters": list(model.layout.names),
-        "lambda_columns": model.layout.column_labels(),
-        "rigid_joints": rigid_names,
-        "tendon_links": list(built.tendon_links),
-        "control_rate_hz": settings.controller.rate_hz,
-    })
-    status, reason = "ok", ""
-    n_cycles = int(round(scenario.duration_s / control_period))
-    context = CycleContext(0.0, plant, controller, log, setpoint, joint_target)
+    flight = _Flight(description, scenario, settings, hooks or RunHooks(),
+                     controller_description or description)
     wall_start, cpu_start = time.perf_counter(), time.thread_time()
-    t = 0.0
-    airborne = not scenario.start_on_ground
-    last_checkpoint = 0.0
     try:
-        for k in range(n_cycles):
-            t = plant.time_s  # the plant's clock: exact on its step grid
-            while pending_joint_moves and pending_joint_moves[0].t_s <= t + 1e-9:
-                move = pending_joint_moves.pop(0)
-                for name, value in move.targets.items():
-                    if name not in rigid_names:
-                        raise FlexairError(f"scenario {scenario.name}: unknown joint {name!r}")
-                    joint_target[rigid_names.index(name)] = value
-            while pending_bends and pending_bends[0].t_s <= t + 1e-9:
-                bend = pending_bends.pop(0)
-                bend_target[list(built.tendon_links).index(bend.link)] = bend.total_rad
-                commanded_virtual.update(model.bend_shares(bend.link, bend.total_rad))
-
-            context.t = t
-            if hooks.before_cycle is not None:
-                hooks.before_cycle(context)
-                controller = context.controller
-            reading = plant.sensors(t)
-            estimate = estimator.update(t, reading.gyro_rad_s, reading.accel_m_s2,
-                                        reading.mocap_time_s, reading.base_position_m,
-                                        reading.base_rotation)
-            if hooks.setpoint is not None:
-                setpoint = context.setpoint = hooks.setpoint(t, truth0.com_position_m)
-            else:
-                setpoint.position_m = np.array([truth0.com_position_m[0],
-                                                truth0.com_position_m[1],
-                                                setpoint_height(scenario, t, ground_cog_z)])
-            measured_angles = dict(zip(rigid_names, reading.joint_angles_rad, strict=True))
-            measured_angles.update(commanded_virtual)
-            measured = None
-            if (settings.thrust5_pose_source == "mocap" and flexible_thruster
-                    and np.isfinite(reading.u5_base).all()):
-                measured = {flexible_thruster: MeasuredThrusterPose(
-                    reading.thrust5_position_base_m, reading.u5_base)}
-            if not estimator.initialised:
-                command = None
-                plant.apply(PlantCommand(np.zeros(len(built.thrusters))))
-            else:
-                command = controller.step(t, estimate, measured_angles, setpoint, measured)
-                plant.apply(PlantCommand(
-                    thrust_n=command.thrust_n[thrust_order],
-                    gimbal_rad=command.gimbal_rad[gimbal_order] if len(gimbal_order) else None,
-                    joint_target_rad=joint_target,
-                    bend_rad=bend_target if len(bend_target) else None,
-                ))
-            truth = plant.true_state()
-            _log_cycle(log, t, setpoint, estimate, truth, command, controller, reading,
-                       joint_target, bend_target)
-            if settings.log_qpos:
-                log.append(qpos=truth.qpos)
-            plant.step(steps_per_cycle)
-            if hooks.after_cycle is not None:
-                context.truth = truth
-                hooks.after_cycle(context)
-                if context.stop_reason:
-                    status, reason = "failed", context.stop_reason
-                    break
-            failure = plant.failure()
-            airborne = airborne or truth.com_position_m[2] > ground_cog_z + AIRBORNE_M
-            # resting on the ground before takeoff is not a crash; touching it after is
-            if failure is not None and not (failure == "ground_hit" and not airborne):
-                status, reason = "failed", failure
-                break
-            if progress is not None and k % 20 == 0:
-                progress(t)
-            if (out_dir is not None and settings.checkpoint_s
-                    and t - last_checkpoint >= settings.checkpoint_s):
-                log.meta["result"] = {"status": "running", "reason": "", "duration": t}
-                log.checkpoint(out_dir)
-                last_checkpoint = t
-        t = min(scenario.duration_s, (k + 1) * control_period) if n_cycles else 0.0
+        flight.fly(progress, out_dir)
     except KeyboardInterrupt:
-        status, reason = "failed", "interrupted"
+        flight.fail("interrupted")
         raise
     except FlexairError as error:
-        status, reason = "failed", f"error: {error}"
+        flight.fail(f"error: {error}")
     except Exception as error:  # a bug: record it in the saved log, then let it surface
-        status, reason = "failed", f"exception: {error!r}"
+        flight.fail(f"exception: {error!r}")
         raise
     finally:
-        wall = time.perf_counter() - wall_start
-        result = _finish(log, scenario, status, reason, t, wall)
-        result.cpu_time_s = time.thread_time() - cpu_start
-        if len(log.array("t")):
-            try:
-                result.allocation = jsonable(allocation_summary(
-                    log.arrays(), controller.model.layout, settings.controller.rate_hz,
-                    scenario.settle_time_s))
-            except (ValueError, KeyError, IndexError) as error:  # e.g. a hook changed the layout
-                result.allocation = {"error": str(error)}
-        log.meta["result"] = {k: v for k, v in result.summary().items() if k != "out_dir"}
-        if out_dir is not None:
-            log.save(out_dir)
-            result.out_dir = Path(out_dir)
+        result = _finish(flight, time.perf_counter() - wall_start,
+                         time.thread_time() - cpu_start, out_dir)
     return result
 
 
-def _log_cycle(log: FlightLog, t, setpoint, estimate, truth, command, controller, reading,
-               joint_target, bend_target) -> None:
-    n_thrusters = controller.model.layout.n_thrusters
-    n_columns = controller.model.layout.n_columns
-    if command is None:
-        thrust = np.zeros(n_thrusters)
-        gimbal = np.zeros(n_thrusters)
-        lam = np.zeros(n_columns)
-        wrench = np.zeros(6)
-        status, null, q_updated, divergence = -1, 0.0, 0, 0
-    else:
-        thrust, gimbal, lam, wrench = (command.thrust_n, command.gimbal_rad, command.lambda_full,
-                                       command.wrench)
-        status = STATUS_CODES.get(command.status, 9)
-        null, q_updated, divergence = command.nullspace_norm, command.q_updated, command.divergence
-    u5 = reading.u5_base
-    log.append(
-        t=t,
-        setpoint=setpoint.position_m,
-        position_est=estimate.position_m,
-        position_true=truth.base_position_m,
-        cog_true=truth.com_position_m,
-        tilt_true=base_tilt_rad(truth.base_rotation),
-        rotation_true=truth.base_rotation.reshape(9),
-        thrust_cmd=thrust,
-        gimbal_cmd=gimbal,
-        lambda_full=lam,
-        wrench_cmd=wrench,
-        alloc_status=status,
-        nullspace_norm=null,
-        divergence=divergence,
-        q_updated=q_updated,
-        joints_measured=reading.joint_angles_rad,
-        joints_target=joint_target,
-        bend_true=truth.bend_rad,  # tendon links' total bend (the shape check reads these)
-        bend_target=bend_target,
-        psi_roll_true=truth.psi_roll_rad,
-        psi_roll_mocap=float(np.arctan2(reading.thrust5_rotation[2, 1],
-                                        reading.thrust5_rotation[2, 2])),
-        u5_mocap=u5,
-        p5_true_base=truth.thrust5_position_base_m,
-        u5_true_base=truth.u5_base,
-        thrust_true=truth.thrust_n,
-        loop_error_m=truth.loop_error_m,
-    )
+class FailureMonitor:
+    """Whether the cycle just flown ends the run: the plant's failure checks, except that
+    resting on the ground before takeoff is not a crash (touching it after is)."""
+
+    def __init__(self, plant: Plant, ground_cog_z_m: float, airborne: bool) -> None:
+        self._plant = plant
+        self._takeoff_z = ground_cog_z_m + AIRBORNE_M
+        self.airborne = airborne
+
+    def check(self, cog_z_m: float) -> str | None:
+        failure = self._plant.failure()
+        self.airborne = self.airborne or cog_z_m > self._takeoff_z
+        if failure is not None and not (failure == "ground_hit" and not self.airborne):
+            return failure
+        return None
 
 
-def _finish(log: FlightLog, scenario: Scenario, status: str, reason: str, duration: float,
-            wall: float) -> RunResult:
+class _Flight:
+    """One flight's parts, set up from the description, scenario and settings, and its loop."""
+
+    def __init__(self, description: Description, scenario: Scenario, settings: RunSettings,
+                 hooks: RunHooks, controller_description: Description) -> None:
+        self.scenario, self.settings, self.hooks = scenario, settings, hooks
+        plant_options = settings.plant
+        if scenario.objects:
+            plant_options = replace(plant_options, objects=tuple(scenario.objects))
+        plant = Plant(description, seed=settings.seed, options=plant_options)
+        if hooks.wrap_plant is not None:
+            plant = hooks.wrap_plant(plant)
+        self.plant = plant
+        self.controller = Controller(controller_description, settings.controller)
+        self.estimator = Estimator(settings.estimator)
+        model = self.controller.model
+        built = plant.built
+        # name-based maps between the controller's layout order and the plant's actuator order
+        self.thrust_order = np.array([model.layout.names.index(n) for n in built.thrusters])
+        self.gimbal_order = np.array([model.layout.names.index(n) for n in built.vectoring],
+                                     dtype=int)
+        self.rigid_names = list(built.rigid_joints)
+        self.use_mocap_pose = (settings.thrust5_pose_source == "mocap"
+                               and bool(description.flexible_thruster))
+        self.flexible_thruster = description.flexible_thruster
+
+        joints = {**description.initial_joint_angles(), **scenario.initial_joints}
+        if scenario.start_on_ground:
+            plant.reset(joints, on_ground=True)
+        else:
+            plant.reset(joints, on_ground=False, position_m=(0.0, 0.0, scenario.start_height_m))
+        self.control_period = 1.0 / settings.controller.rate_hz
+        self.steps_per_cycle = max(1, int(round(self.control_period / plant.dt)))
+        if (abs(self.steps_per_cycle * plant.dt - self.control_period)
+                > 1e-9 * self.control_period + 1e-12):
+            # else the loop would fly at another rate than the one it logs
+            raise SimulationError(f"controller rate {settings.controller.rate_hz:g} Hz is not "
+                                  f"the physics rate {1.0 / plant.dt:g} Hz divided by a whole "
+                                  "number")
+        start_cog = plant.true_state().com_position_m
+        ground_cog_z = float(start_cog[2])
+        self.timeline = Timeline(scenario, model, self.rigid_names, list(built.tendon_links),
+                                 joints, start_cog, ground_cog_z, hooks.setpoint)
+        self.n_cycles = int(round(scenario.duration_s / self.control_period))
+        self.log = FlightLog(meta=flight_meta(description, scenario, settings, model, plant))
+        self.cycle_log = CycleLog(self.log, plant, self.n_cycles, settings.log_qpos)
+        self.monitor = FailureMonitor(plant, ground_cog_z, not scenario.start_on_ground)
+        self.context = CycleContext(0.0, plant, self.controller, self.log,
+                                    self.timeline.current_setpoint, self.timeline.joint_target)
+        self.status, self.reason, self.t = "ok", "", 0.0
+
+    def fail(self, reason: str) -> None:
+        self.status, self.reason = "failed", reason
+
+    def fly(self, progress: Callable[[float], None] | None, out_dir: str | Path | None) -> None:
+        """Every cycle until the scenario's end or a failure (``status``/``reason`` say which)."""
+        checkpoint_s = self.settings.checkpoint_s if out_dir is not None else None
+        last_checkpoint = 0.0
+        k = -1
+        for k in range(self.n_cycles):
+            self.t = self.plant.time_s  # the plant's clock: exact on its step grid
+            stop = self.cycle(k, self.t)
+            if stop is not None:
+                self.fail(stop)
+                return
+            if progress is not None and k % 20 == 0:
+                progress(self.t)
+            if checkpoint_s and self.t - last_checkpoint >= checkpoint_s:
+                self.log.meta["result"] = {"status": "running", "reason": "",
+                                           "duration": self.t}
+                self.log.checkpoint(out_dir)
+                last_checkpoint = self.t
+        self.t = (min(self.scenario.duration_s, (k + 1) * self.control_period)
+                  if self.n_cycles else 0.0)
+
+    def cycle(self, k: int, t: float) -> str | None:
+        """Control cycle ``k`` at ``t``: returns why the run stops, or None."""
+        plant, timeline, hooks, context = self.plant, self.timeline, self.hooks, self.context
+        timeline.advance(t)
+        context.t = t
+        if hooks.before_cycle is not None:
+            hooks.before_cycle(context)
+            self.controller = context.controller
+        reading = plant.sensors(t)
+        estimate = self.estimator.update(t, reading.gyro_rad_s, reading.accel_m_s2,
+                                         reading.mocap_time_s, reading.base_position_m,
+                                         reading.base_rotation)
+        setpoint = context.setpoint = timeline.setpoint(t)
+        command = self._actuate(t, reading, estimate, setpoint)
+        truth = plant.logged_truth()
+        self.cycle_log.write(k, t, setpoint, estimate, truth, command, reading,
+                             timeline.joint_target, timeline.bend_target)
+        cog_z = float(truth.com_position_m[2])
+        if hooks.after_cycle is not None:
+            context.truth = plant.true_state()  # before the step, as the row just logged
+        plant.step(self.steps_per_cycle)
+        if hooks.after_cycle is not None:
+            hooks.after_cycle(context)
+            if context.stop_reason:
+                return context.stop_reason
+        return self.monitor.check(cog_z)
+
+    def _actuate(self, t, reading, estimate, setpoint):
+        """The controller's command from what the sensors gave, sent to the plant (zero thrust
+        until the estimator has its first sample: then the command is None)."""
+        plant, timeline = self.plant, self.timeline
+        if not self.estimator.initialised:
+            plant.apply(PlantCommand(np.zeros(len(plant.built.thrusters))))
+            return None
+        measured_angles = dict(zip(self.rigid_names, reading.joint_angles_rad, strict=True))
+        measured_angles.update(timeline.commanded_virtual)
+        measured = None
+        if self.use_mocap_pose and np.isfinite(reading.u5_base).all():
+            measured = {self.flexible_thruster: MeasuredThrusterPose(
+                reading.thrust5_position_base_m, reading.u5_base)}
+        command = self.controller.step(t, estimate, measured_angles, setpoint, measured)
+        plant.apply(PlantCommand(
+            thrust_n=command.thrust_n[self.thrust_order],
+            gimbal_rad=(command.gimbal_rad[self.gimbal_order] if len(self.gimbal_order)
+                        else None),
+            joint_target_rad=timeline.joint_target,
+            bend_rad=timeline.bend_target if len(timeline.bend_target) else None,
+        ))
+        return command
+
+
+def _finish(flight: _Flight, wall: float, cpu: float, out_dir: str | Path | None) -> RunResult:
+    """The run's result and summary (``log.meta["result"]``); the log saved to ``out_dir``."""
+    log, scenario, duration = flight.log, flight.scenario, flight.t
     t = log.array("t")
     max_tilt, position_rms = float("nan"), float("nan")
     if len(t):
@@ -338,6 +304,18 @@ def _finish(log: FlightLog, scenario: Scenario, status: str, reason: str, durati
         if len(tilt):
             max_tilt = float(np.max(tilt))
             position_rms = float(np.sqrt(np.mean(np.sum(error**2, axis=1))))
-    return RunResult(status, reason, float(duration), wall,
-                     float(duration / wall) if wall > 0 else float("nan"), max_tilt,
-                     position_rms, log)
+    result = RunResult(flight.status, flight.reason, float(duration), wall,
+                       float(duration / wall) if wall > 0 else float("nan"), max_tilt,
+                       position_rms, log, cpu_time_s=cpu)
+    if len(t):
+        try:
+            result.allocation = jsonable(allocation_summary(
+                log.arrays(), flight.controller.model.layout,
+                flight.settings.controller.rate_hz, scenario.settle_time_s))
+        except (ValueError, KeyError, IndexError) as error:  # e.g. a hook changed the layout
+            result.allocation = {"error": str(error)}
+    log.meta["result"] = {k: v for k, v in result.summary().items() if k != "out_dir"}
+    if out_dir is not None:
+        log.save(out_dir)
+        result.out_dir = Path(out_dir)
+    return result

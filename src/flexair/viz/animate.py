@@ -18,7 +18,7 @@ from matplotlib.figure import Figure
 
 from flexair.description import Description
 from flexair.errors import FlexairError
-from flexair.sim.log import FlightLog
+from flexair.log import FlightLog
 from flexair.viz.scene import Frame, SceneBuilder, flight_description, frame_indices
 
 RENDERERS = ("auto", "mujoco", "matplotlib")

@@ -24,7 +24,7 @@ import numpy as np
 
 from flexair.description import Description
 from flexair.errors import FlexairError
-from flexair.sim.log import FlightLog
+from flexair.log import FlightLog
 from flexair.viz.scene import THRUST_SCALE_M_PER_N, Frame, SceneBuilder, commanded_bends
 
 BACKENDS = ("egl", "osmesa")
@@ -44,7 +44,7 @@ def _quat_wxyz(rotation: np.ndarray) -> np.ndarray:
 
 def replay_qpos(built, log: FlightLog, scene: SceneBuilder, k: int) -> np.ndarray:
     """The plant's qpos at log row ``k``: logged, else rebuilt from the logged signals."""
-    from flexair.sim.builder import loop_turning_rad
+    from flexair.sim.built_model import loop_turning_rad
 
     model = built.model
     logged = scene.arrays.get("qpos")

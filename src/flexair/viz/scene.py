@@ -17,8 +17,8 @@ import numpy as np
 
 from flexair.description import Description, FlexibleLink
 from flexair.errors import FlexairError, LoopClosureError
+from flexair.log import FlightLog
 from flexair.model import ModelState, RobotModel
-from flexair.sim.log import FlightLog
 
 THRUST_SCALE_M_PER_N = 0.02  # arrow length per newton of thrust command (lambda)
 

@@ -19,7 +19,7 @@ import numpy as np
 
 from flexair.description import Description
 from flexair.errors import FlexairError
-from flexair.sim.log import FlightLog
+from flexair.log import FlightLog
 from flexair.viz.scene import THRUST_SCALE_M_PER_N
 
 FPS = 25.0

@@ -18,8 +18,8 @@ from flexair.control import Controller, ControllerSettings, Setpoint
 from flexair.description import Description
 from flexair.description.schema import PointMass
 from flexair.errors import FlexairError
+from flexair.log import FlightLog
 from flexair.model.wrench_space import wrench_margins
-from flexair.sim.log import FlightLog
 from flexair.sim.plant import Plant, PlantOptions
 from flexair.sim.runner import CycleContext, RunHooks, RunSettings, run
 from flexair.sim.scenario import JointMove, Scenario

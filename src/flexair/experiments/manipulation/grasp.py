@@ -47,6 +47,7 @@ from flexair.experiments.manipulation.flight import (
     with_payload,
     without_thruster,
 )
+from flexair.log import AllocationCode
 from flexair.report import Report
 from flexair.report.figures import new_figure
 from flexair.sim.flexbag import BAG_PHYSICS, PREFIX, FlexBag, bag_vertices
@@ -371,7 +372,8 @@ def run_grasp(case: GraspCase, out_dir: str | Path, quick: bool = False, seed: i
         "joints_at_grasp_rad": log.array("joints_measured")[grasped][-1].tolist()
         if grasped.any() else None,
         "max_tilt_rad": float(log.array("tilt_true").max()) if len(t) else None,
-        "saturated_fraction": float(np.mean(log.array("alloc_status") == 1)) if len(t) else None,
+        "saturated_fraction": (float(np.mean(log.array("alloc_status")
+                                             == AllocationCode.SATURATED)) if len(t) else None),
     }
     if bag:
         measurements["contained"] = inside_names

@@ -16,7 +16,8 @@ Criteria, fixed before running:
 - **crash**: the plant's failure test (base tilt > 1 rad, a non-leg geom on the ground,
   divergence) or CoG height more than 0.5 m (``CRASH_DROP_M``) below its start (it fell);
 - **loss of control** (weaker): the CoG more than 0.5 m (``LOSS_M``) from the setpoint (3-D);
-- saturation: the allocator's status flag (``alloc_status`` = 1) per control cycle.
+- saturation: the allocator's status flag (``alloc_status`` = ``AllocationCode.SATURATED``) per
+  control cycle.
 Verdict: *reproduced* if the robot without thrust5 crashes and the one with it neither crashes
 nor loses control; *partial* if the one without thrust5 only loses control (saturates, drifts,
 recovers) while the other does not; *not-reproduced* otherwise.
@@ -47,6 +48,7 @@ from flexair.experiments.manipulation.flight import (
     vertical_profile,
     without_thruster,
 )
+from flexair.log import AllocationCode
 from flexair.report import Report
 from flexair.report.figures import BASELINE_COLOR, PROPOSED_COLOR, new_figure
 
@@ -102,7 +104,7 @@ def _fly_case(description, rise_s: float | None, hold_s: float, seed: int) -> di
     t = log.array("t")
     error = log.array("cog_true") - log.array("setpoint")
     after = t >= HOVER_S
-    status = log.array("alloc_status")
+    saturated = log.array("alloc_status") == AllocationCode.SATURATED
     deviation = np.linalg.norm(error, axis=1)
     thrust = log.array("thrust_cmd")
     limit = np.array([description.thruster(n).thrust_max_n for n in log.meta["thrusters"]])
@@ -117,9 +119,9 @@ def _fly_case(description, rise_s: float | None, hold_s: float, seed: int) -> di
         "flown_s": result.duration_s,
         "rise": ("teleop climb at 0.5 m/s" if rise_s is None else f"smoothstep {rise_s:g} s"),
         "peak_feedforward_m_s2": peak,
-        "saturated_fraction_hover": float(np.mean(status[~after] == 1)) if (~after).any() else None,
-        "saturated_fraction_rise": float(np.mean(status[after] == 1)) if after.any() else None,
-        "saturated_cycles": int(np.sum(status == 1)),
+        "saturated_fraction_hover": float(np.mean(saturated[~after])) if (~after).any() else None,
+        "saturated_fraction_rise": float(np.mean(saturated[after])) if after.any() else None,
+        "saturated_cycles": int(np.sum(saturated)),
         "max_deviation_m": float(deviation.max()) if len(t) else None,
         "max_height_error_m": float(np.abs(error[:, 2]).max()) if len(t) else None,
         "max_horizontal_error_m": float(np.linalg.norm(error[:, :2], axis=1).max())
@@ -133,7 +135,7 @@ def _fly_case(description, rise_s: float | None, hold_s: float, seed: int) -> di
         "cycles_at_thrust_limit": int(np.sum(np.any(thrust >= upper, axis=1))),
         "series": {"t": t.tolist(), "z_error": error[:, 2].tolist(),
                    "xy_error": np.linalg.norm(error[:, :2], axis=1).tolist(),
-                   "tilt": log.array("tilt_true").tolist(), "saturated": (status == 1).tolist(),
+                   "tilt": log.array("tilt_true").tolist(), "saturated": saturated.tolist(),
                    "thrust": thrust.tolist()},
     }
 

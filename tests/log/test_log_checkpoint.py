@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from flexair.sim.log import CHUNKS, FlightLog
+from flexair.log import CHUNKS, FlightLog
 
 
 def _fly(log: FlightLog, rows: int, start: int) -> None:

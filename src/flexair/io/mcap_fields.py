@@ -1,0 +1,163 @@
+"""How each declared log column (``flexair.log.schema``) becomes an MCAP message field and back.
+
+``CHANNELS`` maps each topic to its schema title and fields, derived from the log schema: the
+field kinds are ``scalar``; ``xyz`` / ``wrench`` (objects with fixed keys); ``named`` (an object
+keyed by the names in ``meta[names]``); ``list`` (a flat array). Non-finite numbers are ``null``.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from flexair.log import schema
+from flexair.log.schema import THRUST5, WRENCH, XYZ
+
+
+@dataclass(frozen=True)
+class Field:
+    """One log column as one message field (``kind``: module docstring)."""
+
+    column: str
+    key: str
+    kind: str
+    names: str = ""
+
+    @classmethod
+    def of(cls, column: schema.Column) -> Field:
+        if column.shape == ():
+            return cls(column.name, column.key, "scalar")
+        if column.labels == XYZ:
+            return cls(column.name, column.key, "xyz")
+        if column.labels == WRENCH:
+            return cls(column.name, column.key, "wrench")
+        if column.names_key:
+            return cls(column.name, column.key, "named", column.names_key)
+        return cls(column.name, column.key, "list")
+
+
+CHANNELS: dict[str, tuple[str, tuple[Field, ...]]] = {
+    topic: (title, tuple(Field.of(c) for c in schema.channel_columns(topic)))
+    for topic, title in schema.TOPIC_SCHEMAS.items()
+}
+LAMBDA5 = Field("lambda5", "lambda5", "scalar")  # thrust_cmd's flexible column, on THRUST5
+KNOWN_COLUMNS = schema.DECLARED
+
+
+# -- JSON schemas ------------------------------------------------------------------------------
+NUMBER = {"type": ["number", "null"]}
+TIME = {"type": "object", "properties": {"sec": {"type": "integer"},
+                                         "nsec": {"type": "integer"}}}
+
+
+def _object(keys: Sequence[str]) -> dict:
+    return {"type": "object", "properties": {k: NUMBER for k in keys}}
+
+
+def _field_schema(field: Field) -> dict:
+    if field.kind == "scalar":
+        return NUMBER
+    if field.kind == "xyz":
+        return _object(XYZ)
+    if field.kind == "wrench":
+        return _object(WRENCH)
+    if field.kind == "list":
+        return {"type": "array", "items": NUMBER}
+    return {"type": "object", "additionalProperties": NUMBER}
+
+
+def message_schema(title: str, fields: Iterable[Field], extra: dict | None = None) -> bytes:
+    properties = {"timestamp": TIME, "t": {"type": "number"}}
+    properties.update({f.key: _field_schema(f) for f in fields})
+    properties.update(extra or {})
+    return json.dumps({"title": title, "type": "object", "properties": properties}).encode()
+
+
+POSE_SCHEMA = json.dumps({
+    "title": "foxglove.PoseInFrame",
+    "description": "A timestamped pose for an object or reference frame in 3D space",
+    "type": "object",
+    "properties": {
+        "timestamp": TIME,
+        "frame_id": {"type": "string"},
+        "pose": {"type": "object", "properties": {
+            "position": {"type": "object", "properties": {k: {"type": "number"} for k in XYZ}},
+            "orientation": {"type": "object",
+                            "properties": {k: {"type": "number"} for k in "xyzw"}},
+        }},
+    },
+}).encode()
+
+
+# -- values ------------------------------------------------------------------------------------
+def num(value: float) -> float | None:
+    value = float(value)
+    return value if math.isfinite(value) else None
+
+
+def _names(meta: dict, key: str, n: int, column: str) -> list[str]:
+    names = list(meta.get(key) or [])
+    return names if len(names) == n else [f"{column}[{i}]" for i in range(n)]
+
+
+def encode(field: Field, value: np.ndarray, meta: dict) -> object:
+    if field.kind == "scalar":
+        return num(value)
+    flat = np.asarray(value, dtype=float).reshape(-1)
+    if field.kind == "xyz":
+        return dict(zip(XYZ, map(num, flat), strict=True))
+    if field.kind == "wrench":
+        return dict(zip(WRENCH, map(num, flat), strict=True))
+    if field.kind == "list":
+        return [num(v) for v in flat]
+    names = _names(meta, field.names, len(flat), field.column)
+    return dict(zip(names, map(num, flat), strict=True))
+
+
+def decode(field: Field, value: object) -> tuple[np.ndarray, list[str] | None]:
+    def number(v: object) -> float:
+        return float("nan") if v is None else float(v)  # type: ignore[arg-type]
+
+    if field.kind == "scalar":
+        return np.array(number(value)), None
+    if field.kind in ("xyz", "wrench"):
+        keys = XYZ if field.kind == "xyz" else WRENCH
+        return np.array([number(value.get(k)) for k in keys]), None  # type: ignore[union-attr]
+    if field.kind == "list":
+        return np.array([number(v) for v in value]), None  # type: ignore[union-attr]
+    names = list(value)  # type: ignore[arg-type]
+    return np.array([number(value[n]) for n in names]), names  # type: ignore[index]
+
+
+def topic_fields(topic: str) -> dict[str, Field]:
+    """Message key -> field of a declared channel (``lambda5`` included on THRUST5)."""
+    fields = {f.key: f for f in CHANNELS[topic][1]}
+    if topic == THRUST5:
+        fields[LAMBDA5.key] = LAMBDA5
+    return fields
+
+
+# -- the flexible thruster ---------------------------------------------------------------------
+def flexible_index(meta: dict) -> int | None:
+    """Index of the description's flexible thruster in ``meta["thrusters"]``, or None."""
+    name = meta.get("flexible_thruster") or flexible_from_text(meta.get("description_text"))
+    thrusters = list(meta.get("thrusters") or [])
+    return thrusters.index(name) if name in thrusters else None
+
+
+def flexible_from_text(text: str | None) -> str | None:
+    """The description's ``flexible_thruster`` (a TOML look-up: parsing the whole robot would
+    compute its springs' sections, which takes seconds)."""
+    if not text:
+        return None
+    import tomllib
+
+    try:
+        value = tomllib.loads(text).get("flexible_thruster")
+    except tomllib.TOMLDecodeError:
+        return None
+    return value if isinstance(value, str) else None

@@ -1,0 +1,105 @@
+"""The run loop's log writer: one row per control cycle into preallocated declared columns.
+
+``CycleLog`` reserves every column of ``flexair.log.schema.COLUMNS`` for the whole flight at
+once (the loop knows its cycle count) and writes each cycle's values straight into those arrays:
+no per-row objects, no growing lists. What a column holds, and in which unit, is the schema's.
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict
+
+import numpy as np
+
+from flexair.control import Command, Setpoint, StateEstimate
+from flexair.log import AllocationCode, FlightLog
+from flexair.log.schema import COLUMNS, QPOS
+from flexair.model import RobotModel
+from flexair.sim.plant import Plant
+from flexair.sim.sensors import SensorReading
+from flexair.sim.truth import LoggedTruth
+
+
+def flight_meta(description, scenario, settings, model: RobotModel, plant: Plant) -> dict:
+    """The log's context: robot, scenario, settings, and the labels of the named columns."""
+    built = plant.built
+    return {
+        "robot": description.name,
+        "description_text": description.text,
+        "scenario": scenario.to_dict(),
+        "settings": {"controller": asdict(settings.controller), "seed": settings.seed,
+                     "thrust5_pose_source": settings.thrust5_pose_source},
+        "thrusters": list(model.layout.names),
+        "lambda_columns": model.layout.column_labels(),
+        "rigid_joints": list(built.rigid_joints),
+        "tendon_links": list(built.tendon_links),
+        "control_rate_hz": settings.controller.rate_hz,
+    }
+
+
+def tilt_from_zz(rotation_zz: float) -> float:
+    """Angle between a frame's z axis and the world's from R[2, 2] (clamped: float rounding)."""
+    return float(np.arccos(max(-1.0, min(1.0, float(rotation_zz)))))  # (np.clip: 5x slower)
+
+
+class CycleLog:
+    """Writes the declared columns of one flight into ``log`` (see the module docstring)."""
+
+    def __init__(self, log: FlightLog, plant: Plant, cycles: int, log_qpos: bool) -> None:
+        self.log = log
+        meta = log.meta
+        sizes = {key: len(meta[key]) for key in ("thrusters", "lambda_columns", "rigid_joints",
+                                                 "tendon_links")}
+        sizes["qpos"] = int(plant.model.nq)
+        columns = (*COLUMNS, QPOS) if log_qpos else COLUMNS
+        self._names = [c.name for c in columns]
+        self._plant = plant
+        self._log_qpos = log_qpos
+        self._c = {c.name: log.reserve(c.name, c.row_shape(sizes), cycles) for c in columns}
+        self._idle = (np.zeros(sizes["thrusters"]), np.zeros(sizes["thrusters"]),
+                      np.zeros(sizes["lambda_columns"]), np.zeros(6))
+
+    def write(self, k: int, t: float, setpoint: Setpoint, estimate: StateEstimate,
+              truth: LoggedTruth, command: Command | None, reading: SensorReading,
+              joint_target: np.ndarray, bend_target: np.ndarray) -> None:
+        """Row ``k`` (rows are written in order, one per cycle)."""
+        c = self._c
+        c["t"][k] = t
+        c["psi_roll_true"][k] = truth.psi_roll_rad
+        r5 = reading.thrust5_rotation
+        c["psi_roll_mocap"][k] = np.arctan2(r5[2, 1], r5[2, 2])
+        c["u5_mocap"][k] = reading.u5_base
+        c["u5_true_base"][k] = truth.u5_base
+        c["p5_true_base"][k] = truth.thrust5_position_base_m
+        if command is None:
+            thrust, gimbal, lam, wrench = self._idle
+            status, null, q_updated, divergence = AllocationCode.NOT_FLYING, 0.0, 0, 0
+        else:
+            thrust, gimbal, lam, wrench = (command.thrust_n, command.gimbal_rad,
+                                           command.lambda_full, command.wrench)
+            status = AllocationCode.of(command.status)
+            null, q_updated, divergence = (command.nullspace_norm, command.q_updated,
+                                           command.divergence)
+        c["thrust_cmd"][k] = thrust
+        c["gimbal_cmd"][k] = gimbal
+        c["lambda_full"][k] = lam
+        c["wrench_cmd"][k] = wrench
+        c["alloc_status"][k] = status
+        c["nullspace_norm"][k] = null
+        c["divergence"][k] = divergence
+        c["q_updated"][k] = q_updated
+        c["joints_measured"][k] = reading.joint_angles_rad
+        c["joints_target"][k] = joint_target
+        c["bend_true"][k] = truth.bend_rad  # tendon links' total bend (the shape check)
+        c["bend_target"][k] = bend_target
+        c["setpoint"][k] = setpoint.position_m
+        c["position_est"][k] = estimate.position_m
+        c["position_true"][k] = truth.base_position_m
+        c["cog_true"][k] = truth.com_position_m
+        c["tilt_true"][k] = tilt_from_zz(truth.base_rotation[2, 2])
+        c["rotation_true"][k] = truth.base_rotation.reshape(9)
+        c["loop_error_m"][k] = truth.loop_error_m
+        c["thrust_true"][k] = truth.thrust_n
+        if self._log_qpos:
+            c["qpos"][k] = self._plant.data.qpos
+        self.log.mark_written(self._names, k + 1)
