@@ -6,12 +6,8 @@ import numpy as np
 import pytest
 
 from flexair.experiments.manipulation import MANIPULATION
-from flexair.experiments.manipulation.grasp import (
-    BAG_MASS_KG,
-    BOTTLE_MASS_KG,
-    bag_case,
-    grasp_verdict,
-)
+from flexair.experiments.manipulation.grasp import grasp_verdict
+from flexair.experiments.manipulation.grasp_cases import BAG_MASS_KG, BOTTLE_MASS_KG, bag_case
 
 
 def test_bag_case_places_the_bottle_inside_the_soft_bag():

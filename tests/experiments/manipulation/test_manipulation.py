@@ -10,7 +10,8 @@ from flexair.description import load_robot
 from flexair.errors import FlexairError
 from flexair.experiments.manipulation import MANIPULATION, reproduce_manipulation
 from flexair.experiments.manipulation.flight import with_payload, without_thruster
-from flexair.experiments.manipulation.grasp import GraspCase, box_case, grasp_verdict, run_grasp
+from flexair.experiments.manipulation.grasp import grasp_verdict, run_grasp
+from flexair.experiments.manipulation.grasp_cases import GraspCase, box_case
 from flexair.experiments.manipulation.impact import impact_verdict
 from flexair.experiments.manipulation.painting import painting_verdict
 from flexair.experiments.manipulation.payload import payload_verdict

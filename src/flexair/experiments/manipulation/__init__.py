@@ -20,12 +20,11 @@ from flexair.analysis.verdict import Verdict
 from flexair.errors import FlexairError
 from flexair.experiments.manipulation.grasp import (
     report_grasp,
-    report_grasp_bag,
-    run_grasp_bag,
     run_grasp_box,
     run_grasp_l_shape,
     run_multi_object,
 )
+from flexair.experiments.manipulation.grasp_bag import report_grasp_bag, run_grasp_bag
 from flexair.experiments.manipulation.impact import report_impact, run_impact
 from flexair.experiments.manipulation.painting import report_painting, run_painting
 from flexair.experiments.manipulation.payload import report_payload, run_payload

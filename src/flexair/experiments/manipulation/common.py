@@ -42,7 +42,7 @@ def fmt(value: float | None, digits: int = 3) -> str:
 
 
 SEEDS = (0, 1, 2)  # full runs: every scenario over these seeds (quick: the first only)
-_RANK = {NOT_REPRODUCED: 0, PARTIAL: 1, REPRODUCED: 2}
+RANK = {NOT_REPRODUCED: 0, PARTIAL: 1, REPRODUCED: 2}  # worse verdicts lower
 
 
 def seeds_for(quick: bool) -> tuple[int, ...]:
@@ -56,8 +56,8 @@ def worst_over_seeds(results: list[dict], seeds: tuple[int, ...]) -> dict:
         raise ValueError("at least one seed is needed")
     runs = [{"seed": seed, "verdict": r["verdict"], "reason": r["reason"]}
             for seed, r in zip(seeds, results, strict=True)]
-    worst = min(runs, key=lambda r: _RANK.get(r["verdict"], -1))
-    counts = {v: sum(r["verdict"] == v for r in runs) for v in _RANK}
+    worst = min(runs, key=lambda r: RANK.get(r["verdict"], -1))
+    counts = {v: sum(r["verdict"] == v for r in runs) for v in RANK}
     tally = ", ".join(f"{n} {v}" for v, n in counts.items() if n)
     reason = (f"{len(runs)} seed(s): {tally}; worst (seed {worst['seed']}): {worst['reason']}"
               if len(runs) > 1 else results[0]["reason"])

@@ -15,14 +15,18 @@ Measured: success (every object's bottom above ``LIFT_OK_M`` at the end of the h
 robot still flying), contacts between robot and object (count of contact points and of distinct
 robot geoms, flexible-link geoms among them, spread = largest distance between two contact
 points), contact normal force, and slip = how far the object moves in the robot's base frame
-during the hold. ``grasp-bag`` (the paper's plastic bag with a loose bottle) is approximated by
-a rigid thin-walled open-top box with a free capsule inside it; see ``bag_case``.
+during the hold. The cases (objects, bag, closing angles) are in ``grasp_cases``; the bag's
+placements over seeds in ``grasp_bag``.
+
+Why one module for flight, measurement, verdict and report: they share the per-cycle columns
+``run_grasp`` logs (object positions, contacts, bottoms); the cases and the bag's placement loop
+are the parts that stand alone.
 """
 
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass, replace
+from dataclasses import replace
 from pathlib import Path
 
 import mujoco
@@ -47,20 +51,25 @@ from flexair.experiments.manipulation.flight import (
     with_payload,
     without_thruster,
 )
+from flexair.experiments.manipulation.grasp_cases import (
+    GraspCase,
+    box_case,
+    extra_geoms_hook,
+    l_case,
+    multi_case,
+)
 from flexair.log import AllocationCode
 from flexair.report import Report
 from flexair.report.figures import new_figure
-from flexair.sim.flexbag import BAG_PHYSICS, PREFIX, FlexBag, bag_vertices
+from flexair.sim.flexbag import BAG_PHYSICS, PREFIX, bag_vertices
 from flexair.sim.physics import PhysicsOptions
 from flexair.sim.plant import PlantOptions
-from flexair.sim.world import WORLD_CONTACT, WorldObject
 
 LIFT_OK_M = 0.2  # object bottom above the ground at the end of the hold
 SLIP_OK_M = 0.05
 HOVER_RISE_M = 0.04
 TAKEOFF_S = (0.5, 2.0)
 CLOSE_AT_S = 3.0
-CLOSE_TO_RAD = 1.5  # commanded q1 = q3 (the paper's morphing angle)
 LIFT_M = 0.5
 LIFT_DURATION_S = 3.0
 MASS_KNOWN_BEFORE_LIFT_S = 1.0  # the object's mass enters the model this long before the lift
@@ -78,139 +87,6 @@ MASS_KNOWN_BEFORE_LIFT_S = 1.0  # the object's mass enters the model this long b
 # a frictional-to-normal impedance ratio > 1 (elliptic cones) makes friction stiff. Grasps fly
 # with it (CHOSEN: 10); the other scenarios keep the default.
 GRASP_PHYSICS = PhysicsOptions(impratio=10.0)
-
-
-@dataclass(frozen=True)
-class GraspCase:
-    name: str
-    title: str
-    objects: tuple[WorldObject, ...]
-    paper_outcome: str
-    close_s: float = 6.0  # from CLOSE_AT_S to the lift
-    # the joints the grasp closes and how far at most (the grip force stops them before)
-    close_joints: tuple[tuple[str, float], ...] = (("q1", CLOSE_TO_RAD), ("q3", CLOSE_TO_RAD))
-    # extra box geoms rigidly attached to an object's body, to build compound shapes (an L):
-    # (object name, half sizes, offset from the object's centre, mass kg)
-    extra_boxes: tuple[tuple[str, tuple[float, float, float], tuple[float, float, float],
-                             float], ...] = ()
-    # a soft bag (flex film) holding the objects: they must still be inside it at the end of
-    # the hold (inside its vertices' bounding box)
-    soft_bag: FlexBag | None = None
-    # a static block the objects rest on (None: the ground); lifting is measured from its top
-    support: WorldObject | None = None
-
-    @property
-    def rest_height_m(self) -> float:
-        """Height of the surface the objects rest on before the grasp (0: the ground)."""
-        if self.support is None:
-            return 0.0
-        return float(self.support.position_m[2] + self.support.size_m[2])
-
-
-def box_case(mass_kg: float = 0.3) -> GraspCase:
-    """A 0.88 x 0.35 x 0.30 m, 0.3 kg carton inside the O (ground frame = base frame at rest).
-
-    Sized to the loop: closing q1 = q3 from 1.0 to 1.5 rad moves the rigid side about 0.13 m
-    inward while the flexible side gives about 0.09 m outward (q2's servo is back-driven, see
-    the report), so the box spans the O with 1 cm (flexible side) and 4.5 cm (rigid side) gaps.
-    """
-    box = WorldObject("box", "box", (0.44, 0.175, 0.15), (0.14, 0.425, 0.15), mass_kg=mass_kg,
-                      rgba=(0.8, 0.6, 0.3, 1.0))
-    return GraspCase("grasp-box", "Grasping a rectangular box", (box,),
-                     "a rectangular box was grasped and held (Fig. hold_various_objects (d))")
-
-
-def multi_case() -> GraspCase:
-    """Three boxes of different sizes, 388 g in total, in a row across the O (2 mm apart)."""
-    boxes = (
-        WorldObject("box_a", "box", (0.14, 0.12, 0.13), (-0.16, 0.43, 0.13), mass_kg=0.13,
-                    rgba=(0.8, 0.5, 0.3, 1.0)),
-        WorldObject("box_b", "box", (0.139, 0.16, 0.15), (0.121, 0.42, 0.15), mass_kg=0.15,
-                    rgba=(0.5, 0.7, 0.3, 1.0)),
-        WorldObject("box_c", "box", (0.159, 0.10, 0.14), (0.421, 0.41, 0.14), mass_kg=0.108,
-                    rgba=(0.3, 0.5, 0.8, 1.0)),
-    )
-    # q1 = q3 commanded to 2.0 rad: the joints stall against the boxes (at 1.5 rad, the grasp
-    # case's command, the row of boxes is touched but not squeezed enough to lift)
-    return GraspCase("multi-object", "Multi-object grasping (three boxes, 388 g)", boxes,
-                     "three boxes of different sizes (388 g) grasped together and lifted",
-                     close_joints=(("q1", 2.0), ("q3", 2.0)))
-
-
-def l_case() -> GraspCase:
-    """An L of two boxes (one rigid body, 0.35 kg): a bar across the O and a leg off its end."""
-    bar = WorldObject("lshape", "box", (0.44, 0.10, 0.15), (0.14, 0.35, 0.15), mass_kg=0.25,
-                      rgba=(0.6, 0.4, 0.7, 1.0))
-    leg = ("lshape", (0.10, 0.09, 0.15), (0.20, 0.19, 0.0), 0.10)
-    return GraspCase("grasp-l-shape", "Grasping an L-shaped object", (bar,),
-                     "L-shaped objects were grasped and held (Fig. hold_various_objects (b)(c))",
-                     close_joints=(("q1", 2.0), ("q3", 2.0)),  # stalls against the L at ~1.66
-                     extra_boxes=(leg,))
-
-
-BAG_MASS_KG = 0.05
-BOTTLE_MASS_KG = 0.5
-BAG_SIZE_M = (0.70, 0.22, 0.12)  # the closed bag's edge lengths (collapsed: about the O's size)
-# The bag lies on a block: a film bag collapses to its bottle's height (0.09 m), below the
-# link plane (0.10-0.14 m above the ground with the robot on its legs, 0.04 m more in the
-# grasp's hover), so on the ground the loop passes over it (seen: a 0.3 N grip at q1 = q3 =
-# 1.87 rad). CHOSEN: a 0.10 m block of the bag's footprint under it (inside the O; the links
-# pass 3-4 cm over its top in the grasp's hover and close on the bag). A narrower block let
-# the film drape over its edges and the bottle roll off. The lift is measured from its top.
-SUPPORT_HEIGHT_M = 0.10
-BAG_CENTRE_M = (0.14, 0.425, SUPPORT_HEIGHT_M + 0.07)
-BAG_COUNT = (8, 3, 3)  # film vertices along each edge
-BOTTLE_RADIUS_M = 0.04
-BOTTLE_HALF_LENGTH_M = 0.09  # cylindrical part; 0.26 m long in all
-
-
-def bag_case(seed: int = 0, close_rad: float = 2.0) -> GraspCase:
-    """A 0.05 kg plastic bag closed around a loose 0.5 kg bottle lying at a random place in it.
-
-    The bag is a soft film (``flexair.sim.flexbag``: a closed 0.70 x 0.22 x 0.12 m box of flex
-    triangles with inextensible edges and no bending stiffness) that settles, drapes over the
-    bottle and crumples when the loop closes on it. The bottle is a free capsule (0.08 m across,
-    0.26 m long) at a seeded random position and yaw inside it, held only by contact with the
-    film, so it can roll and slide inside the bag; its slip in the robot's base frame is
-    measured like the bag's (the bag's position: its vertices' centroid). q1 = q3 close toward
-    ``close_rad`` until the grip force.
-    """
-    rng = np.random.default_rng(seed)
-    sx, sy, sz = BAG_SIZE_M
-    cx, cy, cz = BAG_CENTRE_M
-    bag = FlexBag("bag", BAG_SIZE_M, BAG_CENTRE_M, mass_kg=BAG_MASS_KG, count=BAG_COUNT)
-    yaw = float(rng.uniform(-0.6, 0.6))
-    reach = (BOTTLE_HALF_LENGTH_M + BOTTLE_RADIUS_M) * abs(np.cos(yaw)) + BOTTLE_RADIUS_M
-    x = cx + float(rng.uniform(-1.0, 1.0)) * max(sx / 2 - reach - 0.02, 0.0)
-    span_y = (BOTTLE_HALF_LENGTH_M + BOTTLE_RADIUS_M) * abs(np.sin(yaw)) + BOTTLE_RADIUS_M
-    y = cy + float(rng.uniform(-1.0, 1.0)) * max(sy / 2 - span_y - 0.02, 0.0)
-    bottle = WorldObject("bottle", "capsule", (BOTTLE_RADIUS_M, BOTTLE_HALF_LENGTH_M),
-                         (float(x), float(y), cz - sz / 2 + bag.radius_m + BOTTLE_RADIUS_M
-                          + 0.01),
-                         rpy_rad=(0.0, float(np.pi / 2), yaw), mass_kg=BOTTLE_MASS_KG,
-                         friction=0.5, rgba=(0.3, 0.6, 0.9, 1.0))
-    block = WorldObject("bag_support", "box", (sx / 2, sy / 2, SUPPORT_HEIGHT_M / 2),
-                        (cx, cy, SUPPORT_HEIGHT_M / 2), rgba=(0.5, 0.5, 0.5, 1.0))
-    return GraspCase("grasp-bag", "Grasping a bag holding a loose bottle", (bottle,),
-                     "a plastic bag containing a randomly placed plastic bottle was grasped "
-                     "(Fig. hold_various_objects (a))", soft_bag=bag, support=block,
-                     close_joints=(("q1", close_rad), ("q3", close_rad)))
-
-
-def _extra_geoms_hook(case: GraspCase):
-    """A spec hook adding the case's extra boxes to their objects' bodies (or None)."""
-    if not case.extra_boxes:
-        return None
-    colours = {o.name: list(o.rgba) for o in case.objects}
-
-    def hook(spec) -> None:
-        for k, (name, half, offset, mass) in enumerate(case.extra_boxes):
-            spec.body(name).add_geom(name=f"{name}_geom{k + 2}", type=mujoco.mjtGeom.mjGEOM_BOX,
-                                     size=list(half), pos=list(offset), mass=float(mass),
-                                     friction=[0.8, 0.005, 0.0001], rgba=colours[name],
-                                     **WORLD_CONTACT)
-
-    return hook
 
 
 def _object_of(contact_name: str) -> str:
@@ -307,9 +183,9 @@ def run_grasp(case: GraspCase, out_dir: str | Path, quick: bool = False, seed: i
                 "n_flex_contact_geoms": sum(g.startswith(("flex", "thrust5")) for g in geoms),
                 "contact_spread_m": spread, "contact_force_n": force}
 
-    options = (PlantOptions(spec_hook=bag.spec_hook(_extra_geoms_hook(case)),
+    options = (PlantOptions(spec_hook=bag.spec_hook(extra_geoms_hook(case)),
                             physics=replace(BAG_PHYSICS, impratio=GRASP_PHYSICS.impratio))
-               if bag else PlantOptions(spec_hook=_extra_geoms_hook(case), physics=GRASP_PHYSICS))
+               if bag else PlantOptions(spec_hook=extra_geoms_hook(case), physics=GRASP_PHYSICS))
     result = fly(full, plan, ControllerSettings.from_description(model), seed=seed, hook=hook,
                  plant_options=options, model_after=model)
     log = result.log
@@ -445,71 +321,6 @@ def run_multi_object(out_dir: str | Path, quick: bool = False) -> dict:
 
 def run_grasp_l_shape(out_dir: str | Path, quick: bool = False) -> dict:
     return run_over_seeds(l_case(), out_dir, quick)
-
-
-_RANK = {NOT_REPRODUCED: 0, PARTIAL: 1, REPRODUCED: 2}
-
-
-def run_grasp_bag(out_dir: str | Path, quick: bool = False,
-                  seeds: Sequence[int] | None = None) -> dict:
-    """The bag with a loose bottle, for several random bottle placements (seed = placement and
-    sensor noise; the scenarios' seeds).
-
-    The first placement's flight is the result's measurements and figure; the verdict is the
-    worst over all placements (the paper's bottle was placed at random, so one lucky placement
-    is not enough). Quick: the first placement only.
-    """
-    seeds = tuple(seeds) if seeds is not None else seeds_for(quick)
-    if not seeds:
-        raise ValueError("at least one bottle placement (seed) is needed")
-    runs = []
-    for seed in seeds:
-        case = bag_case(seed)
-        result = run_grasp(case, out_dir, quick, seed=seed)
-        m = result["measurements"]
-        bottle = case.objects[0]
-        runs.append({"seed": seed, "bottle_xy_m": [float(v) for v in bottle.position_m[:2]],
-                     "bottle_yaw_rad": float(bottle.rpy_rad[2]), "verdict": result["verdict"],
-                     "reason": result["reason"], "lifted_and_held": m["lifted_and_held"],
-                     "slip_bag_m": m["slip_by_object_m"][0] if m["slip_by_object_m"] else None,
-                     "slip_bottle_m": m["slip_by_object_m"][1] if m["slip_by_object_m"] else None,
-                     "bottle_motion_in_bag_m": m["motion_in_container_hold_m"],
-                     "bottle_inside_bag_end": m["inside_container_end"],
-                     "contacts_hold_median": m["contacts_hold_median"],
-                     "max_tilt_rad": m["max_tilt_rad"]})
-        if len(runs) == 1:
-            first = result
-    worst = min(runs, key=lambda r: _RANK[r["verdict"]])
-    counts = {v: sum(r["verdict"] == v for r in runs) for v in _RANK}
-    tally = ", ".join(f"{n} {v}" for v, n in counts.items() if n)
-    reason = (f"{len(runs)} bottle placement(s): {tally}; worst (seed {worst['seed']}): "
-              f"{worst['reason']}")
-    approximation = ("the bag is a closed film of flex triangles (0.05 kg, inextensible edges, "
-                     "no bending stiffness) that drapes and crumples; the bottle is a loose free "
-                     "capsule (0.5 kg) inside it")
-    return {**first, "verdict": worst["verdict"], "reason": reason,
-            "simulation_outcome": reason, "placements": runs, "approximation": approximation,
-            "criterion": first["criterion"] + "; for every bottle placement flown (verdict = "
-                                              "the worst)"}
-
-
-def report_grasp_bag(report: Report, result: dict) -> None:
-    report_grasp(report, result)
-    report.paragraph(f"Approximation: {result['approximation']}. The table and figure above are "
-                     f"the first placement's flight.")
-    keys = ("seed", "bottle_xy_m", "bottle_yaw_rad", "verdict", "slip_bag_m", "slip_bottle_m",
-            "bottle_motion_in_bag_m", "bottle_inside_bag_end", "max_tilt_rad")
-
-    def cell(v):
-        if v is None:
-            return "-"
-        if isinstance(v, list):
-            return ", ".join(f"{x:.3g}" for x in v)
-        return f"{v:.3g}" if isinstance(v, float) else v
-
-    report.table([k.replace("_", " ") for k in keys],
-                 [[cell(r[k]) for k in keys] for r in result["placements"]],
-                 caption="Grasping the bag: every bottle placement flown")
 
 
 def report_grasp(report: Report, result: dict) -> None:

@@ -25,7 +25,8 @@ from flexair.experiments.manipulation.common import (
     status_cell,
     worst_over_seeds,
 )
-from flexair.experiments.manipulation.grasp import box_case, run_grasp
+from flexair.experiments.manipulation.grasp import run_grasp
+from flexair.experiments.manipulation.grasp_cases import box_case
 from flexair.report import Report
 from flexair.report.figures import BASELINE_COLOR, PROPOSED_COLOR, new_figure
 
