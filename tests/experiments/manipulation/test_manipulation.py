@@ -122,3 +122,13 @@ def test_other_verdicts_can_fail():
     assert painting_verdict({**paint, "max_deformation_m": 0.01})[0] == "partial"
     assert painting_verdict({**paint, "contact_fraction_press": 0.2})[0] == "not-reproduced"
     assert painting_verdict({**paint, "robot_status": "failed"})[0] == "not-reproduced"
+
+
+def test_grip_closes_until_stall_by_default_or_until_a_force():
+    from flexair.experiments.manipulation.flight import Grip
+
+    stall = Grip(3.0, (("q1", 1.5), ("q3", 1.5)))
+    assert stall.force_n is None  # the servos' torque limit stops the joints
+    assert Grip(3.0, (("q1", 1.5),), force_n=10.0).force_n == 10.0
+    with pytest.raises(ValueError):
+        Grip(3.0, (("q1", 1.5),), force_n=0.0)
