@@ -31,7 +31,10 @@ from flexair.report import Report
 from flexair.report.figures import BASELINE_COLOR, PROPOSED_COLOR, new_figure
 
 PAPER_KG = 0.683
-FULL_MASSES = (0.3, 0.683, 0.9, 1.2)
+# Full runs go up to the robot without thrust5's vertical thrust margin at hover (model:
+# fz+ 24.6 N ~ 2.5 kg), so each arm's heaviest payload is found below the grid's top rather
+# than both arms capped by it (up to 1.2 kg both arms held every mass).
+FULL_MASSES = (0.3, 0.683, 0.9, 1.2, 1.8, 2.5)
 QUICK_MASSES = (0.683,)
 
 
