@@ -14,6 +14,11 @@ Times are of ``Controller.step`` alone, p99 beside every median, twice: wall tim
 calling thread's CPU time (``time.thread_time``), which leaves out the time the operating system
 gives other processes: on a shared machine the wall p99 mostly times those preemptions, the CPU
 p99 the work on the control cycle's path.
+
+Beside them, the machine's floor: a fixed workload (the same numpy operations every cycle, sized
+to the real-time arm's median) timed the same way in the same run. Its p99 over median is what
+this machine does to identical work (caches and cores shared with other processes); a control
+step's ratio can only be judged against it.
 """
 
 from __future__ import annotations
@@ -82,12 +87,40 @@ def _time_arm(description, q_rate: float | None, schedule: str, slack: bool, cyc
     return entry
 
 
+FLOOR = "fixed workload (machine's floor)"
+
+
+def _fixed_work(rounds: int, a: np.ndarray, b: np.ndarray) -> None:
+    for _ in range(rounds):
+        a = a * 0.5 + b
+
+
+def _time_floor(cycles: int, target_us: float) -> dict:
+    """The same small numpy operations every cycle, about ``target_us`` of CPU each."""
+    a, b = np.ones(6), np.full(6, 0.25)
+    start = time.thread_time()
+    _fixed_work(2000, a, b)
+    per_round_us = max((time.thread_time() - start) / 2000 * 1e6, 1e-3)
+    rounds = max(1, int(round(target_us / per_round_us)))
+    times, cpu = np.empty(cycles), np.empty(cycles)
+    for k in range(cycles):
+        start, start_cpu = time.perf_counter(), time.thread_time()
+        _fixed_work(rounds, a, b)
+        cpu[k] = time.thread_time() - start_cpu
+        times[k] = time.perf_counter() - start
+    micros, cpu_micros = times[WARMUP_CYCLES:] * 1e6, cpu[WARMUP_CYCLES:] * 1e6
+    return {"median_us": float(np.median(micros)), "p99_us": float(np.percentile(micros, 99)),
+            "cpu_median_us": float(np.median(cpu_micros)),
+            "cpu_p99_us": float(np.percentile(cpu_micros, 99)), "cycles": cycles}
+
+
 def run_controller_benchmark(robot: str = "loop-link", cycles: int = 4000, seed: int = 0
                              ) -> dict:
     description = load_robot(robot)
     results = {}
     for label, q_rate, schedule, slack in ARMS:
         results[label] = _time_arm(description, q_rate, schedule, slack, cycles, seed)
+    results[FLOOR] = _time_floor(cycles, results[ARMS[0][0]]["cpu_median_us"])
     base = results[BASELINE]["median_us"]
     for entry in results.values():
         entry["speedup_vs_baseline"] = base / entry["median_us"]

@@ -15,7 +15,7 @@ from functools import cached_property
 import numpy as np
 
 from flexair.description import Description
-from flexair.model.thrust_conversion import from_thruster_commands, thruster_commands_unchecked
+from flexair.model.thrust_conversion import from_thruster_commands, totals_and_angles
 
 WRENCH_ROWS = ("fx", "fy", "fz", "tx", "ty", "tz")
 
@@ -144,9 +144,9 @@ def thrust_commands(layout: ThrustLayout, lambda_full: np.ndarray
     leaves this function (it becomes the lower bound).
     """
     finite = np.where(np.isfinite(lambda_full), lambda_full, 0.0)
-    commands = thruster_commands_unchecked(finite, layout.n_vectoring, layout.total_max_n)
-    total = np.minimum(np.maximum(commands.lambda_total, layout.total_min_n), layout.total_max_n)
-    return total, commands.phi
+    total, phi = totals_and_angles(finite, layout.n_vectoring)
+    # one clip (min <= max): what clipping to thrust_max and then to [min, max] would give
+    return np.minimum(np.maximum(total, layout.total_min_n), layout.total_max_n), phi
 
 
 def virtual_thrusts(layout: ThrustLayout, total: np.ndarray, phi: np.ndarray) -> np.ndarray:

@@ -84,21 +84,24 @@ def to_thruster_commands(
     return thruster_commands_unchecked(values, int(flags.sum()), limit)
 
 
-def thruster_commands_unchecked(values: np.ndarray, vectoring_count: int,
-                                limit: np.ndarray | None) -> ThrusterCommands:
-    """The arithmetic of ``to_thruster_commands`` for inputs already checked (the control loop
-    calls it every cycle with a layout validated once)."""
+def totals_and_angles(values: np.ndarray, vectoring_count: int
+                      ) -> tuple[np.ndarray, np.ndarray]:
+    """Per thruster the total thrust (unclipped) and the angle phi, from a checked
+    ``lambda_full`` whose first ``2 vectoring_count`` entries are the (z, y) pairs."""
     if vectoring_count == 0:  # fixed thrusters only (every cycle of such a robot): no pairs
-        total = values.copy()
-        phi = np.zeros(total.size)
-        if limit is None:
-            return ThrusterCommands(total, phi, np.zeros(total.size, dtype=bool))
-        clipped = total > limit
-        return ThrusterCommands(np.where(clipped, limit, total), phi, clipped)
+        return values.copy(), np.zeros(values.size)
     pairs = values[: 2 * vectoring_count].reshape(vectoring_count, 2)
     fixed = values[2 * vectoring_count :]
     total = np.concatenate([np.hypot(pairs[:, 0], pairs[:, 1]), fixed])
     phi = np.concatenate([np.arctan2(pairs[:, 1], pairs[:, 0]), np.zeros(fixed.size)])
+    return total, phi
+
+
+def thruster_commands_unchecked(values: np.ndarray, vectoring_count: int,
+                                limit: np.ndarray | None) -> ThrusterCommands:
+    """The arithmetic of ``to_thruster_commands`` for inputs already checked (the control loop
+    calls it every cycle with a layout validated once)."""
+    total, phi = totals_and_angles(values, vectoring_count)
     if limit is None:
         return ThrusterCommands(total, phi, np.zeros(total.size, dtype=bool))
     clipped = total > limit

@@ -183,6 +183,12 @@ class SensorSuite:
         self.imu: deque = deque(maxlen=self.imu_delay // self.imu_every + 2)
         self.mocap: deque = deque(maxlen=self.mocap_delay // self.mocap_every + 2)
         self._mocap_cache: tuple[int, tuple] = (-1, ())
+        # per read: the IMU's noise scale per channel (gyro x3, accel x3), the encoders' step,
+        # and the read-only stand-ins of a sample not yet delivered
+        self._imu_scale = np.array([options.gyro_noise_rad_s] * 3 + [options.accel_noise_m_s2] * 3)
+        self._quantum = 2.0 * np.pi / options.encoder_counts_per_rev
+        self._nan3 = _read_only(np.full(3, np.nan))
+        self._nan33 = _read_only(np.full((3, 3), np.nan))
 
     def next_record_step(self, step: int) -> int:
         """The first step after ``step`` at which ``record`` must be called."""
@@ -207,8 +213,8 @@ class SensorSuite:
 
     def _noisy_imu(self, sample_step: int, raw: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         noise, _ = self._imu_noise.draw(sample_step, 6)
-        return (raw[:3] + self.o.gyro_noise_rad_s * noise[:3],
-                raw[3:] + self.o.accel_noise_m_s2 * noise[3:])
+        noisy = raw + self._imu_scale * noise  # elementwise: the same numbers channel by channel
+        return noisy[:3], noisy[3:]
 
     def _noisy_mocap(self, sample_step: int, poses: tuple[np.ndarray, ...]):
         o = self.o
@@ -225,7 +231,7 @@ class SensorSuite:
 
     def read(self, step: int, imu_now: np.ndarray, joints: np.ndarray,
              gimbals: np.ndarray) -> SensorReading:
-        nan3 = np.full(3, np.nan)
+        nan3 = self._nan3
         if self.imu_recorded:
             item = self._latest(self.imu, step, self.imu_delay)
         else:
@@ -237,9 +243,8 @@ class SensorSuite:
             gyro, accel = self._noisy_imu(item[0], item[1])
         mocap = self._latest(self.mocap, step, self.mocap_delay)
         if mocap is None:
-            nan33 = np.full((3, 3), np.nan)
-            mt, pb, rb, p5, r5 = np.nan, nan3, nan33, nan3, nan33
-            p5_base, u5_base = rb.T @ (p5 - pb), rb.T @ r5[:, 2]
+            mt, pb, rb, p5, r5 = np.nan, nan3, self._nan33, nan3, self._nan33
+            p5_base, u5_base = nan3, nan3
         else:
             mt = mocap[0] * self.dt
             if self._mocap_cache[0] != mocap[0]:  # a new sample: noise and base frame once
@@ -247,7 +252,7 @@ class SensorSuite:
                 self._mocap_cache = (mocap[0], (pb, rb, p5, r5, rb.T @ (p5 - pb),
                                                 rb.T @ r5[:, 2]))
             pb, rb, p5, r5, p5_base, u5_base = self._mocap_cache[1]
-        quantum = 2.0 * np.pi / self.o.encoder_counts_per_rev
+        quantum = self._quantum
         return SensorReading(
             t_s=step * self.dt,
             imu_time_s=imu_t,
@@ -261,5 +266,10 @@ class SensorSuite:
             thrust5_position_base_m=p5_base,
             u5_base=u5_base,
             joint_angles_rad=np.round(joints / quantum) * quantum,
-            gimbal_angles_rad=np.round(gimbals / quantum) * quantum,
+            gimbal_angles_rad=np.round(gimbals / quantum) * quantum if len(gimbals) else gimbals,
         )
+
+
+def _read_only(array: np.ndarray) -> np.ndarray:
+    array.setflags(write=False)
+    return array
