@@ -19,6 +19,7 @@ from flexair.description import ControlSettings
 from flexair.model.small_vectors import norm
 
 GRAVITY = np.array([0.0, 0.0, 9.80665])
+_GRAVITY = tuple(GRAVITY.tolist())
 POSITION_INTEGRATION_BAND_M = 0.15  # the position integral runs only this close to the setpoint
 
 
@@ -27,6 +28,10 @@ def cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     a0, a1, a2 = a.tolist()  # Python floats: the same IEEE products, without numpy scalars
     b0, b1, b2 = b.tolist()
     return np.array([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0])
+
+
+def _floats(vector) -> list[float]:
+    return np.asarray(vector, dtype=float).tolist()
 
 
 def attitude_error(rotation: np.ndarray, desired: np.ndarray) -> np.ndarray:
@@ -80,22 +85,29 @@ class PoseController:
         dt_s: float,
         hold_integral: bool = False,
     ) -> np.ndarray:
-        """The desired wrench [f; tau] in the CoG frame."""
+        """The desired wrench [f; tau] in the CoG frame.
+
+        Elementwise steps run on Python floats (the same IEEE operations in the same order as
+        numpy's, so the same numbers, without numpy's per-call cost on 3-vectors); products of
+        matrices stay numpy's."""
         R = estimate.rotation
         omega = estimate.angular_velocity_rad_s
-        cog_world = estimate.position_m + R @ mass.cog_base_m
-        cog_velocity = estimate.velocity_m_s + R @ cross(omega, mass.cog_base_m)
-        error = setpoint.position_m - cog_world
-        error_rate = setpoint.velocity_m_s - cog_velocity
-        acceleration = setpoint.acceleration_m_s2.copy()
+        cog_world = (estimate.position_m + R @ mass.cog_base_m).tolist()
+        cog_velocity = (estimate.velocity_m_s + R @ cross(omega, mass.cog_base_m)).tolist()
+        error = [s - c for s, c in zip(_floats(setpoint.position_m), cog_world, strict=True)]
+        error_rate = [s - c for s, c in zip(_floats(setpoint.velocity_m_s), cog_velocity,
+                                            strict=True)]
         # Anti-windup: integrate the position error only near the setpoint, so a takeoff ramp the
         # robot lags behind (or time spent on the ground) does not wind the integral up.
-        far = bool((np.abs(error) > POSITION_INTEGRATION_BAND_M).any())
-        acceleration[:2] += self.position_xy.update(error[:2], error_rate[:2], dt_s,
-                                                    hold_integral or far)
-        acceleration[2:] += self.position_z.update(error[2:], error_rate[2:], dt_s,
-                                                   hold_integral or far)
-        force_world = mass.mass_kg * (acceleration + GRAVITY)
+        hold_position = hold_integral or any(abs(e) > POSITION_INTEGRATION_BAND_M
+                                             for e in error)
+        correction = (self.position_xy.update_floats(error[:2], error_rate[:2], dt_s,
+                                                     hold_position)
+                      + self.position_z.update_floats(error[2:], error_rate[2:], dt_s,
+                                                      hold_position))
+        mass_kg = mass.mass_kg
+        force_world = np.array([mass_kg * ((a + c) + g) for a, c, g in zip(
+            _floats(setpoint.acceleration_m_s2), correction, _GRAVITY, strict=True)])
 
         if self.fully_actuated:
             if self._level_yaw != setpoint.yaw_rad:  # level attitude: rebuilt only on a new yaw
@@ -114,12 +126,11 @@ class PoseController:
             desired = desired_rotation(direction, setpoint.yaw_rad)
             force = np.array([0.0, 0.0, max(force_world @ R[:, 2], 0.0)])
 
-        e_R = attitude_error(R, desired)
-        angular_acceleration = np.zeros(3)
-        angular_acceleration[:2] = -self.attitude_rp.update(e_R[:2], omega[:2], dt_s, hold_integral)
-        angular_acceleration[2:] = -self.attitude_yaw.update(
-            e_R[2:], omega[2:], dt_s, hold_integral
-        )
+        e_R = attitude_error(R, desired).tolist()
+        rates = omega.tolist()
+        angular_acceleration = np.array([-v for v in (
+            self.attitude_rp.update_floats(e_R[:2], rates[:2], dt_s, hold_integral)
+            + self.attitude_yaw.update_floats(e_R[2:], rates[2:], dt_s, hold_integral))])
         inertia = mass.inertia_kg_m2
         torque = inertia @ angular_acceleration + cross(omega, inertia @ omega)
         return np.concatenate([force, torque])
