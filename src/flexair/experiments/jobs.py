@@ -97,8 +97,8 @@ class JobStore:
 
 
 def fly(jobs: Sequence[Job], out_dir: Path, *, backend: str = "local",
-        workers: int | None = None, address: str | None = None, progress: bool = True
-        ) -> tuple[dict[str, Row], dict[str, int]]:
+        workers: int | None = None, address: str | None = None, progress: bool = True,
+        desc: str = "flexair reproduce") -> tuple[dict[str, Row], dict[str, int]]:
     """Every job's row (by key): from the store when it is there, else flown now.
 
     Returns the rows and counts: jobs in all, skipped (already in the store), ran, errors.
@@ -108,14 +108,15 @@ def fly(jobs: Sequence[Job], out_dir: Path, *, backend: str = "local",
         raise FlexairError("two jobs of this run have the same key")  # a bug in an experiment
     store = JobStore(out_dir / STORE_NAME)
     rows = store.done()
-    todo = [replace(job, out_dir=str(out_dir)) for job in jobs if job.key not in rows]
+    # an absolute folder: a Ray worker's working directory is not this process's
+    todo = [replace(job, out_dir=str(out_dir.resolve())) for job in jobs if job.key not in rows]
     counts = {"jobs": len(jobs), "skipped": len(jobs) - len(todo), "ran": 0, "errors": 0}
     if todo:
         if backend == "local":  # no more processes than jobs
             workers = min(workers or os.cpu_count() or 1, len(todo))
         engine: Backend = make_backend(backend, workers=workers, address=address,
                                        function=run_job, failed=error_row)
-        bar = tqdm(total=len(jobs), initial=counts["skipped"], desc="flexair reproduce",
+        bar = tqdm(total=len(jobs), initial=counts["skipped"], desc=desc,
                    unit="job", disable=not progress, dynamic_ncols=True)
         try:
             with store:

@@ -86,9 +86,15 @@ class Experiment(ABC):
     def jobs(self, plan: Plan) -> list[Job]:
         """Every job this experiment needs under ``plan``."""
 
+    def follow_up_jobs(self, rows: list[Row], plan: Plan) -> list[Job]:
+        """Jobs that need the first jobs' rows (e.g. an animation of flights); none by default.
+        They fly after every experiment's ``jobs``, on the same backend and store."""
+        return []
+
     @abstractmethod
     def summarise(self, rows: list[Row], plan: Plan) -> Result:
-        """The typed result from this experiment's rows (error rows included)."""
+        """The typed result from this experiment's rows (error rows included; the follow-up
+        jobs' rows after the others)."""
 
     @abstractmethod
     def report_section(self, report: Report, result: Result, plan: Plan) -> None:

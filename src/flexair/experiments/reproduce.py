@@ -70,6 +70,15 @@ def reproduce(
     jobs = {e.name: e.jobs(plan) for e in experiments}
     rows, counts = fly([job for mine in jobs.values() for job in mine], plan.out_dir,
                        backend=backend, workers=workers, address=address, progress=progress)
+    # then the jobs that need those rows (the animations of the flights)
+    follow = {e.name: e.follow_up_jobs([rows[job.key] for job in jobs[e.name]], plan)
+              for e in experiments}
+    more, more_counts = fly([job for mine in follow.values() for job in mine], plan.out_dir,
+                            backend=backend, workers=workers, address=address,
+                            progress=progress, desc="follow-up jobs")
+    rows |= more
+    counts = {key: counts[key] + more_counts[key] for key in counts}
+    jobs = {name: [*jobs[name], *follow[name]] for name in jobs}
     results = {e.name: e.summarise([rows[job.key] for job in jobs[e.name]], plan)
                for e in tqdm(experiments, desc="summaries", unit="experiment",
                              disable=not progress)}

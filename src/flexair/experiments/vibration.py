@@ -20,13 +20,35 @@ from flexair.analysis.verdict import Verdict
 from flexair.errors import FlexairError
 from flexair.experiments.definitions import Arm
 from flexair.experiments.definitions import Experiment as Definition
-from flexair.experiments.protocol import Experiment, Job, Plan, Row
+from flexair.experiments.protocol import JOB_FIELDS, Experiment, Job, Plan, Row
 from flexair.experiments.vibration_result import VibrationSummary
 from flexair.report import Report
 
 DEFAULT_SEEDS = 5
 QUICK_SEEDS = 1
 QUICK_SCAN = (1.0, 0.5)  # --quick: the design's stiffness and one more compliant point
+
+
+def render_animation(out_dir: str, robot: str, flights: tuple[tuple[str, str], ...],
+                     t: tuple[float, ...], lambda5: tuple[float, ...],
+                     analysis_window_s: tuple[float, float], gif: str) -> Row:
+    """Both arms of the first seed side by side (a job), at the flight's own pace, over the few
+    seconds around the baseline's largest lambda5 oscillation (``flexair.viz.vibration``)."""
+    from flexair.description import load_robot
+    from flexair.viz.vibration import largest_oscillation_window, render_vibration
+
+    out = Path(out_dir)
+    try:
+        window = largest_oscillation_window(np.array(t), np.array(lambda5), analysis_window_s)
+        animation = render_vibration(load_robot(robot),
+                                     [(arm, out / qpos) for arm, qpos in flights], window,
+                                     out / gif, title="")
+    except (FlexairError, OSError, ValueError) as error:
+        return {"error": str(error)}
+    return {"gif": str(animation.path.relative_to(out)), "still": str(animation.still),
+            "window_s": list(animation.window_s), "fps": animation.fps,
+            "frames": animation.frames, "size_px": list(animation.size_px),
+            "renderer": animation.renderer, "arms": [arm for arm, _ in flights]}
 
 
 def fly_arm(out_dir: str, experiment: Definition, arm: Arm, seed: int, duration_s: float | None,
@@ -112,43 +134,40 @@ class VibrationComparison(Experiment):
                 jobs.append(job(arm, first, f"{runs}/mechanism-{path}/seed{first}"))
         return jobs
 
+    def follow_up_jobs(self, rows: list[Row], plan: Plan) -> list[Job]:
+        """The side-by-side animation of the first seed's two arms, once they have flown."""
+        runs = [next((r for r in rows if r["arm"] == arm.label and r.get("series")
+                      and r.get("qpos_file")), None) for arm in self.definition.arms]
+        if not plan.animations or any(r is None for r in runs):
+            return []
+        baseline = runs[0]
+        out = plan.out_dir.resolve()
+        try:
+            flights = tuple((r["arm"], str(Path(r["qpos_file"]).relative_to(out))) for r in runs)
+        except ValueError:  # flown into another folder (moved since): nothing to render here
+            return []
+        return [Job(self.name, "animation", render_animation,
+                    (self.definition.robot, flights, tuple(baseline["series"]["t"]),
+                     tuple(baseline["series"]["lambda5"]), tuple(baseline["window_s"]),
+                     f"animations/{self.name}-vibration.gif"), {"animation": True})]
+
     def summarise(self, rows: list[Row], plan: Plan) -> VibrationResult:
         from flexair.experiments.vibration_summary import summarise_rows
 
+        flights = [r for r in rows if not r.get("animation")]
         # a job that raised or whose worker died has only its identity, status and reason
-        rows = [row if row.get("status") != "error" else
-                {"signals": {}, "diagnostics": {}, "failed_at_s": 0.0, **row} for row in rows]
-        summary = summarise_rows(self.definition, rows, plan.seeds[0])
-        series = tuple(r for r in rows if r.get("series"))
-        animation = self.animate(series, plan) if plan.animations else {}
-        return VibrationResult(self.name, summary, series, animation)
-
-    def animate(self, series_rows: Sequence[Row], plan: Plan) -> dict[str, Any]:
-        """Both arms of the first seed side by side, at the flight's own pace, over the few
-        seconds around the baseline's largest lambda5 oscillation (``flexair.viz.vibration``)."""
-        from flexair.description import load_robot
-        from flexair.viz.vibration import largest_oscillation_window, render_vibration
-
-        runs = [next((r for r in series_rows if r["arm"] == arm.label and r.get("qpos_file")),
-                     None) for arm in self.definition.arms]
-        if any(r is None for r in runs):
-            return {}
-        baseline = runs[0]
-        try:
-            t = np.array(baseline["series"]["t"])
-            window = largest_oscillation_window(t, np.array(baseline["series"]["lambda5"]),
-                                                tuple(baseline["window_s"]))
-            animation = render_vibration(
-                load_robot(self.definition.robot),
-                [(r["arm"], Path(r["qpos_file"])) for r in runs], window,
-                plan.out_dir / "animations" / f"{self.name}-vibration.gif", title="")
-        except (FlexairError, OSError, ValueError) as error:
-            return {"error": str(error)}
-        return {"gif": str(animation.path.relative_to(plan.out_dir)),
-                "still": str(animation.still), "window_s": list(animation.window_s),
-                "fps": animation.fps, "frames": animation.frames,
-                "size_px": list(animation.size_px), "renderer": animation.renderer,
-                "arms": [r["arm"] for r in runs]}
+        flights = [row if row.get("status") != "error" else
+                   {"signals": {}, "diagnostics": {}, "failed_at_s": 0.0, **row}
+                   for row in flights]
+        summary = summarise_rows(self.definition, flights, plan.seeds[0])
+        series = tuple(r for r in flights if r.get("series"))
+        animation = next((r for r in rows if r.get("animation")), None)
+        if animation is not None and animation.get("status") == "error":
+            animation = {"error": animation["reason"]}
+        elif animation is not None:
+            animation = {k: v for k, v in animation.items()
+                         if k not in (*JOB_FIELDS, "animation", "job_wall_time_s")}
+        return VibrationResult(self.name, summary, series, animation or {})
 
     def report_section(self, report: Report, result: VibrationResult, plan: Plan) -> None:
         from flexair.experiments.report import experiment_section
