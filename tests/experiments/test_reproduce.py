@@ -58,3 +58,9 @@ def test_a_shortened_experiment_writes_results_and_report(tmp_path):
     run = tmp_path / "runs" / "loop-objective" / "thrust-min" / "seed0"
     assert (run / "vibration-qpos.npz").exists()
     assert "qpos" not in np.load(run / "log.npz").files
+    # the same call again flies nothing, the animation included, and finds the same results
+    again = reproduce(tmp_path, only=["loop-objective"], quick=True, seeds=1, workers=1,
+                      progress=False, duration_s=10.0, scan=False, animations=True)
+    assert again.jobs["ran"] == 0 and again.jobs["skipped"] == again.jobs["jobs"]
+    assert json.loads((tmp_path / "results.json").read_text())["experiments"] == \
+        results["experiments"]
