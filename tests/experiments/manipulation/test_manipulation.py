@@ -120,6 +120,10 @@ def test_other_verdicts_can_fail():
              "contact_length_median_m": 0.1, "max_yaw_change_rad": 0.0, "friction": 0.3}
     assert painting_verdict(paint)[0] == "reproduced"
     assert painting_verdict({**paint, "max_deformation_m": 0.01})[0] == "partial"
+    # a small deformation names the force the paper's 0.2 m would take at that stiffness
+    text = painting_verdict({**paint, "max_deformation_m": 0.01,
+                             "hover_margin_press_direction_n": 40.0})[1]
+    assert "~500 N/m" in text and "~100 N" in text and "2.5 x" in text
     assert painting_verdict({**paint, "contact_fraction_press": 0.2})[0] == "not-reproduced"
     assert painting_verdict({**paint, "robot_status": "failed"})[0] == "not-reproduced"
 

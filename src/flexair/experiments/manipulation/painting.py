@@ -198,6 +198,16 @@ def painting_verdict(m: dict) -> tuple[str, str]:
     if m["contact_fraction_press"] < 0.8:
         return NOT_REPRODUCED, "contact not held: " + text
     if m["max_deformation_m"] < 0.1:
+        force, deformation = m["contact_force_median_n"] or 0.0, m["max_deformation_m"] or 0.0
+        margin = m.get("hover_margin_press_direction_n")
+        if force > 0 and deformation > 0 and margin:
+            # what the run says is missing: the section's stiffness at the press point
+            stiffness = force / deformation
+            text += (f"; the section yields {deformation * 1000:.0f} mm at {force:.1f} N "
+                     f"(~{stiffness:.0f} N/m at the press point), so {PAPER_DEFORMATION_M} m "
+                     f"would take ~{stiffness * PAPER_DEFORMATION_M:.0f} N if it stayed linear, "
+                     f"{stiffness * PAPER_DEFORMATION_M / margin:.1f} x the {margin:.0f} N "
+                     "horizontal margin at hover")
         return PARTIAL, "stable and in contact, small deformation: " + text
     return REPRODUCED, text
 
