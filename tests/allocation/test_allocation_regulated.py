@@ -1,8 +1,9 @@
 """The regulated-difference objective: least change in the modes' band, minimum thrust below it.
 
-``lambda_k = argmin |lambda - r_k|_W`` with ``r_k`` a first-order low-pass of the minimum-norm
-thrust ``K w``: no state integrates in Q's null space, so the thrust distribution returns to the
-minimum-thrust one after every disturbance, at the reference's time constant.
+``lambda_k = argmin |lambda - r_k|_W`` with ``r_k`` a first-order low-pass of the baseline's
+(bounded minimum-thrust) answer: no state integrates in Q's null space, so the thrust
+distribution returns to the minimum-thrust one after every disturbance, at the reference's time
+constant.
 """
 
 import numpy as np

@@ -1,12 +1,20 @@
 """The regulated-difference objective's one parameter, set from the robot description.
 
 The objective (``Objective.REGULATED_DIFFERENCE``, ``allocator.py``) targets a reference ``r``
-that is a first-order low-pass, time constant ``tau``, of the minimum-norm thrust ``K w``::
+that is a first-order low-pass, time constant ``tau``, of the baseline's answer lambda*_k (the
+thrust objective's: bounded minimum thrust, the saturated best effort when out of reach)::
 
     lambda_k = argmin (lambda - r_k)^T W (lambda - r_k)  s.t.  Q_k lambda = w_k, bounds
-    r_k = r_{k-1} + beta (K_k w_k - r_{k-1}),   beta = 1 - exp(-dt / tau)
+    r_k = r_{k-1} + beta (lambda*_k - r_{k-1}),   beta = 1 - exp(-dt / tau)
 
-Unbounded, lambda_k = K_k w_k + P_k r_k (P the null-space projector). Linearised about hover,
+With no bound active lambda*_k = K_k w_k and lambda_k = K_k w_k + P_k r_k (P the null-space
+projector). Every lambda* lies in the box, so r does too, and lambda_k is the W-projection of r_k
+onto the feasible set F_k, which holds lambda*_k: the projection being non-expansive,
+|lambda_k - lambda*_k|_W <= |r_k - lambda*_k|_W, the spread of the baseline's own answers over
+the last ~tau, whatever the bounds do. (A reference on the unbounded K w, flexair's first rule,
+lies outside the box whenever a bound is active and lost generated robot 44: README.) With the
+active set held, the problem reduces to the free columns and the argument below applies to it
+unchanged. Linearised about hover,
 a change dQ (from the flexible links' motion) gives dlambda = dlambda_min L(s) +
 dlambda_least_change (1 - L(s)) with L(s) = 1 / (1 + s tau): below the corner f_c = 1/(2 pi tau)
 the allocation is minimum thrust, the baseline's (memoryless) loop; above it the least change,

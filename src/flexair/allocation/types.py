@@ -36,10 +36,10 @@ class Objective(Enum):
     THRUST_DIFFERENCE = "thrust-difference"
     REGULATED_DIFFERENCE = "regulated-difference"
     """flexair's default: ``min (lambda - r)^T W (lambda - r)`` with the reference ``r`` a first
-    order low-pass (time constant ``tau``) of the minimum-norm thrust ``K w``. Above 1/(2 pi tau)
-    it answers a change of Q as thrust-difference minimisation does (the least change); below it
-    it is minimum thrust, so the thrust distribution inside Q's null space cannot drift (see
-    ``allocator.py`` and README "Null-space regulation")."""
+    order low-pass (time constant ``tau``) of the thrust objective's (bounded) answer. Above
+    1/(2 pi tau) it answers a change of Q as thrust-difference minimisation does (the least
+    change); below it it is minimum thrust, so the thrust distribution inside Q's null space
+    cannot drift (see ``allocator.py`` and README "Objectives and the null-space regulation")."""
 
 
 class AllocationStatus(Enum):
