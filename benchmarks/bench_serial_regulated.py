@@ -7,13 +7,25 @@ the dominant peaks of lambda5 and psi_roll and each proposed arm's cut against t
 same seed (the paper's criterion: both peaks cut by >= 50 %), and the mean of lambda5 per arm.
 
     nice -n 10 .venv/bin/python benchmarks/bench_serial_regulated.py [--seeds 5] [--duration 35]
+        [--section current|pre-identification]
+
+``--section pre-identification`` flies the built-in robot file with its flexible link's spring
+replaced by the composite's stiffness from before its identification (issue 19;
+``description.generate.PRE_IDENTIFICATION_COMPOSITE``, the section the paper's serial-link
+result was first reproduced on); ``current`` (default) flies the robot file as it is.
 """
 
 from __future__ import annotations
 
 import argparse
+import tempfile
 from concurrent.futures import ProcessPoolExecutor
+from dataclasses import replace
+from pathlib import Path
 
+from flexair.checked import read_text
+from flexair.description.generate import GENERATED_SPRING
+from flexair.description.loader import resolve_robot_path
 from flexair.experiments.definitions import EXPERIMENTS, LOW_Q_HZ, Arm
 from flexair.experiments.execute import run_arm
 
@@ -26,9 +38,22 @@ ARMS = (
 )
 
 
-def _fly(job: tuple[int, int, float | None]) -> dict:
-    arm_index, seed, duration = job
-    return run_arm(EXPERIMENT, ARMS[arm_index], seed, duration, None)
+BUILT_IN_SPRING = 'spring = { design = "composite" }'
+
+
+def _pre_identification_robot(folder: str) -> str:
+    """The serial-link's robot file with the pre-identification composite spring."""
+    text = read_text(resolve_robot_path(EXPERIMENT.robot))
+    if text.count(BUILT_IN_SPRING) != 1:
+        raise SystemExit(f"the serial-link robot file no longer has one '{BUILT_IN_SPRING}'")
+    path = Path(folder) / "serial-link-pre-identification.toml"
+    path.write_text(text.replace(BUILT_IN_SPRING, GENERATED_SPRING), encoding="utf-8")
+    return str(path)
+
+
+def _fly(job: tuple[int, int, float | None, str]) -> dict:
+    arm_index, seed, duration, robot = job
+    return run_arm(replace(EXPERIMENT, robot=robot), ARMS[arm_index], seed, duration, None)
 
 
 def main() -> int:
@@ -36,10 +61,17 @@ def main() -> int:
     parser.add_argument("--seeds", type=int, default=5)
     parser.add_argument("--duration", type=float, default=None)
     parser.add_argument("--workers", type=int, default=2)
+    parser.add_argument("--section", choices=("current", "pre-identification"),
+                        default="current")
     args = parser.parse_args()
-    jobs = [(a, s, args.duration) for s in range(args.seeds) for a in range(len(ARMS))]
-    with ProcessPoolExecutor(args.workers) as pool:
-        results = list(pool.map(_fly, jobs))
+    with tempfile.TemporaryDirectory(prefix="flexair-serial-") as folder:
+        robot = (EXPERIMENT.robot if args.section == "current"
+                 else _pre_identification_robot(folder))
+        print(f"serial-link, section: {args.section} ({robot})")
+        jobs = [(a, s, args.duration, robot) for s in range(args.seeds)
+                for a in range(len(ARMS))]
+        with ProcessPoolExecutor(args.workers) as pool:
+            results = list(pool.map(_fly, jobs))
     by = {(r["arm"], r["seed"]): r for r in results}
     passed = {arm.label: 0 for arm in ARMS[1:]}
     print(f"{'seed':>4} {'arm':<22} {'status':<7} {'lambda5 peak':>12} {'psi peak':>9} "
