@@ -10,7 +10,11 @@ from flexair.description import load_robot
 from flexair.errors import FlexairError
 from flexair.experiments.manipulation import MANIPULATION, reproduce_manipulation
 from flexair.experiments.manipulation.flight import with_payload, without_thruster
-from flexair.experiments.manipulation.grasp import grasp_verdict, run_grasp
+from flexair.experiments.manipulation.grasp import (
+    MASS_KNOWN_BEFORE_LIFT_S,
+    grasp_verdict,
+    run_grasp,
+)
 from flexair.experiments.manipulation.grasp_cases import GraspCase, box_case
 from flexair.experiments.manipulation.impact import impact_verdict
 from flexair.experiments.manipulation.painting import painting_verdict
@@ -57,6 +61,8 @@ def test_grasp_box_lifts_and_holds(summary):
     assert m["lifted_and_held"] and m["slip_m"] < 0.2
     assert m["grip_force_hold_median_n"] > 9.81 * m["object_mass_kg"]  # squeezed, not resting
     assert m["contacts_hold_median"] >= 2 and m["flex_contact_geoms_hold_median"] >= 1
+    lift_at = result["lift_at_s"]
+    assert m["model_switched_at_s"] == pytest.approx(lift_at - MASS_KNOWN_BEFORE_LIFT_S, abs=0.01)
 
 
 def test_grasp_fails_when_the_loop_does_not_close(tmp_path):

@@ -215,6 +215,9 @@ def run_grasp(case: GraspCase, out_dir: str | Path, quick: bool = False, seed: i
         "grip_force_hold_median_n": float(np.median(log.array("grip_force_n")[during]))
         if during.any() else None,
         "flown_s": result.duration_s,
+        # the controller's switch to the model with the object's mass (None: never switched)
+        "model_switched_at_s": log.meta.get("model_switched_at_s"),
+        "model_switch_deferred_cycles": log.meta.get("model_switch_deferred", 0),
         "object_mass_kg": total,
         "lifted_and_held": lifted,
         "object_bottom_end_m": bottom[-1].tolist() if len(t) else None,
