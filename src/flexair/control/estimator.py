@@ -11,6 +11,7 @@ failsafe signal.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -29,6 +30,11 @@ class EstimatorSettings:
     velocity_gain_hz: float = 8.0  # beta / T: velocity correction (m/s) per metre of innovation
     outlier_m: float = 0.25
     use_accelerometer: bool = True
+
+
+def _finite(values) -> bool:
+    """``np.isfinite(values).all()`` for a small array, without numpy's per-call cost."""
+    return all(map(math.isfinite, np.asarray(values, dtype=float).ravel().tolist()))
 
 
 def exp_so3(w: np.ndarray) -> np.ndarray:
@@ -56,7 +62,7 @@ class Estimator:
 
     @property
     def initialised(self) -> bool:
-        return bool(np.isfinite(self.position_m).all())
+        return _finite(self.position_m)
 
     def mocap_age_s(self) -> float:
         return float("inf") if self.time_s is None else self.time_s - self.last_mocap_time_s
@@ -66,19 +72,25 @@ class Estimator:
                mocap_rotation: np.ndarray) -> StateEstimate:
         dt = 0.0 if self.time_s is None else max(t_s - self.time_s, 0.0)
         self.time_s = t_s
-        if np.isfinite(gyro_rad_s).all():
+        if _finite(gyro_rad_s):
             self.angular_velocity_rad_s = np.asarray(gyro_rad_s, dtype=float).copy()
         if dt > 0:  # between samples the attitude follows the gyro
             self.rotation = self.rotation @ exp_so3(self.angular_velocity_rad_s * dt)
-        if self.initialised and dt > 0:
-            if self.settings.use_accelerometer and np.isfinite(accel_m_s2).all():
-                acceleration = self.rotation @ np.asarray(accel_m_s2) + GRAVITY
-                self.position_m += self.velocity_m_s * dt + 0.5 * acceleration * dt * dt
-                self.velocity_m_s += acceleration * dt
+        if dt > 0 and self.initialised:
+            # 3-vectors on Python floats: numpy's elementwise operations in its order
+            position, velocity = self.position_m.tolist(), self.velocity_m_s.tolist()
+            if self.settings.use_accelerometer and _finite(accel_m_s2):
+                acceleration = (self.rotation @ np.asarray(accel_m_s2) + GRAVITY).tolist()
+                self.position_m = np.array([p + (v * dt + 0.5 * a * dt * dt) for p, v, a
+                                            in zip(position, velocity, acceleration,
+                                                   strict=True)])
+                self.velocity_m_s = np.array([v + a * dt for v, a
+                                              in zip(velocity, acceleration, strict=True)])
             else:
-                self.position_m += self.velocity_m_s * dt
-        fresh = (np.isfinite(mocap_time_s) and mocap_time_s > self.last_mocap_time_s
-                 and np.isfinite(mocap_position_m).all() and np.isfinite(mocap_rotation).all())
+                self.position_m = np.array([p + v * dt for p, v
+                                            in zip(position, velocity, strict=True)])
+        fresh = (math.isfinite(mocap_time_s) and mocap_time_s > self.last_mocap_time_s
+                 and _finite(mocap_position_m) and _finite(mocap_rotation))
         if fresh:
             measured = np.asarray(mocap_position_m, dtype=float)
             if not self.initialised:
