@@ -1,5 +1,10 @@
 """Shared fixtures: the built-in robots, loaded once per test session."""
 
+import os
+import signal
+import subprocess
+import time
+
 import pytest
 
 from flexair.description import load_robot
@@ -84,3 +89,22 @@ def cli():
     from flexair.cli import main
 
     return main
+
+
+@pytest.fixture
+def kill_when():
+    """``kill_when(command, ready)``: start ``command`` in its own session and, once ``ready()``
+    is true (or it ends, or 120 s pass), SIGKILL its whole process group, as a kill would."""
+    def run(command: list[str], ready, timeout_s: float = 120.0) -> None:
+        process = subprocess.Popen(command, stdout=subprocess.DEVNULL,
+                                   stderr=subprocess.DEVNULL, start_new_session=True)
+        try:
+            deadline = time.monotonic() + timeout_s
+            while time.monotonic() < deadline and process.poll() is None and not ready():
+                time.sleep(0.05)
+        finally:
+            if process.poll() is None:
+                os.killpg(process.pid, signal.SIGKILL)  # the command and its pool
+            process.wait(timeout=30)
+
+    return run

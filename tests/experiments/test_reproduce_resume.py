@@ -10,9 +10,7 @@ from __future__ import annotations
 import json
 import os
 import signal
-import subprocess
 import sys
-import time
 from dataclasses import replace
 
 import pytest
@@ -47,24 +45,14 @@ def test_a_whole_run_records_every_job_once(uninterrupted):
     assert again.jobs["ran"] == 0 and again.jobs["skipped"] == 16  # nothing left to fly
 
 
-def test_a_killed_reproduce_flies_only_the_missing_jobs_when_run_again(uninterrupted, tmp_path):
+def test_a_killed_reproduce_flies_only_the_missing_jobs_when_run_again(uninterrupted, tmp_path,
+                                                                       kill_when):
     out = tmp_path / "run"
     store = out / STORE_NAME
     command = [sys.executable, "-c", "import sys; from flexair.experiments.reproduce import "
                f"reproduce; reproduce(sys.argv[1], only=['faults'], duration_s={SHORT_S}, "
                "workers=1, progress=False)", str(out)]
-    process = subprocess.Popen(command, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
-                               start_new_session=True)
-    try:
-        deadline = time.monotonic() + 120
-        while time.monotonic() < deadline and process.poll() is None:
-            if store.exists() and store.read_text().count("\n") >= 2:
-                break
-            time.sleep(0.05)
-    finally:
-        if process.poll() is None:
-            os.killpg(process.pid, signal.SIGKILL)  # the command and its pool, as a kill would
-        process.wait(timeout=30)
+    kill_when(command, lambda: store.exists() and store.read_text().count("\n") >= 2)
     finished = len(JobStore(store).done())
     assert 2 <= finished < 16, "the run finished before it could be killed"
     assert not (out / "results.json").exists()

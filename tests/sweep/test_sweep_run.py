@@ -4,8 +4,6 @@ are rows. Flights are 2-2.5 s of the loop-link's morphing (about 1 s of wall tim
 from __future__ import annotations
 
 import os
-import signal
-import subprocess
 import sys
 import time
 from pathlib import Path
@@ -73,26 +71,13 @@ def test_a_sweep_stopped_after_some_points_flies_only_the_rest(tiny, tmp_path):
     assert (done.skipped, done.ran) == (4, 0)
 
 
-def test_a_killed_sweep_resumes_and_a_cut_row_runs_again(tiny, tmp_path):
+def test_a_killed_sweep_resumes_and_a_cut_row_runs_again(tiny, tmp_path, kill_when):
     spec_path = write_tiny(tmp_path, duration=2.5)
     out = tmp_path / "out"
     csv = out / "results.csv"
-    process = subprocess.Popen(
-        [sys.executable, "-m", "flexair.commands.sweep", str(spec_path), "--out", str(out),
-         "--workers", "1"], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
-        start_new_session=True)
-    try:
-        deadline = time.monotonic() + 60
-        while time.monotonic() < deadline:
-            if csv.exists() and len(csv.read_text().splitlines()) >= 2:  # header + one point
-                break
-            if process.poll() is not None:
-                break
-            time.sleep(0.05)
-    finally:
-        if process.poll() is None:
-            os.killpg(process.pid, signal.SIGKILL)  # the command and its pool, as a kill would
-        process.wait(timeout=30)
+    kill_when([sys.executable, "-m", "flexair.commands.sweep", str(spec_path), "--out",
+               str(out), "--workers", "1"],
+              lambda: csv.exists() and len(csv.read_text().splitlines()) >= 2)  # header + 1
     finished = len(read_table(csv))
     assert 1 <= finished < 4, "the sweep finished before it could be killed"
     with csv.open("a") as handle:  # a row cut short by the kill
