@@ -94,8 +94,8 @@ def test_a_worker_killed_mid_job_is_an_error_row_and_the_run_completes(uninterru
     assert dead["status"] == "error" and "worker process died" in dead["reason"]
     assert dead["case"] == 3  # its identity, so the experiment knows whose row it is
     result = experiment.summarise([rows[job.key] for job in jobs], plan)
-    assert result.rows[3]["outcome"] == "failed"
-    assert "worker process died" in result.rows[3]["deciding_figure"]
+    assert result.rows[3].outcome == "failed"
+    assert "worker process died" in result.rows[3].deciding_figure
     others = [r for i, r in enumerate(result.rows) if i != 3]
     expected = [r for i, r in enumerate(uninterrupted[0].results["faults"].rows) if i != 3]
     assert others == expected  # the other cases flew as in a run without the death

@@ -7,7 +7,7 @@ survived or failed with the figure that decides it.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import asdict, dataclass, fields
 from typing import Any
 
 from flexair.analysis.verdict import Verdict
@@ -17,12 +17,6 @@ from flexair.report import Report
 
 QUICK_DURATION_S = 4.0
 FULL_DURATION_S = 6.0
-ROW_FIELDS = ("robot", "fault", "outcome", "deciding_figure", "max_position_error_m",
-              "max_tilt_rad", "min_force_margin_before_n", "min_force_margin_after_n",
-              "min_torque_margin_before_n_m", "min_torque_margin_after_n_m",
-              "hover_feasible_after")
-
-
 def fly_case(out_dir: str, case: FaultCase, duration_s: float) -> Row:
     """One fault case (a job): its row of the table."""
     (row,) = fault_rows([run_case(case, duration_s=duration_s)])
@@ -30,20 +24,41 @@ def fly_case(out_dir: str, case: FaultCase, duration_s: float) -> Row:
 
 
 @dataclass(frozen=True)
+class FaultRow:
+    """One case of the table (margins None: hover infeasible, or the case did not fly)."""
+
+    robot: str
+    fault: str
+    outcome: str  # "survived" | "failed"
+    deciding_figure: str
+    max_position_error_m: float | None = None
+    max_tilt_rad: float | None = None
+    min_force_margin_before_n: float | None = None
+    min_force_margin_after_n: float | None = None
+    min_torque_margin_before_n_m: float | None = None
+    min_torque_margin_after_n_m: float | None = None
+    hover_feasible_after: bool | None = None
+
+    @classmethod
+    def of(cls, row: Row) -> FaultRow:
+        return cls(**{f.name: row.get(f.name) for f in fields(cls)})
+
+
+@dataclass(frozen=True)
 class FaultTableResult:
-    rows: tuple[dict[str, Any], ...]
+    rows: tuple[FaultRow, ...]
 
     @property
     def verdict(self) -> Verdict | None:
-        return None
+        return None  # no paper finding: a table of outcomes
 
     @property
     def explanation(self) -> str:
-        survived = sum(r["outcome"] == "survived" for r in self.rows)
+        survived = sum(r.outcome == "survived" for r in self.rows)
         return f"{survived} of {len(self.rows)} fault cases survived"
 
     def to_json(self) -> dict[str, Any]:
-        return {"rows": list(self.rows)}
+        return {"rows": [asdict(r) for r in self.rows]}
 
 
 class FaultTable(Experiment):
@@ -62,8 +77,8 @@ class FaultTable(Experiment):
                 case = standard_cases()[row["case"]]
                 row = {"robot": case.robot, "fault": case.schedule.label, "outcome": "failed",
                        "deciding_figure": f"error: {row['reason']}"}
-            table.append({name: row.get(name) for name in ROW_FIELDS})
+            table.append(FaultRow.of(row))
         return FaultTableResult(tuple(table))
 
     def report_section(self, report: Report, result: FaultTableResult, plan: Plan) -> None:
-        add_fault_table(report, list(result.rows))
+        add_fault_table(report, [asdict(r) for r in result.rows])
