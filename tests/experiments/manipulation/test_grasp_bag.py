@@ -7,7 +7,13 @@ import pytest
 
 from flexair.experiments.manipulation import MANIPULATION
 from flexair.experiments.manipulation.grasp import grasp_verdict
-from flexair.experiments.manipulation.grasp_cases import BAG_MASS_KG, BOTTLE_MASS_KG, bag_case
+from flexair.experiments.manipulation.grasp_cases import (
+    BAG_MASS_KG,
+    BOTTLE_MASS_KG,
+    SUPPORT_HEIGHT_M,
+    bag_case,
+    box_case,
+)
 
 
 def test_bag_case_places_the_bottle_inside_the_soft_bag():
@@ -30,3 +36,14 @@ def test_bag_verdict_fails_when_the_bottle_leaves_the_bag():
     assert grasp_verdict(held)[0] == "reproduced"
     assert grasp_verdict({**held, "inside_container_end": False})[0] == "not-reproduced"
     assert grasp_verdict({**held, "slip_m": 0.08})[0] == "partial"
+
+
+def test_the_bag_lies_on_a_block_and_is_lifted_from_its_top():
+    """A film bag collapses below the link plane: it rests on a block under its footprint, and
+    the lift is measured from the block's top (the ground for the other cases)."""
+    case = bag_case(0)
+    bag, block = case.soft_bag, case.support
+    assert case.rest_height_m == pytest.approx(SUPPORT_HEIGHT_M)
+    assert bag.centre_m[2] - bag.size_m[2] / 2 >= case.rest_height_m
+    assert block.size_m[0] * 2 == pytest.approx(bag.size_m[0])  # the bag's footprint
+    assert not block.is_free and box_case().rest_height_m == 0.0
