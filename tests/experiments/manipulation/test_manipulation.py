@@ -142,3 +142,45 @@ def test_grip_closes_until_stall_by_default_or_until_a_force():
     assert Grip(3.0, (("q1", 1.5),), force_n=10.0).force_n == 10.0
     with pytest.raises(ValueError):
         Grip(3.0, (("q1", 1.5),), force_n=0.0)
+
+
+def test_a_model_switch_continues_the_closed_shape_or_waits_a_cycle():
+    """The controller rebuilt with a grasped object's mass closes its loop from the flying
+    model's shape; where even that fails it keeps the old controller and tries again."""
+    from types import SimpleNamespace
+
+    import numpy as np
+
+    from flexair.control import Controller, ControllerSettings
+    from flexair.experiments.manipulation.flight import _switch_model
+
+    robot = load_robot("loop-link")
+    heavier = with_payload(robot, robot.base_link, (0.3, 0.4, 0.0), 0.5)
+    settings = ControllerSettings.from_description(heavier)
+
+    def context(controller, q13):
+        built = SimpleNamespace(rigid_joints=("q1", "q2", "q3"), rigid_qpos=np.arange(3))
+        plant = SimpleNamespace(built=built, data=SimpleNamespace(qpos=np.array([q13, 1.3, q13])))
+        return SimpleNamespace(plant=plant, controller=controller, t=8.0,
+                               log=SimpleNamespace(meta={}))
+
+    def cold_closes(q13):
+        return Controller(robot, settings).update_model({"q1": q13, "q2": 1.3, "q3": q13})
+
+    # the defect's premise: somewhere in the grasps' closing range a cold closure fails
+    closed = next(q for q in np.arange(1.80, 2.05, 0.01) if not cold_closes(q))
+    flying = Controller(robot, settings)
+    for q13 in np.linspace(1.0, closed, 40):  # the grasp closing, one model update at a time
+        assert flying.update_model({"q1": q13, "q2": 1.3, "q3": q13})
+    state = {"switch_at": 8.0}
+    ctx = context(flying, closed)
+    _switch_model(ctx, heavier, settings, state)
+    assert ctx.controller is not flying and state["switch_at"] is None
+    assert ctx.controller.model.total_mass_kg == pytest.approx(heavier.total_mass_kg)
+
+    never_closed = Controller(robot, settings)  # no closed shape to continue from
+    state = {"switch_at": 8.0}
+    ctx = context(never_closed, closed)
+    _switch_model(ctx, heavier, settings, state)
+    assert ctx.controller is never_closed and state["switch_at"] == 8.0  # tried again next cycle
+    assert ctx.log.meta["model_switch_deferred"] == 1
