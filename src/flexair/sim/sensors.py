@@ -265,8 +265,9 @@ class SensorSuite:
             thrust5_rotation=r5,
             thrust5_position_base_m=p5_base,
             u5_base=u5_base,
-            joint_angles_rad=np.round(joints / quantum) * quantum,
-            gimbal_angles_rad=np.round(gimbals / quantum) * quantum if len(gimbals) else gimbals,
+            # rint: np.round's half-to-even at 0 decimals, without its Python wrapper
+            joint_angles_rad=np.rint(joints / quantum) * quantum,
+            gimbal_angles_rad=np.rint(gimbals / quantum) * quantum if len(gimbals) else gimbals,
         )
 
 
