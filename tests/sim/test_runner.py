@@ -111,3 +111,14 @@ def test_a_control_rate_the_physics_step_cannot_keep_is_refused_before_flying():
             description, rate_hz=rate))
         with pytest.raises(SimulationError, match="physics rate"):
             run(description, scenario, settings)
+
+
+def test_a_flight_on_the_real_time_schedule_logs_its_model_hand_overs(serial):
+    scenario = builtin_scenarios("serial-link")["hover"].with_duration(1.0)
+    settings = RunSettings(ControllerSettings.from_description(serial, model_update="thread"))
+    result = run(serial, scenario, settings)
+    handovers = result.log.meta["model_handovers"]
+    assert 10 <= handovers["count"] <= 20  # Q at 20 Hz over 1 s, each taken a cycle or more late
+    assert handovers["p99_s"] >= handovers["median_s"] >= handovers["compute_median_s"] > 0
+    inline = run(serial, scenario, RunSettings(ControllerSettings.from_description(serial)))
+    assert "model_handovers" not in inline.log.meta  # inline: nothing is handed over

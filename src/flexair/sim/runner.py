@@ -314,6 +314,14 @@ def _finish(flight: _Flight, wall: float, cpu: float, out_dir: str | Path | None
                 flight.settings.controller.rate_hz, scenario.settle_time_s))
         except (ValueError, KeyError, IndexError) as error:  # e.g. a hook changed the layout
             result.allocation = {"error": str(error)}
+    flight.controller.close()  # the model thread of the real-time schedule, if one was started
+    handovers = flight.controller.updater.handovers
+    if handovers:  # the thread schedule: when each model update reached the control cycle
+        delays = np.array([h.handover_s for h in handovers])
+        log.meta["model_handovers"] = {
+            "count": len(handovers), "median_s": float(np.median(delays)),
+            "p99_s": float(np.percentile(delays, 99)),
+            "compute_median_s": float(np.median([h.compute_s for h in handovers]))}
     log.meta["result"] = {k: v for k, v in result.summary().items() if k != "out_dir"}
     if out_dir is not None:
         log.save(out_dir)
