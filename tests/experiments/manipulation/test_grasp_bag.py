@@ -47,3 +47,16 @@ def test_the_bag_lies_on_a_block_and_is_lifted_from_its_top():
     assert bag.centre_m[2] - bag.size_m[2] / 2 >= case.rest_height_m
     assert block.size_m[0] * 2 == pytest.approx(bag.size_m[0])  # the bag's footprint
     assert not block.is_free and box_case().rest_height_m == 0.0
+
+
+def test_a_grasp_that_lifts_nothing_says_whether_the_joints_stalled():
+    m = {"robot_status": "ok", "robot_reason": "", "flown_s": 14.0, "lifted_and_held": False,
+         "object_lift_max_m": 0.0, "joints": ["q1", "q2", "q3"],
+         "joints_at_grasp_rad": [2.0, 1.3, 1.995], "close_command_rad": {"q1": 2.0, "q3": 2.0},
+         "contact_force_at_grasp_n": 6.3, "robot_gap_to_contents_at_grasp_m": -0.007,
+         "contained": ["bottle"]}
+    grade, text = grasp_verdict(m)
+    assert grade == "not-reproduced"
+    assert "q1, q3 reached their command" in text and "touching" in text
+    stalled = grasp_verdict({**m, "joints_at_grasp_rad": [1.6, 1.3, 1.6]})[1]
+    assert "reached their command" not in stalled

@@ -154,6 +154,21 @@ def run_grasp(case: GraspCase, out_dir: str | Path, quick: bool = False, seed: i
             out.insert(0, bag_vertices(plant.model, d, bag.name).mean(axis=0))
         return np.array(out)
 
+    cache: dict = {}
+
+    def loop_geoms(plant) -> np.ndarray:
+        """The robot's geoms that can touch an object (legs and feet excluded)."""
+        if "loop" not in cache:
+            m, b = plant.model, plant.built
+            cache["loop"] = np.array([g for g in np.flatnonzero(np.asarray(b.robot_geom, bool))
+                                      if not b.leg_geom[g] and m.geom_contype[g]])
+        return cache["loop"]
+
+    def contents_geoms(plant) -> list[int]:
+        if "contents" not in cache:
+            cache["contents"] = [plant.model.geom(f"{o.name}_geom").id for o in case.objects]
+        return cache["contents"]
+
     def hook(t: float, plant) -> dict:
         d = plant.data
         base = plant.built.base_body
@@ -175,6 +190,10 @@ def run_grasp(case: GraspCase, out_dir: str | Path, quick: bool = False, seed: i
             extra["in_container"] = (where[1:] - where[0]).reshape(-1)  # from the bag's centroid
             extra["inside_container"] = np.array(inside, dtype=float)
             bottoms = np.concatenate([[film[:, 2].min() - bag.radius_m], bottoms])
+            # how close the loop comes to what is inside the bag (through the film)
+            extra["robot_gap_to_contents_m"] = min(
+                mujoco.mj_geomDistance(plant.model, d, int(g), inner, 1.0, None)
+                for g in loop_geoms(plant) for inner in contents_geoms(plant))
         by_object = [sum(_object_of(c.other_geom) == n for c in contacts) for n in names]
         return {**extra, "object_rel_base": rel.reshape(-1),
                 "object_bottom": bottoms,
@@ -250,11 +269,16 @@ def run_grasp(case: GraspCase, out_dir: str | Path, quick: bool = False, seed: i
         if grasped.any() else None,
         "joints_at_grasp_rad": log.array("joints_measured")[grasped][-1].tolist()
         if grasped.any() else None,
+        "joints": list(log.meta["rigid_joints"]),
+        "close_command_rad": dict(case.close_joints),
         "max_tilt_rad": float(log.array("tilt_true").max()) if len(t) else None,
         "saturated_fraction": (float(np.mean(log.array("alloc_status")
                                              == AllocationCode.SATURATED)) if len(t) else None),
     }
     if bag:
+        gap = log.array("robot_gap_to_contents_m")
+        measurements["robot_gap_to_contents_at_grasp_m"] = (float(np.min(gap[grasped]))
+                                                            if grasped.any() else None)
         measurements["contained"] = inside_names
         measurements["inside_container_end"] = inside_end
         measurements["motion_in_container_hold_m"] = motion_inside
@@ -296,6 +320,17 @@ def grasp_verdict(m: dict) -> tuple[str, str]:
                      f"{', '.join(f'{q:.2f}' for q in m['joints_at_grasp_rad'])} rad with "
                      f"{m['contact_force_at_grasp_n']:.1f} N of contact force on it before "
                      "the lift")
+        command = m.get("close_command_rad") or {}
+        reached = [n for n, q in zip(m.get("joints", ()), m.get("joints_at_grasp_rad") or (),
+                                     strict=False) if n in command and q > command[n] - 0.02]
+        if reached:
+            text += (f"; {', '.join(reached)} reached their command "
+                     f"({', '.join(f'{command[n]:g}' for n in reached)} rad): nothing stalled "
+                     "them, the loop did not squeeze the object from opposite sides")
+        gap = m.get("robot_gap_to_contents_at_grasp_m")
+        if gap is not None:
+            text += (f"; closest approach of the loop to {', '.join(m['contained'])} "
+                     f"{gap * 1000:.0f} mm" + (" (touching)" if gap <= 0.002 else ""))
         return NOT_REPRODUCED, text
     if m.get("inside_container_end") is False:
         return NOT_REPRODUCED, (f"lifted, but {', '.join(m['contained'])} ended outside the "
