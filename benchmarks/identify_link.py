@@ -1,14 +1,18 @@
-"""Identify the composite leaf spring's cross-section from the paper's two frequencies.
+"""Identify the flexible link from the paper's two frequencies (protocol v2).
 
-The protocol (parameters, box, targets, method, held-out figures) is docs/identification.md,
-landed before this script existed. Run from the repository root:
+The protocol (parameters, boxes, admissibility constraints, targets, method, held-out figures) is
+docs/identification-v2.md, landed before any v2 fit; v1 (docs/identification.md) is the record
+of the first fit. Run from the repository root:
 
-    nice -n 10 .venv/bin/python benchmarks/identify_link.py [--stiff-joints 40] [--out DIR]
-    nice -n 10 .venv/bin/python benchmarks/identify_link.py --evaluate H_S_MM W_MM
+    nice -n 10 .venv/bin/python benchmarks/identify_link.py [--out DIR]
+    nice -n 10 .venv/bin/python benchmarks/identify_link.py --evaluate H_S W [--attitude-scale K]
+    nice -n 10 .venv/bin/python benchmarks/identify_link.py --v1 [--stiff-joints 40]
 
-It prints every measured point (section stiffness, T1 and T2 with their mode's motion) of the
-secant search and the result, and writes them to OUT/identify.json. ``--evaluate`` measures
-one point only (e.g. the frozen design, or the CHOSEN one before the fit: ``--evaluate 24 7``).
+The v2 search (default) prints every point (section stiffness, buckling loads, T1 and T2 with
+their mode's motion) of stage A (strip height, loop width from the no-buckling constraint) and
+stage B (the serial-link's attitude bandwidth scale), the result measured again with the full
+settings and its hover-shape check, and writes them to OUT/identify.json. ``--evaluate``
+measures one point only. ``--v1`` runs v1's secant search as recorded.
 """
 
 from __future__ import annotations
@@ -22,9 +26,11 @@ from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
+from tqdm import tqdm
 
 from flexair.description import load_robot
-from flexair.description.schema import Description, FlexibleLink
+from flexair.description.schema import Description, FlexibleLink, PidGains
+from flexair.design.dynamics import lateral_torsional_buckling_load_n, link_dynamics
 from flexair.design.loader import load_design
 from flexair.design.material import Material
 from flexair.design.sections import CompositeStrip, FlatStrip, FoldedStrip
@@ -43,6 +49,15 @@ MAX_POINTS = 6
 BOX_STRIP_HEIGHT_MM = (9.0, 30.0)
 MIN_LOOP_WIDTH_MM = 3.0
 LOOP_HEIGHT_RATIO = 2.0 / 3.0  # folded.height_m = (2/3) flat.height_m (CHOSEN proportion, tied)
+# protocol v2 (docs/identification-v2.md)
+MIN_BUCKLING_DESIGN_N = 12.0  # C1: 1.2 x the design tool's 10 N hover reference
+MIN_BUCKLING_SERIAL_N = 5.0  # C1: on the serial-link's flexible link
+SERIAL_FLEX_LENGTH_M = 0.512  # jsk soft_airframe_202509
+V1_LOOP_WIDTH_MM = 7.0
+V2_START_STRIP_HEIGHT_MM = 16.0
+STAGE_A_POINTS = 4
+ATTITUDE_SCALE_BOX = (0.6, 1.5)
+STAGE_B_POINTS = 4
 
 
 def composite(strip_height_mm: float, loop_width_mm: float, youngs_gpa: float | None = None):
@@ -92,17 +107,36 @@ def with_section(description: Description, stiffness, stiff_joints_n_m: float | 
 FAST = {"trim_s": 14.0, "record_s": 3.0, "check_linearity": False}  # protocol: search runs
 
 
+def with_attitude_scale(description: Description, scale: float) -> Description:
+    """The robot with its roll / pitch attitude loop's bandwidth scaled by ``scale`` at the same
+    damping ratio (p x scale^2, d x scale, i and the integral limit kept): protocol v2's k."""
+    if scale == 1.0:
+        return description
+    g = description.control.roll_pitch
+    gains = PidGains(g.p * scale**2, g.i, g.d * scale, g.integral_limit)
+    return replace(description, control=replace(description.control, roll_pitch=gains))
+
+
+HOVER_SHAPES = {"loop-link": ({"q1": 1.0, "q2": 1.3, "q3": 1.0}, {}),  # protocol v2, C2
+                "serial-link": ({}, {})}
+
+
 def measure_target(name: str, strip_height_mm: float, loop_width_mm: float,
                    stiff_joints: float | None, damping_ratio: float | None, fast: bool,
-                   youngs_gpa: float | None = None) -> dict:
+                   youngs_gpa: float | None = None, attitude_scale: float = 1.0,
+                   hover: bool = False) -> dict:
     """T1 or T2 at one point: the least-damped structural closed-loop mode of the paper's
-    baseline arm (thrust minimisation, Q at 20 Hz, thrust5 from motion capture)."""
+    baseline arm (thrust minimisation, Q at 20 Hz, thrust5 from motion capture); with
+    ``hover``, the same robot trimmed in its hover shape instead (protocol v2's C2)."""
     target = TARGETS[name]
     stiffness = section_stiffness(composite(strip_height_mm, loop_width_mm, youngs_gpa))
     robot = with_section(load_robot(target["robot"]), stiffness, stiff_joints, damping_ratio)
+    if target["robot"] == "serial-link":
+        robot = with_attitude_scale(robot, attitude_scale)
+    joints, bends = HOVER_SHAPES[target["robot"]] if hover else (target["joints"], target["bends"])
     settings = modes_settings(robot, objective="thrust", q_rate_hz=20.0, **(FAST if fast else {}))
     try:
-        result = robot_modes(robot, settings, target["joints"], target["bends"], open_loop=False)
+        result = robot_modes(robot, settings, joints, bends, open_loop=False)
     except FlexairError as error:  # the trim or kicked flight crashed: no mode to measure
         return {"frequency_hz": 0.0, "damping_ratio": -1.0, "motion": f"failed: {error}",
                 "divergence_per_s": float("nan"),
@@ -122,26 +156,60 @@ def measure_target(name: str, strip_height_mm: float, loop_width_mm: float,
     }
 
 
+def buckling_loads(strip_height_mm: float, loop_width_mm: float) -> dict:
+    """Protocol v2's C1: the composite's lateral-torsional buckling load on the design length
+    and on the serial-link's flexible link, and whether both meet their limits."""
+    design = composite(strip_height_mm, loop_width_mm)
+    stiffness = section_stiffness(design)
+    design_n = link_dynamics(design).lateral_torsional_buckling_n
+    serial_n = lateral_torsional_buckling_load_n(
+        stiffness.ei_horizontal_n_m2, stiffness.gj_n_m2, SERIAL_FLEX_LENGTH_M)
+    return {"buckling_design_n": design_n, "buckling_serial_n": serial_n,
+            "no_buckling": design_n >= MIN_BUCKLING_DESIGN_N and serial_n >= MIN_BUCKLING_SERIAL_N}
+
+
+def loop_width_for(strip_height_mm: float) -> float | None:
+    """v2 stage A: v1's loop width, or the smallest 0.1 mm width in the box meeting C1; None if
+    no width at this strip height does."""
+    widest = math.floor(LOOP_HEIGHT_RATIO * strip_height_mm * 10.0 + 1e-9) / 10.0
+    for tenths in range(round(V1_LOOP_WIDTH_MM * 10), round(widest * 10) + 1):
+        if buckling_loads(strip_height_mm, tenths / 10.0)["no_buckling"]:
+            return tenths / 10.0
+    return None
+
+
 def measure(strip_height_mm: float, loop_width_mm: float, stiff_joints: float | None,
             damping_ratio: float | None = None, fast: bool = False,
-            pool: ProcessPoolExecutor | None = None, youngs_gpa: float | None = None) -> dict:
+            pool: ProcessPoolExecutor | None = None, youngs_gpa: float | None = None,
+            attitude_scale: float = 1.0, targets: tuple[str, ...] = tuple(TARGETS),
+            known: dict | None = None, hover: bool = False) -> dict:
+    """Both targets at one point (or those in ``targets``, the others copied from ``known``)."""
     stiffness = section_stiffness(composite(strip_height_mm, loop_width_mm, youngs_gpa))
     point = {"strip_height_mm": strip_height_mm, "loop_width_mm": loop_width_mm,
+             "attitude_scale": attitude_scale,
              "ei_horizontal_n_m2": stiffness.ei_horizontal_n_m2,
              "ei_vertical_n_m2": stiffness.ei_vertical_n_m2, "gj_n_m2": stiffness.gj_n_m2,
              "section_mass_per_length_kg_m": stiffness.mass_per_length_kg_m,
-             "damping_ratio": damping_ratio, "fast": fast, "youngs_gpa": youngs_gpa}
-    args = [(n, strip_height_mm, loop_width_mm, stiff_joints, damping_ratio, fast, youngs_gpa)
-            for n in TARGETS]
+             "damping_ratio": damping_ratio, "fast": fast, "youngs_gpa": youngs_gpa,
+             "hover": hover, **buckling_loads(strip_height_mm, loop_width_mm)}
+    args = [(n, strip_height_mm, loop_width_mm, stiff_joints, damping_ratio, fast, youngs_gpa,
+             attitude_scale, hover) for n in targets]
     results = (pool.map(measure_target, *zip(*args, strict=True)) if pool
                else [measure_target(*a) for a in args])
-    point.update(zip(TARGETS, results, strict=True))
+    point.update(zip(targets, results, strict=True))
+    for name in TARGETS:
+        if name not in point:
+            point[name] = known[name]
     point["cost"] = sum(((point[n]["frequency_hz"] - t["hz"]) / t["hz"]) ** 2
                         for n, t in TARGETS.items())
     return point
 
 
 def print_point(point: dict) -> None:
+    print(format_point(point), flush=True)
+
+
+def format_point(point: dict) -> str:
     parts = [f"h_s {point['strip_height_mm']:5.1f} mm  w {point['loop_width_mm']:4.1f} mm  "
              f"EIh {point['ei_horizontal_n_m2']:.3f} EIv {point['ei_vertical_n_m2']:.3f} "
              f"GJ {point['gj_n_m2']:.3f}"]
@@ -153,7 +221,7 @@ def print_point(point: dict) -> None:
         parts.append(f"{name} {t['frequency_hz']:.2f} Hz zeta {t['damping_ratio']:+.3f} "
                      f"({t['motion']}, share {t['structural_share']:.2f}{creep}){flag}")
     parts.append(f"cost {point['cost']:.4f}")
-    print("  |  ".join(parts), flush=True)
+    return "  |  ".join(parts)
 
 
 def usable(point: dict, name: str) -> bool:
@@ -206,15 +274,137 @@ def within_tolerance(point: dict) -> bool:
                for n, t in TARGETS.items())
 
 
+def smallest_admissible_strip_height_mm() -> float:
+    """The lowest 0.1 mm strip height at which some loop width in the box meets C1."""
+    tenths = round(V2_START_STRIP_HEIGHT_MM * 10)
+    while tenths > round(BOX_STRIP_HEIGHT_MM[0] * 10) and loop_width_for((tenths - 1) / 10.0):
+        tenths -= 1
+    return tenths / 10.0
+
+
+def secant_step(points: list[dict], name: str, key: str, at: float, low: float,
+                high: float) -> float | None:
+    """One secant step in log ``key`` toward target ``name``'s frequency through the two usable
+    points nearest to ``at`` (None with fewer than two distinct ones)."""
+    near = sorted((p for p in points if usable(p, name)),
+                  key=lambda p: abs(math.log(p[key]) - math.log(at)))
+    distinct = {p[key]: p for p in near}
+    if len(distinct) < 2:
+        return None
+    a, b = list(distinct.values())[:2]
+    xa, xb = math.log(a[key]), math.log(b[key])
+    ya, yb = math.log(a[name]["frequency_hz"]), math.log(b[name]["frequency_hz"])
+    if ya == yb:
+        return None
+    x = xa + (math.log(TARGETS[name]["hz"]) - ya) * (xb - xa) / (yb - ya)
+    return float(np.clip(math.exp(x), low, high))
+
+
+def within(point: dict, name: str) -> bool:
+    return usable(point, name) and abs(point[name]["frequency_hz"] - TARGETS[name]["hz"]) \
+        <= TOLERANCE_HZ
+
+
+def search_v2(pool: ProcessPoolExecutor, points: list[dict]) -> dict:
+    """Protocol v2: stage A (strip height, loop width from C1), stage B (the serial-link's
+    attitude bandwidth scale), the result re-measured in full and checked for C2."""
+    bar = tqdm(total=STAGE_A_POINTS + STAGE_B_POINTS, desc="v2 fit points", unit="point")
+
+    def flown(point: dict, stage: str) -> None:
+        point["stage"] = stage
+        points.append(point)
+        bar.update(1)
+        tqdm.write(f"[{stage}] k {point['attitude_scale']:.2f}  buckling "
+                   f"{point['buckling_design_n']:.1f} / {point['buckling_serial_n']:.1f} N  "
+                   + format_point(point))
+
+    hs_min = smallest_admissible_strip_height_mm()
+    tqdm.write(f"C1: smallest admissible strip height {hs_min} mm "
+               f"(loop width {loop_width_for(hs_min)} mm)")
+    for hs in (V2_START_STRIP_HEIGHT_MM, hs_min):
+        flown(measure(hs, loop_width_for(hs), None, fast=True, pool=pool), "A")
+    while len([p for p in points if p["stage"] == "A"]) < STAGE_A_POINTS:
+        if within(points[-1], "T1") and within(points[-1], "T2"):
+            break
+        best = min(points, key=lambda p: p["cost"])
+        hs = secant_step(points, "T1", "strip_height_mm", best["strip_height_mm"], hs_min,
+                         BOX_STRIP_HEIGHT_MM[1])
+        if hs is None or round(hs, 1) in {p["strip_height_mm"] for p in points}:
+            break
+        hs = round(hs, 1)
+        flown(measure(hs, loop_width_for(hs), None, fast=True, pool=pool), "A")
+    base = min(points, key=lambda p: p["cost"])
+    stage_b = [base]
+    scales = list(ATTITUDE_SCALE_BOX)
+    while not within(stage_b[-1], "T2") and len(stage_b) <= STAGE_B_POINTS:
+        if scales:
+            scale = scales.pop(0)
+        else:
+            best = min(stage_b, key=lambda p: p["cost"])
+            scale = secant_step(stage_b, "T2", "attitude_scale", best["attitude_scale"],
+                                *ATTITUDE_SCALE_BOX)
+            if scale is None or round(scale, 2) in {p["attitude_scale"] for p in stage_b}:
+                break
+        point = measure(base["strip_height_mm"], base["loop_width_mm"], None, fast=True,
+                        pool=pool, attitude_scale=round(scale, 2), targets=("T2",), known=base)
+        stage_b.append(point)
+        flown(point, "B")
+    bar.close()
+    for candidate in sorted(points, key=lambda p: p["cost"]):
+        args = (candidate["strip_height_mm"], candidate["loop_width_mm"], None)
+        print(f"candidate h_s {args[0]} mm, w {args[1]} mm, k {candidate['attitude_scale']}: "
+              "full settings, then the hover shapes (C2)", flush=True)
+        result = measure(*args, pool=pool, attitude_scale=candidate["attitude_scale"])
+        print_point(result)
+        hover = measure(*args, fast=True, pool=pool, attitude_scale=candidate["attitude_scale"],
+                        hover=True)
+        hover_ok = all(hover[n]["shape_reached"] and not hover[n]["motion"].startswith("failed")
+                       for n in TARGETS)
+        print(f"C2 hover shapes: {'reached' if hover_ok else 'NOT reached'} ("
+              + ", ".join(f"{TARGETS[n]['robot']}: shape error {hover[n]['shape_error_rad']:.3f}"
+                          f" rad, {hover[n]['motion']}" for n in TARGETS) + ")", flush=True)
+        result["hover_check"] = {n: hover[n] for n in TARGETS}
+        result["hover_ok"] = hover_ok
+        if hover_ok:
+            return result
+    return result
+
+
+def search_v1(pool: ProcessPoolExecutor, points: list[dict], stiff_joints: float | None) -> dict:
+    """Protocol v1's secant search in (log h_s, log w), as recorded in docs/identification.md."""
+    for point in points:
+        print_point(point)
+    for hs, w in START_POINTS[len(points):]:
+        points.append(measure(hs, w, stiff_joints, fast=True, pool=pool))
+        print_point(points[-1])
+    while len(points) < MAX_POINTS and not within_tolerance(points[-1]):
+        seen = {(p["strip_height_mm"], p["loop_width_mm"]) for p in points}
+        todo = [c for c in secant_candidates(points) if c not in seen]
+        if not todo:
+            break
+        for candidate in todo[:MAX_POINTS - len(points)]:
+            print(f"measuring {candidate} ...", flush=True)
+            points.append(measure(*candidate, stiff_joints, fast=True, pool=pool))
+            print_point(points[-1])
+    best = min(points, key=lambda p: p["cost"])
+    print("best point, measured again with the full settings:", flush=True)
+    result = measure(best["strip_height_mm"], best["loop_width_mm"], stiff_joints, pool=pool)
+    print_point(result)
+    return result
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--v1", action="store_true", help="protocol v1's search (the record)")
     parser.add_argument("--stiff-joints", type=float, default=None, metavar="N_M",
-                        help="hold the rigid joints with servos of at least this torque")
+                        help="v1: hold the rigid joints with servos of at least this torque")
     parser.add_argument("--evaluate", type=float, nargs=2, metavar=("H_S_MM", "W_MM"))
+    parser.add_argument("--attitude-scale", type=float, default=1.0, metavar="K",
+                        help="with --evaluate: the serial-link's attitude bandwidth scale (v2)")
     parser.add_argument("--out", default="flexair-out/identify")
     parser.add_argument("--jobs", type=int, default=2, help="targets measured in parallel")
     parser.add_argument("--resume", default=None, metavar="JSON",
-                        help="points already measured (an identify.json), searched on from")
+                        help="v1: points already measured (an identify.json), searched on from")
     parser.add_argument("--youngs-gpa", type=float, default=None,
                         help="with --evaluate: PLA's E in GPa (protocol stage 2; 2.0-3.5)")
     parser.add_argument("--damping", type=float, default=None,
@@ -227,40 +417,30 @@ def main() -> None:
               if args.stiff_joints else "joint servos as in the robot files")
     print(f"targets: T1 loop-link q1 = q3 = 1.5 rad, 3.0 Hz; T2 serial-link bend 1.0 rad, 2.0 Hz"
           f" (+-{TOLERANCE_HZ} Hz); baseline arm; {joints}", flush=True)
+    points: list[dict] = []
     with ProcessPoolExecutor(args.jobs) as pool:
         if args.evaluate:
-            points = [measure(*args.evaluate, args.stiff_joints, args.damping, pool=pool,
-                              youngs_gpa=args.youngs_gpa)]
-            print_point(points[0])
-            result = points[0]
-        else:
-            points = json.loads(Path(args.resume).read_text())["points"] if args.resume else []
-            for point in points:
-                print_point(point)
-            for hs, w in START_POINTS[len(points):]:
-                points.append(measure(hs, w, args.stiff_joints, fast=True, pool=pool))
-                print_point(points[-1])
-            while len(points) < MAX_POINTS and not within_tolerance(points[-1]):
-                seen = {(p["strip_height_mm"], p["loop_width_mm"]) for p in points}
-                todo = [c for c in secant_candidates(points) if c not in seen]
-                if not todo:
-                    break
-                for candidate in todo[:MAX_POINTS - len(points)]:
-                    print(f"measuring {candidate} ...", flush=True)
-                    points.append(measure(*candidate, args.stiff_joints, fast=True, pool=pool))
-                    print_point(points[-1])
-            best = min(points, key=lambda p: p["cost"])
-            print("best point, measured again with the full settings:", flush=True)
-            result = measure(best["strip_height_mm"], best["loop_width_mm"], args.stiff_joints,
-                             pool=pool)
+            result = measure(*args.evaluate, args.stiff_joints, args.damping, pool=pool,
+                             youngs_gpa=args.youngs_gpa, attitude_scale=args.attitude_scale)
             print_point(result)
+            print(f"buckling: {result['buckling_design_n']:.1f} N (design length), "
+                  f"{result['buckling_serial_n']:.1f} N (serial-link); C1 "
+                  f"{'met' if result['no_buckling'] else 'NOT met'}", flush=True)
+            points = [result]
+        elif args.v1:
+            if args.resume:
+                points = json.loads(Path(args.resume).read_text())["points"]
+            result = search_v1(pool, points, args.stiff_joints)
+        else:
+            result = search_v2(pool, points)
     within = within_tolerance(result)
     residuals = {n: result[n]["frequency_hz"] - t["hz"] for n, t in TARGETS.items()}
     print(f"residuals (Hz): {residuals}; within tolerance: {within}; "
           f"{time.perf_counter() - start:.0f} s", flush=True)
     (out / "identify.json").write_text(json.dumps(
-        {"points": points, "result": result, "residuals_hz": residuals, "within": within,
-         "stiff_joints_n_m": args.stiff_joints}, indent=2))
+        {"protocol": "v1" if args.v1 else "v2", "points": points, "result": result,
+         "residuals_hz": residuals, "within": within, "stiff_joints_n_m": args.stiff_joints},
+        indent=2))
 
 
 if __name__ == "__main__":
