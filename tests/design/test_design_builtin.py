@@ -47,8 +47,9 @@ def test_flat_buckles_laterally_torsionally_under_thrust5(dynamics):
 
 
 @pytest.mark.xfail(strict=True, reason="held-out paper claim not shown after identification "
-                   "(issue 19): the composite fitted to the paper's frequencies (EI_vertical "
-                   "1.11 N m^2) is softer vertically than the CHOSEN folded design (1.90)")
+                   "v2 (issue 19, docs/identification-v2.md): the composite fitted to the "
+                   "paper's frequencies (EI_vertical 1.16 N m^2) is softer vertically than the "
+                   "CHOSEN folded design (1.90)")
 def test_folded_has_the_lowest_vertical_stiffness(stiffness, dynamics):
     ei_v = {name: s.ei_vertical_n_m2 for name, s in stiffness.items()}
     assert min(ei_v, key=ei_v.get) == "folded"
@@ -63,8 +64,9 @@ def test_folded_is_good_in_torsion(stiffness):
 
 
 @pytest.mark.xfail(strict=True, reason="held-out paper claim not shown after identification "
-                   "(issue 19): the composite fitted to the paper's frequencies is softer in "
-                   "torsion and vertically than the CHOSEN folded design")
+                   "v2 (issue 19): the composite fitted to the paper's frequencies is softer in "
+                   "torsion (GJ 0.35 vs 0.59 N m^2) and vertically (1.16 vs 1.90) than the "
+                   "CHOSEN folded design")
 def test_composite_is_stiff_both_in_torsion_and_vertically(stiffness):
     product = {name: s.gj_n_m2 * s.ei_vertical_n_m2 for name, s in stiffness.items()}
     assert max(product, key=product.get) == "composite"
@@ -73,24 +75,31 @@ def test_composite_is_stiff_both_in_torsion_and_vertically(stiffness):
 def test_composite_torsion_is_in_the_band_and_it_carries_thrust5(stiffness, dynamics):
     low, high = TORSION_BAND_N_M2
     assert low <= stiffness["composite"].gj_n_m2 <= high
-    # Identified (issue 19, docs/identification.md): fitted to the paper's frequencies, the
-    # composite buckles as a 0.35 m cantilever at 8.5 N, below this check's 10 N (margin 0.85;
-    # the CHOSEN section had 1.5). It still carries thrust5 at its trim (~3 N) and stays far
-    # above the flat strip, which buckles under thrust5's own weight.
+    # Identified (issue 19, protocol v2, docs/identification-v2.md): not buckling under the
+    # 10 N hover reference with a 1.2 margin was an admissibility constraint of the fit (v1's
+    # section buckled at 8.5 N), so this is a calibrated fact, not a prediction.
+    assert dynamics["composite"].buckling_margin >= 1.2
     assert dynamics["composite"].lateral_torsional_buckling_n > 3 * THRUST5_WEIGHT_N
     assert (dynamics["composite"].lateral_torsional_buckling_n
             > 10 * dynamics["flat"].lateral_torsional_buckling_n)
 
 
-def test_all_are_soft_horizontally(stiffness):
-    for name, s in stiffness.items():
+def test_flat_and_folded_are_soft_horizontally(stiffness):
+    for name in ("flat", "folded"):
+        s = stiffness[name]
         # A closed loop ties EI_horizontal to GJ (both come from the gap between its walls), so
         # the folded design, with the loop alone, is the least anisotropic.
         assert s.ei_horizontal_n_m2 < s.ei_vertical_n_m2 / 3, name
-    # The flat strip is strongly anisotropic; the identified composite (issue 19) less so than
-    # the CHOSEN one was (EI_h / EI_v 0.24, was 0.12): its strip is 16 mm tall instead of 24.
     assert stiffness["flat"].ei_horizontal_n_m2 < 0.15 * stiffness["flat"].ei_vertical_n_m2
+
+
+@pytest.mark.xfail(strict=True, reason="held-out paper claim (Sec. III: the composite stays "
+                   "flexible horizontally) not shown after identification v2 (issue 19): its "
+                   "loop, widened to 8.6 mm by the no-buckling constraint on a 16 mm strip, "
+                   "gives EI_h / EI_v 0.34, above this test's 1/3 (CHOSEN 24 mm strip: 0.12)")
+def test_composite_is_soft_horizontally(stiffness):
     composite = stiffness["composite"]
+    assert composite.ei_horizontal_n_m2 < composite.ei_vertical_n_m2 / 3
     assert composite.ei_horizontal_n_m2 < 0.3 * composite.ei_vertical_n_m2
 
 

@@ -29,7 +29,7 @@ shape = "composite"
 thickness_m = 0.0008
 height_m = 0.016
 [section.folded]
-width_m = 0.007
+width_m = 0.0086
 height_m = 0.010667
 wall_thickness_m = 0.0006
 """
@@ -95,7 +95,7 @@ def _error(text: str, source: str = "bad.toml") -> str:
             "missing",
         ),
         (
-            GOOD_COMPOSITE.replace("thickness_m = 0.0008", "thickness_m = 0.0065"),
+            GOOD_COMPOSITE.replace("thickness_m = 0.0008", "thickness_m = 0.0080"),
             "section.flat.thickness_m",
             "inner width",
         ),
