@@ -28,6 +28,7 @@ from pathlib import Path
 import numpy as np
 from tqdm import tqdm
 
+from flexair.control import ControllerSettings
 from flexair.description import load_robot
 from flexair.description.schema import Description, FlexibleLink, PidGains
 from flexair.design.dynamics import lateral_torsional_buckling_load_n, link_dynamics
@@ -37,6 +38,8 @@ from flexair.design.sections import CompositeStrip, FlatStrip, FoldedStrip
 from flexair.design.stiffness import section_stiffness
 from flexair.errors import FlexairError
 from flexair.sim.modes import modes_settings, robot_modes
+from flexair.sim.runner import RunSettings, run
+from flexair.sim.scenario import builtin_scenarios
 
 TARGETS = {  # docs/identification.md: calibration targets (Hz) and tolerance
     "T1": {"robot": "loop-link", "joints": {"q1": 1.5, "q3": 1.5}, "bends": {}, "hz": 3.0},
@@ -370,6 +373,78 @@ def search_v2(pool: ProcessPoolExecutor, points: list[dict]) -> dict:
     return result
 
 
+TAKEOFF_OBJECTIVES = ("thrust", "thrust-difference", "regulated-difference")  # v3, C5
+V3_STIFF_STRIP_HEIGHT_MM = 24.0
+V3_C5_POINTS = 4
+
+
+def takeoff_flight(robot_name: str, strip_height_mm: float, loop_width_mm: float,
+                   attitude_scale: float, objective: str) -> dict:
+    """v3's C5, one flight: the built-in take off, hover and land (seed 0, Q at 20 Hz)."""
+    stiffness = section_stiffness(composite(strip_height_mm, loop_width_mm))
+    robot = with_section(load_robot(robot_name), stiffness, None)
+    if robot_name == "serial-link":
+        robot = with_attitude_scale(robot, attitude_scale)
+    settings = ControllerSettings.from_description(robot, objective=objective, q_rate_hz=20.0)
+    result = run(robot, builtin_scenarios(robot_name)["land"], RunSettings(settings, seed=0))
+    return {"robot": robot_name, "objective": objective, "status": result.status,
+            "reason": result.reason, "duration_s": result.duration_s}
+
+
+def takeoff_check(pool: ProcessPoolExecutor, strip_height_mm: float, loop_width_mm: float,
+                  attitude_scale: float = 1.0,
+                  robots: tuple[str, ...] = ("loop-link", "serial-link")) -> dict:
+    args = [(r, strip_height_mm, loop_width_mm, attitude_scale, o)
+            for r in robots for o in TAKEOFF_OBJECTIVES]
+    flights = list(pool.map(takeoff_flight, *zip(*args, strict=True)))
+    ok = all(f["status"] == "ok" for f in flights)
+    tqdm.write(f"C5 h_s {strip_height_mm} mm w {loop_width_mm} mm k {attitude_scale}: "
+               f"{'met' if ok else 'NOT met'} (" + ", ".join(
+                   f"{f['robot']} {f['objective']} {f['status']}"
+                   + (f" {f['reason']} at {f['duration_s']:.1f} s" if f["status"] != "ok" else "")
+                   for f in flights) + ")")
+    return {"strip_height_mm": strip_height_mm, "loop_width_mm": loop_width_mm,
+            "attitude_scale": attitude_scale, "flights": flights, "takeoff_ok": ok}
+
+
+def search_v3(pool: ProcessPoolExecutor, points: list[dict], takeoffs: list[dict]) -> dict:
+    """Amendment v3: the softest strip height on v2's line meeting C5 (bisection), T1 and T2
+    there and one 0.5 mm step above, the lower J in full settings with C2."""
+    def check(hs: float) -> bool:
+        takeoffs.append(takeoff_check(pool, hs, loop_width_for(hs)))
+        return takeoffs[-1]["takeoff_ok"]
+
+    failing, passing = V2_START_STRIP_HEIGHT_MM, V3_STIFF_STRIP_HEIGHT_MM
+    if not check(passing):
+        print("C5 fails at 24 mm too: no point of the box meets it", flush=True)
+        return measure(passing, loop_width_for(passing), None, pool=pool)
+    while len(takeoffs) < V3_C5_POINTS and passing - failing > 0.5:
+        middle = round((failing + passing) / 2.0 * 2.0) / 2.0
+        if middle in (failing, passing):
+            break
+        if check(middle):
+            passing = middle
+        else:
+            failing = middle
+    print(f"C5: softest passing strip height {passing} mm (fails at {failing} mm)", flush=True)
+    for hs in (passing, passing + 0.5):
+        point = measure(hs, loop_width_for(hs), None, fast=True, pool=pool)
+        point["stage"] = "v3"
+        points.append(point)
+        print_point(point)
+    best = min(points, key=lambda p: p["cost"])
+    args = (best["strip_height_mm"], best["loop_width_mm"], None)
+    print(f"candidate h_s {args[0]} mm, w {args[1]} mm: full settings, then C2", flush=True)
+    result = measure(*args, pool=pool)
+    print_point(result)
+    hover = measure(*args, fast=True, pool=pool, hover=True)
+    result["hover_check"] = {n: hover[n] for n in TARGETS}
+    result["hover_ok"] = all(hover[n]["shape_reached"]
+                             and not hover[n]["motion"].startswith("failed") for n in TARGETS)
+    print(f"C2 hover shapes: {'reached' if result['hover_ok'] else 'NOT reached'}", flush=True)
+    return result
+
+
 def search_v1(pool: ProcessPoolExecutor, points: list[dict], stiff_joints: float | None) -> dict:
     """Protocol v1's secant search in (log h_s, log w), as recorded in docs/identification.md."""
     for point in points:
@@ -396,6 +471,7 @@ def search_v1(pool: ProcessPoolExecutor, points: list[dict], stiff_joints: float
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--v1", action="store_true", help="protocol v1's search (the record)")
+    parser.add_argument("--v2", action="store_true", help="protocol v2's search (the record)")
     parser.add_argument("--stiff-joints", type=float, default=None, metavar="N_M",
                         help="v1: hold the rigid joints with servos of at least this torque")
     parser.add_argument("--evaluate", type=float, nargs=2, metavar=("H_S_MM", "W_MM"))
@@ -431,15 +507,20 @@ def main() -> None:
             if args.resume:
                 points = json.loads(Path(args.resume).read_text())["points"]
             result = search_v1(pool, points, args.stiff_joints)
-        else:
+        elif args.v2:
             result = search_v2(pool, points)
+        else:
+            takeoffs: list[dict] = []
+            result = search_v3(pool, points, takeoffs)
+            result["takeoff_checks"] = takeoffs
     within = within_tolerance(result)
     residuals = {n: result[n]["frequency_hz"] - t["hz"] for n, t in TARGETS.items()}
     print(f"residuals (Hz): {residuals}; within tolerance: {within}; "
           f"{time.perf_counter() - start:.0f} s", flush=True)
     (out / "identify.json").write_text(json.dumps(
-        {"protocol": "v1" if args.v1 else "v2", "points": points, "result": result,
-         "residuals_hz": residuals, "within": within, "stiff_joints_n_m": args.stiff_joints},
+        {"protocol": "v1" if args.v1 else "v2" if args.v2 else "v3", "points": points,
+         "result": result, "residuals_hz": residuals, "within": within,
+         "stiff_joints_n_m": args.stiff_joints},
         indent=2))
 
 
