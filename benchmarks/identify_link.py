@@ -433,16 +433,37 @@ def search_v3(pool: ProcessPoolExecutor, points: list[dict], takeoffs: list[dict
         points.append(point)
         print_point(point)
     best = min(points, key=lambda p: p["cost"])
+    if not within(best, "T2"):
+        points.extend(p for p in stage_b_v3(pool, best) if p["takeoff"]["takeoff_ok"])
+        best = min(points, key=lambda p: p["cost"])
     args = (best["strip_height_mm"], best["loop_width_mm"], None)
-    print(f"candidate h_s {args[0]} mm, w {args[1]} mm: full settings, then C2", flush=True)
-    result = measure(*args, pool=pool)
+    print(f"candidate h_s {args[0]} mm, w {args[1]} mm, k {best['attitude_scale']}: full "
+          "settings, then C2", flush=True)
+    result = measure(*args, pool=pool, attitude_scale=best["attitude_scale"])
     print_point(result)
-    hover = measure(*args, fast=True, pool=pool, hover=True)
+    hover = measure(*args, fast=True, pool=pool, hover=True,
+                    attitude_scale=best["attitude_scale"])
     result["hover_check"] = {n: hover[n] for n in TARGETS}
     result["hover_ok"] = all(hover[n]["shape_reached"]
                              and not hover[n]["motion"].startswith("failed") for n in TARGETS)
     print(f"C2 hover shapes: {'reached' if result['hover_ok'] else 'NOT reached'}", flush=True)
     return result
+
+
+def stage_b_v3(pool: ProcessPoolExecutor, base: dict) -> list[dict]:
+    """Amendment v3's stage B at ``base`` (T2 missed there): k in the box's two ends, each
+    re-checked for C5 on the serial-link; T1 does not depend on k."""
+    out = []
+    for scale in ATTITUDE_SCALE_BOX:
+        takeoff = takeoff_check(pool, base["strip_height_mm"], base["loop_width_mm"], scale,
+                                robots=("serial-link",))
+        point = measure(base["strip_height_mm"], base["loop_width_mm"], None, fast=True,
+                        pool=pool, attitude_scale=scale, targets=("T2",), known=base)
+        point.update(stage="v3-B", takeoff=takeoff)
+        print(f"[v3-B] k {scale}  C5 {'met' if takeoff['takeoff_ok'] else 'NOT met'}  "
+              + format_point(point), flush=True)
+        out.append(point)
+    return out
 
 
 def search_v1(pool: ProcessPoolExecutor, points: list[dict], stiff_joints: float | None) -> dict:
@@ -472,6 +493,8 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--v1", action="store_true", help="protocol v1's search (the record)")
     parser.add_argument("--v2", action="store_true", help="protocol v2's search (the record)")
+    parser.add_argument("--stage-b", default=None, metavar="JSON",
+                        help="v3: run stage B only, at the result of an identify.json")
     parser.add_argument("--stiff-joints", type=float, default=None, metavar="N_M",
                         help="v1: hold the rigid joints with servos of at least this torque")
     parser.add_argument("--evaluate", type=float, nargs=2, metavar=("H_S_MM", "W_MM"))
@@ -509,6 +532,11 @@ def main() -> None:
             result = search_v1(pool, points, args.stiff_joints)
         elif args.v2:
             result = search_v2(pool, points)
+        elif args.stage_b:
+            base = json.loads(Path(args.stage_b).read_text())["result"]
+            points = stage_b_v3(pool, base)
+            result = min([base, *(p for p in points if p["takeoff"]["takeoff_ok"])],
+                         key=lambda p: p["cost"])
         else:
             takeoffs: list[dict] = []
             result = search_v3(pool, points, takeoffs)
