@@ -27,10 +27,10 @@ length_m = 0.3
 shape = "composite"
 [section.flat]
 thickness_m = 0.0008
-height_m = 0.016
+height_m = 0.023
 [section.folded]
-width_m = 0.0086
-height_m = 0.010667
+width_m = 0.007
+height_m = 0.015333
 wall_thickness_m = 0.0006
 """
 
@@ -95,7 +95,7 @@ def _error(text: str, source: str = "bad.toml") -> str:
             "missing",
         ),
         (
-            GOOD_COMPOSITE.replace("thickness_m = 0.0008", "thickness_m = 0.0080"),
+            GOOD_COMPOSITE.replace("thickness_m = 0.0008", "thickness_m = 0.0065"),
             "section.flat.thickness_m",
             "inner width",
         ),
