@@ -203,8 +203,10 @@ def measure(strip_height_mm: float, loop_width_mm: float, stiff_joints: float | 
     for name in TARGETS:
         if name not in point:
             point[name] = known[name]
-    point["cost"] = sum(((point[n]["frequency_hz"] - t["hz"]) / t["hz"]) ** 2
-                        for n, t in TARGETS.items())
+    # a target with no oscillating structural mode (NaN) misses it like a crashed flight (0 Hz),
+    # so that a NaN never wins or poisons min() over the points
+    point["cost"] = sum(((point[n]["frequency_hz"] if usable(point, n) else 0.0) - t["hz"]) ** 2
+                        / t["hz"] ** 2 for n, t in TARGETS.items())
     return point
 
 

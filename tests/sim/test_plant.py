@@ -185,7 +185,7 @@ def test_failures_are_reported(serial_plant):
     mujoco.mj_forward(m, d)
     assert serial_plant.failure() == "tilt"
     serial_plant.reset()
-    d.qpos[b.base_qpos + 2] -= 0.1  # push the links through the floor
+    d.qpos[b.base_qpos + 2] -= 0.2  # push the links through the floor (legs 0.15 m)
     mujoco.mj_forward(m, d)
     assert serial_plant.failure() == "ground_hit"
     serial_plant.reset(on_ground=False, position_m=(0.0, 0.0, 1.0))
