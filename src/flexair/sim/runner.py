@@ -180,6 +180,7 @@ class _Flight:
             plant = hooks.wrap_plant(plant)
         self.plant = plant
         self.controller = Controller(controller_description, settings.controller)
+        self.own_controller = self.controller
         self.estimator = Estimator(settings.estimator)
         model = self.controller.model
         built = plant.built
@@ -314,8 +315,10 @@ def _finish(flight: _Flight, wall: float, cpu: float, out_dir: str | Path | None
                 flight.settings.controller.rate_hz, scenario.settle_time_s))
         except (ValueError, KeyError, IndexError) as error:  # e.g. a hook changed the layout
             result.allocation = {"error": str(error)}
-    flight.controller.close()  # the model thread of the real-time schedule, if one was started
-    handovers = flight.controller.updater.handovers
+    # the controller the run built (a hook may have swapped in its own, which it owns):
+    own = flight.own_controller
+    own.close()  # the model thread of the real-time schedule, if one was started
+    handovers = own.updater.handovers
     if handovers:  # the thread schedule: when each model update reached the control cycle
         delays = np.array([h.handover_s for h in handovers])
         log.meta["model_handovers"] = {
