@@ -36,3 +36,14 @@ def test_the_ordering_check_can_fail():
     assert not verdicts["the flat spring twists and sags most"][0]
     assert not verdicts["the folded spring oscillates vertically most"][0]
     assert verdicts["the composite is best on both"][0]
+
+
+def test_a_comparison_whose_flights_are_too_short_to_measure_is_invalid():
+    from flexair.analysis.verdict import Verdict
+    from flexair.experiments.design_compare import summarise_designs
+
+    short = [{"design": d, "status": "ok", "reason": "", "flew_s": 3.0, "sag_mm": None,
+              "twist_hover_deg": None, "vertical_oscillation_mm": None}
+             for d in ("flat", "folded", "composite")]
+    result = summarise_designs(short)
+    assert result.verdict == Verdict.INVALID and "not measured" in result.explanation

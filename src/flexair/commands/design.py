@@ -77,20 +77,17 @@ def run_compare(args: argparse.Namespace) -> int:
     import time
     from pathlib import Path
 
-    from tqdm import tqdm
-
     from flexair import checked
     from flexair.commands.common import checked_flag, output_dir
-    from flexair.experiments.design_compare import DESIGNS, compare_designs
+    from flexair.experiments.design_compare import compare_designs
 
     checked_flag("--seed", checked.seed, args.seed)
     if args.duration is not None:
         checked_flag("--duration", checked.number, args.duration, "duration_s", positive=True)
     default = Path("flexair-out") / f"designs-{time.strftime('%Y%m%d-%H%M%S')}"
-    out = output_dir(args.out, default, overwrite=args.overwrite)
-    with tqdm(total=len(DESIGNS), desc="design flights", unit="flight") as bar:
-        summary = compare_designs(out, seed=args.seed, duration_s=args.duration,
-                                  progress=lambda _: bar.update())
+    # an earlier, stopped comparison in this folder resumes (--overwrite starts again)
+    out = output_dir(args.out, default, overwrite=args.overwrite, resume=not args.overwrite)
+    summary = compare_designs(out, seed=args.seed, duration_s=args.duration)
     keys = ("sag_mm", "twist_hover_deg", "tilt_hover_deg", "tilt_morphed_deg",
             "vertical_oscillation_mm")
     print(f"{'design':<10} {'flight':<22} " + " ".join(f"{k:>24}" for k in keys))

@@ -47,6 +47,7 @@ FLIGHT = Scenario(
     settle_time_s=4.0,
 )
 AFTER_TAKEOFF_S = (3.0, 6.0)
+ORDERING_MEASURES = ("twist_hover_deg", "sag_mm", "vertical_oscillation_mm")
 HOVER_S = (6.0, 10.0)
 MORPHED_S = (18.0, 24.0)
 
@@ -128,17 +129,29 @@ class DesignResult:
     series: tuple[dict, ...] = ()
 
     @property
+    def unmeasured(self) -> list[str]:
+        """Designs that flew but whose measures could not be taken (a flight too short)."""
+        return [f["design"] for f in self.designs if f.get("status") == "ok"
+                and any(f.get(key) is None for key in ORDERING_MEASURES)]
+
+    @property
     def verdict(self) -> Verdict:
-        """REPRODUCED: every ordering of the paper's Fig. 2 holds; PARTIAL: some do."""
+        """REPRODUCED: every ordering of the paper's Fig. 2 holds; PARTIAL: some do; INVALID: a
+        design that flew was not measured (the orderings would compare nothing)."""
         held = [ok for ok, _ in self.paper_ordering.values()]
         if not held:
             return Verdict.NOT_RUN
+        if self.unmeasured:
+            return Verdict.INVALID
         if all(held):
             return Verdict.REPRODUCED
         return Verdict.PARTIAL if any(held) else Verdict.NOT_REPRODUCED
 
     @property
     def explanation(self) -> str:
+        if self.unmeasured:
+            return (f"not measured (flight too short for the windows {HOVER_S}, "
+                    f"{AFTER_TAKEOFF_S} s): {', '.join(self.unmeasured)}")
         return "; ".join(f"{claim}: {'yes' if ok else 'no'} ({text})"
                          for claim, (ok, text) in self.paper_ordering.items())
 
@@ -184,22 +197,16 @@ def design_section(report: Report, result: DesignResult) -> None:
                       "and its roll, per design.")
 
 
-def compare_designs(out_dir: str | Path, designs: tuple[str, ...] = DESIGNS, seed: int = 0,
-                    duration_s: float | None = None, progress=None) -> dict:
-    """``flexair design compare``: the designs flown one after the other, report and JSON."""
-    out_dir = Path(out_dir)
-    out_dir.mkdir(parents=True, exist_ok=True)
-    flights = []
-    for design in designs:
-        flights.append(design_job(str(out_dir), design, seed, duration_s, f"runs/{design}"))
-        if progress is not None:
-            progress(design)
-    result = summarise_designs(flights)
-    summary = result.to_json()
-    report = Report("flexair: leaf-spring designs in flight (paper Fig. 2)")
-    design_section(report, result)
-    summary["paths"] = {k: str(v) for k, v in report.write(out_dir).items()}
-    (out_dir / "designs.json").write_text(json.dumps(jsonable(summary), indent=2) + "\n")
+def compare_designs(out_dir: str | Path, seed: int = 0, duration_s: float | None = None,
+                    progress: bool = True) -> dict:
+    """``flexair design compare``: the design comparison through ``flexair reproduce``'s runner
+    (resumable, on the local pool), its report, and ``designs.json``."""
+    from flexair.experiments.reproduce import reproduce
+
+    run = reproduce(out_dir, only=[DesignComparison.name], seeds=1, first_seed=seed,
+                    duration_s=duration_s, progress=progress)
+    summary = {**run.results[DesignComparison.name].to_json(), "paths": run.paths}
+    (Path(out_dir) / "designs.json").write_text(json.dumps(jsonable(summary), indent=2) + "\n")
     return summary
 
 
