@@ -10,6 +10,7 @@ from __future__ import annotations
 import json
 import os
 import signal
+import subprocess
 import sys
 from dataclasses import replace
 
@@ -103,9 +104,14 @@ def test_a_worker_killed_mid_job_is_an_error_row_and_the_run_completes(uninterru
 
 def test_ray_flies_the_same_jobs_to_the_same_results(uninterrupted, tmp_path):
     pytest.importorskip("ray")
-    run = reproduce(tmp_path, only=["faults"], duration_s=SHORT_S, workers=2, backend="ray",
-                    progress=False)
-    assert run.jobs["ran"] == 16 and run.jobs["errors"] == 0
+    # in its own process: a Ray instance started in this one would be inherited, half torn
+    # down, by the process pools later tests fork from it (they crash in Ray's native code)
+    subprocess.run([sys.executable, "-c", "import sys; from flexair.experiments.reproduce "
+                    "import reproduce; reproduce(sys.argv[1], only=['faults'], "
+                    f"duration_s={SHORT_S}, workers=2, backend='ray', progress=False)",
+                    str(tmp_path)], check=True, timeout=300, capture_output=True)
+    results = json.loads((tmp_path / "results.json").read_text())
+    assert results["jobs"]["ran"] == 16 and results["jobs"]["errors"] == 0
     assert _faults(tmp_path / "results.json") == _faults(uninterrupted[1] / "results.json")
 
 
