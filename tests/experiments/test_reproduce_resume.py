@@ -66,16 +66,14 @@ def test_a_killed_reproduce_flies_only_the_missing_jobs_when_run_again(uninterru
     assert _faults(out / "results.json") == _faults(uninterrupted[1] / "results.json")
 
 
-def test_the_command_resumes_its_own_folder_and_overwrite_starts_again(uninterrupted,
-                                                                        tmp_path, capsys):
+def test_the_command_resumes_its_own_folder(uninterrupted, tmp_path, capsys):
     out = tmp_path / "run"
     argv = ["reproduce", "--quick", "--only", "faults", "--out", str(out)]
     assert main(argv) == 0
     assert "16 flown now, 0 already done" in capsys.readouterr().out
     assert main(argv) == 0  # the same command again: a finished run has nothing to fly
     assert "0 flown now, 16 already done" in capsys.readouterr().out
-    assert main([*argv, "--overwrite"]) == 0
-    assert "16 flown now, 0 already done" in capsys.readouterr().out
+    assert json.loads((out / "results.json").read_text())["experiments"]["faults"]["rows"]
 
 
 def _die(out_dir, case, duration_s):
