@@ -14,7 +14,9 @@ Ray is optional (``pip install 'flexair[ray]'``) and imported only when its back
 from __future__ import annotations
 
 import logging
+import multiprocessing
 import os
+import sys
 from collections import deque
 from collections.abc import Callable, Iterator, Sequence
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
@@ -79,7 +81,8 @@ class LocalBackend:
     def _pool(self, queue: deque[Point], workers: int, suspects: list[Point]
               ) -> Iterator[tuple[Point, dict[str, Any]]]:
         """Fly from ``queue`` until it is empty or the pool breaks (``suspects``: in flight)."""
-        pool = ProcessPoolExecutor(max_workers=min(workers, max(1, len(queue))))
+        pool = ProcessPoolExecutor(max_workers=min(workers, max(1, len(queue))),
+                                   mp_context=_worker_context())
         inflight: dict[Future, Point] = {}
         broken = False
         try:
@@ -109,6 +112,14 @@ class LocalBackend:
             pool.shutdown(wait=False, cancel_futures=True)
             raise
         pool.shutdown(wait=True)
+
+
+def _worker_context() -> multiprocessing.context.BaseContext | None:
+    """How the local pool starts its workers: forked (the fastest), unless this process has
+    loaded Ray. A process that has run Ray keeps Ray's native threads and sockets, half torn
+    down after ``ray.shutdown``; workers forked from it crash in Ray's native code, so they
+    start from a clean fork server instead (they then import flexair themselves, ~1 s each)."""
+    return multiprocessing.get_context("forkserver") if sys.modules.get("ray") is not None else None
 
 
 def import_ray() -> Any:
