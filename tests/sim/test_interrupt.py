@@ -9,6 +9,13 @@ import time
 import numpy as np
 
 from flexair.log import FlightLog
+from flexair.log.flight_log import CHUNKS
+
+
+def _as_at_a_terminal() -> None:
+    # A job started in the background (nohup, `cmd &`, some CI runners) inherits SIGINT
+    # ignored, and Python then rightly ignores Ctrl-C too; a user at a terminal has it default.
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
 
 
 def test_ctrl_c_mid_flight_keeps_the_log(tmp_path):
@@ -16,9 +23,14 @@ def test_ctrl_c_mid_flight_keeps_the_log(tmp_path):
     process = subprocess.Popen(
         [sys.executable, "-m", "flexair.cli", "sim", "serial-link", "--scenario", "hover",
          "--duration", "300", "--out", str(out), "--no-animation", "--json"],
-        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, preexec_fn=_as_at_a_terminal)
     try:
-        time.sleep(10.0)  # imports, the plant's settle, then some seconds of flight
+        deadline = time.monotonic() + 120.0
+        # in flight once its first checkpoint is written (a busy machine may take long to get there)
+        while not (out / CHUNKS).is_dir() and process.poll() is None:
+            assert time.monotonic() < deadline, "the flight never wrote a checkpoint"
+            time.sleep(0.2)
+        time.sleep(1.0)
         process.send_signal(signal.SIGINT)
         _, stderr = process.communicate(timeout=60)
     finally:
