@@ -1,4 +1,5 @@
-"""The model update's two schedules: inline (the simulation) and a worker thread (real time)."""
+"""The model update's schedules: inline (the simulation), and for real time the cycle's slack
+(after the command) or a worker thread."""
 
 import numpy as np
 import pytest
@@ -47,6 +48,40 @@ def test_the_thread_schedule_hands_over_exactly_the_inline_model(loop_descriptio
         assert handover.handover_s >= handover.compute_s > 0
     finally:
         threaded.close()
+
+
+def test_the_slack_schedule_installs_the_inline_model_after_the_command(loop_description):
+    inline = _controller(loop_description, "inline")
+    slack = _controller(loop_description, "slack")
+    setpoint = Setpoint(np.array([0.0, 0.0, 1.0]))
+    for k in range(11):
+        t = k * 0.005
+        a = inline.step(t, _estimate(), _angles(loop_description, k), setpoint)
+        b = slack.step(t, _estimate(), _angles(loop_description, k), setpoint)
+        if k == 0:  # the first Q is computed in the first step: nothing to fly with before it
+            assert a.q_updated and b.q_updated
+        else:  # Q due at cycle 10: inline rebuilds it now, slack after the command
+            assert a.q_updated == (k == 10) and not b.q_updated
+        if k < 10:  # the same Q so far, so the same commands
+            np.testing.assert_array_equal(a.thrust_n, b.thrust_n)
+        slack.after_command()
+    # after cycle 10's command: the model inline computed in that cycle, from the same angles
+    np.testing.assert_array_equal(slack.allocator._q, inline.allocator._q)
+    np.testing.assert_array_equal(slack.mass.inertia_kg_m2, inline.mass.inertia_kg_m2)
+    b = slack.step(11 * 0.005, _estimate(), _angles(loop_description, 11), setpoint)
+    assert b.q_updated  # the first command flown with it says so
+    handover = slack.updater.handovers[-1]
+    assert handover.sample_time_s == pytest.approx(10 * 0.005)
+    assert handover.handover_s >= handover.compute_s > 0
+
+
+def test_a_slack_loop_that_never_gives_its_slack_still_gets_each_model(serial_description):
+    controller = _controller(serial_description, "slack")
+    setpoint = Setpoint(np.array([0.0, 0.0, 1.0]))
+    updated = [controller.step(k * 0.005, _estimate(), _angles(serial_description, k),
+                               setpoint).q_updated for k in range(22)]
+    # asked for at cycles 0, 10, 20; the step after the asking one computes it
+    assert [k for k, u in enumerate(updated) if u] == [0, 11, 21]
 
 
 def test_a_busy_worker_accepts_no_second_update(serial_description):

@@ -113,10 +113,12 @@ def test_a_control_rate_the_physics_step_cannot_keep_is_refused_before_flying():
             run(description, scenario, settings)
 
 
-def test_a_flight_on_the_real_time_schedule_logs_its_model_hand_overs(serial):
+@pytest.mark.parametrize("schedule", ["slack", "thread"])
+def test_a_flight_on_a_real_time_schedule_logs_its_model_hand_overs(serial, schedule):
     scenario = builtin_scenarios("serial-link")["hover"].with_duration(1.0)
-    settings = RunSettings(ControllerSettings.from_description(serial, model_update="thread"))
+    settings = RunSettings(ControllerSettings.from_description(serial, model_update=schedule))
     result = run(serial, scenario, settings)
+    assert result.status == "ok"
     handovers = result.log.meta["model_handovers"]
     assert 10 <= handovers["count"] <= 20  # Q at 20 Hz over 1 s, each taken a cycle or more late
     assert handovers["p99_s"] >= handovers["median_s"] >= handovers["compute_median_s"] > 0

@@ -2,23 +2,27 @@
 
 Side by side in one run, on a recorded-like stream of estimates around hover with a slow morph:
 
-* Q at 20 Hz with the model update on its worker thread (``model_update="thread"``, the
-  real-time path). Onboard the loop sleeps out each 5 ms cycle and the worker (0.1-1 ms) runs
-  then; here, between timed steps, the loop waits for the worker untimed (that slack), rather
+* Q at 20 Hz on the slack schedule (``model_update="slack"``, the real-time path): the loop
+  calls ``Controller.after_command`` once the command has gone out, and the model update runs
+  there; it is timed apart (``slack``: what each cycle's slack must hold, median, p99, max);
+* Q at 20 Hz with the model update on its worker thread (``model_update="thread"``). Between
+  timed steps the loop waits for the worker untimed (the slack a real loop sleeps out), rather
   than sleeping to a wall-clock tick, which on a shared machine would time the scheduler's
   wake-up instead of the step. Each hand-over's delay (submit -> take) is recorded;
 * Q at 20 Hz computed inline (the simulation's schedule: the cycle that rebuilds Q carries it);
 * Q rebuilt every cycle (the paper's baseline).
 
-Times are of ``Controller.step`` alone, p99 beside every median, twice: wall time, and the
-calling thread's CPU time (``time.thread_time``), which leaves out the time the operating system
-gives other processes: on a shared machine the wall p99 mostly times those preemptions, the CPU
-p99 the work on the control cycle's path.
+Times are of ``Controller.step`` alone, p99 beside every median: wall time, and the calling
+thread's CPU time (``time.thread_time``), which leaves out the time the operating system gives
+other processes. Even CPU time carries the machine's noise (caches and cores shared with other
+processes), so every arm is flown ``REPEATS`` times on the same stream (each a fresh controller:
+the same work cycle by cycle) and ``work p99`` is the p99 over cycles of each cycle's least CPU
+time over the repeats: a disturbance hits one repeat's cycle, a cycle that carries more work
+(a Q install) is slower in all of them.
 
 Beside them, the machine's floor: a fixed workload (the same numpy operations every cycle, sized
 to the real-time arm's median) timed the same way in the same run. Its p99 over median is what
-this machine does to identical work (caches and cores shared with other processes); a control
-step's ratio can only be judged against it.
+this machine does to identical work; a control step's ratio can only be judged against it.
 """
 
 from __future__ import annotations
@@ -32,10 +36,12 @@ from flexair.control.types import Setpoint, StateEstimate
 from flexair.description import load_robot
 
 WARMUP_CYCLES = 20
-ARMS = (  # label, Q rate, schedule, worker given each cycle's slack
-    ("Q at 20 Hz, model thread (real time)", 20.0, "thread", True),
-    ("Q at 20 Hz, inline (simulation)", 20.0, "inline", False),
-    ("Q every cycle (baseline)", None, "inline", False),
+REPEATS = 3
+ARMS = (  # label, Q rate, schedule
+    ("Q at 20 Hz, slack (real time)", 20.0, "slack"),
+    ("Q at 20 Hz, model thread", 20.0, "thread"),
+    ("Q at 20 Hz, inline (simulation)", 20.0, "inline"),
+    ("Q every cycle (baseline)", None, "inline"),
 )
 BASELINE = ARMS[-1][0]
 
@@ -53,30 +59,49 @@ def _stream(description, cycles: int, rate_hz: float, seed: int):
         yield t, angles, estimate
 
 
-def _time_arm(description, q_rate: float | None, schedule: str, slack: bool, cycles: int,
-              seed: int) -> dict:
-    controller = Controller(description, ControllerSettings.from_description(
-        description, q_rate_hz=q_rate, model_update=schedule))
+def _statistics(wall_s: np.ndarray, cpu_s: np.ndarray) -> dict:
+    """Medians and p99 of (repeats, cycles) times; ``work`` from each cycle's least CPU time."""
+    wall = wall_s[:, WARMUP_CYCLES:] * 1e6
+    cpu = cpu_s[:, WARMUP_CYCLES:] * 1e6
+    work = cpu.min(axis=0)
+    return {"median_us": float(np.median(wall)), "p99_us": float(np.percentile(wall, 99)),
+            "cpu_median_us": float(np.median(cpu)),
+            "cpu_p99_us": float(np.percentile(cpu, 99)),
+            "work_median_us": float(np.median(work)),
+            "work_p99_us": float(np.percentile(work, 99)),
+            "cycles": wall_s.shape[1], "repeats": wall_s.shape[0]}
+
+
+def _time_arm(description, q_rate: float | None, schedule: str, cycles: int, seed: int,
+              repeats: int = REPEATS) -> dict:
+    rate_hz = description.control.rate_hz
+    stream = list(_stream(description, cycles, rate_hz, seed))
     setpoint = Setpoint(np.array([0.0, 0.0, 1.0]))
-    times = np.empty(cycles)
-    cpu = np.empty(cycles)
-    try:
-        for k, (t, angles, estimate) in enumerate(_stream(description, cycles,
-                                                          controller.settings.rate_hz, seed)):
-            start, start_cpu = time.perf_counter(), time.thread_time()
-            controller.step(t, estimate, angles, setpoint)
-            cpu[k] = time.thread_time() - start_cpu
-            times[k] = time.perf_counter() - start
-            if slack:
-                controller.updater.wait(timeout_s=1.0)
-    finally:
-        controller.close()
-    micros = times[WARMUP_CYCLES:] * 1e6
-    cpu_micros = cpu[WARMUP_CYCLES:] * 1e6
-    entry = {"median_us": float(np.median(micros)), "p99_us": float(np.percentile(micros, 99)),
-             "cpu_median_us": float(np.median(cpu_micros)),
-             "cpu_p99_us": float(np.percentile(cpu_micros, 99)), "cycles": cycles}
-    handovers = controller.updater.handovers
+    times, cpu, slack = (np.zeros((repeats, cycles)) for _ in range(3))
+    for r in range(repeats):
+        controller = Controller(description, ControllerSettings.from_description(
+            description, q_rate_hz=q_rate, model_update=schedule))
+        try:
+            for k, (t, angles, estimate) in enumerate(stream):
+                start, start_cpu = time.perf_counter(), time.thread_time()
+                controller.step(t, estimate, angles, setpoint)
+                cpu[r, k] = time.thread_time() - start_cpu
+                times[r, k] = time.perf_counter() - start
+                if schedule == "slack":
+                    start_cpu = time.thread_time()
+                    controller.after_command()
+                    slack[r, k] = time.thread_time() - start_cpu
+                elif schedule == "thread":
+                    controller.updater.wait(timeout_s=1.0)
+        finally:
+            controller.close()
+    entry = _statistics(times, cpu)
+    if schedule == "slack":
+        micros = slack[:, WARMUP_CYCLES:] * 1e6
+        entry.update(period_us=1e6 / rate_hz, slack_median_us=float(np.median(micros)),
+                     slack_p99_us=float(np.percentile(micros, 99)),
+                     slack_max_us=float(micros.max()))
+    handovers = controller.updater.handovers  # the last repeat's
     if handovers:
         delays = np.array([h.handover_s for h in handovers]) * 1e3
         computes = np.array([h.compute_s for h in handovers]) * 1e3
@@ -95,49 +120,58 @@ def _fixed_work(rounds: int, a: np.ndarray, b: np.ndarray) -> None:
         a = a * 0.5 + b
 
 
-def _time_floor(cycles: int, target_us: float) -> dict:
+def _time_floor(cycles: int, target_us: float, repeats: int = REPEATS) -> dict:
     """The same small numpy operations every cycle, about ``target_us`` of CPU each."""
     a, b = np.ones(6), np.full(6, 0.25)
     start = time.thread_time()
     _fixed_work(2000, a, b)
     per_round_us = max((time.thread_time() - start) / 2000 * 1e6, 1e-3)
     rounds = max(1, int(round(target_us / per_round_us)))
-    times, cpu = np.empty(cycles), np.empty(cycles)
-    for k in range(cycles):
-        start, start_cpu = time.perf_counter(), time.thread_time()
-        _fixed_work(rounds, a, b)
-        cpu[k] = time.thread_time() - start_cpu
-        times[k] = time.perf_counter() - start
-    micros, cpu_micros = times[WARMUP_CYCLES:] * 1e6, cpu[WARMUP_CYCLES:] * 1e6
-    return {"median_us": float(np.median(micros)), "p99_us": float(np.percentile(micros, 99)),
-            "cpu_median_us": float(np.median(cpu_micros)),
-            "cpu_p99_us": float(np.percentile(cpu_micros, 99)), "cycles": cycles}
+    times, cpu = np.empty((repeats, cycles)), np.empty((repeats, cycles))
+    for r in range(repeats):
+        for k in range(cycles):
+            start, start_cpu = time.perf_counter(), time.thread_time()
+            _fixed_work(rounds, a, b)
+            cpu[r, k] = time.thread_time() - start_cpu
+            times[r, k] = time.perf_counter() - start
+    return _statistics(times, cpu)
 
 
-def run_controller_benchmark(robot: str = "loop-link", cycles: int = 4000, seed: int = 0
-                             ) -> dict:
+def run_controller_benchmark(robot: str = "loop-link", cycles: int = 4000, seed: int = 0,
+                             repeats: int = REPEATS) -> dict:
     description = load_robot(robot)
     results = {}
-    for label, q_rate, schedule, slack in ARMS:
-        results[label] = _time_arm(description, q_rate, schedule, slack, cycles, seed)
-    results[FLOOR] = _time_floor(cycles, results[ARMS[0][0]]["cpu_median_us"])
+    for label, q_rate, schedule in ARMS:
+        results[label] = _time_arm(description, q_rate, schedule, cycles, seed, repeats)
+    results[FLOOR] = _time_floor(cycles, results[ARMS[0][0]]["cpu_median_us"], repeats)
     base = results[BASELINE]["median_us"]
     for entry in results.values():
         entry["speedup_vs_baseline"] = base / entry["median_us"]
         entry["p99_over_median"] = entry["p99_us"] / entry["median_us"]
         entry["cpu_p99_over_median"] = entry["cpu_p99_us"] / entry["cpu_median_us"]
-    return {"robot": robot, "cycles": cycles, "results": results}
+        entry["work_p99_over_median"] = entry["work_p99_us"] / entry["work_median_us"]
+    return {"robot": robot, "cycles": cycles, "repeats": repeats, "results": results}
 
 
 def format_controller_benchmark(report: dict) -> str:
-    lines = [f"controller step ({report['robot']}, 200 Hz, {report['cycles']} cycles; us):",
-             f"  {'arm':<38} {'median':>7} {'p99':>7} {'p99/med':>7} {'cpu med':>8} "
-             f"{'cpu p99':>8} {'p99/med':>7} {'speed-up':>8}"]
+    lines = [f"controller step ({report['robot']}, {report['cycles']} cycles x "
+             f"{report['repeats']} repeats; us; work = each cycle's least CPU time over the "
+             "repeats):",
+             f"  {'arm':<34} {'median':>7} {'p99':>7} {'p99/med':>7} {'cpu med':>8} "
+             f"{'cpu p99':>8} {'p99/med':>7} {'work med':>8} {'work p99':>8} {'p99/med':>7} "
+             f"{'speed-up':>8}"]
     for label, entry in report["results"].items():
-        lines.append(f"  {label:<38} {entry['median_us']:7.1f} {entry['p99_us']:7.1f} "
+        lines.append(f"  {label:<34} {entry['median_us']:7.1f} {entry['p99_us']:7.1f} "
                      f"{entry['p99_over_median']:7.2f} {entry['cpu_median_us']:8.1f} "
                      f"{entry['cpu_p99_us']:8.1f} {entry['cpu_p99_over_median']:7.2f} "
+                     f"{entry['work_median_us']:8.1f} {entry['work_p99_us']:8.1f} "
+                     f"{entry['work_p99_over_median']:7.2f} "
                      f"{entry['speedup_vs_baseline']:7.2f}x")
+        if "slack_median_us" in entry:
+            lines.append(f"    after_command (the cycle's slack, CPU): median "
+                         f"{entry['slack_median_us']:.1f} us, p99 {entry['slack_p99_us']:.1f} "
+                         f"us, max {entry['slack_max_us']:.1f} us of a {entry['period_us']:.0f} us "
+                         "period")
         if "handovers" in entry:
             lines.append(f"    {entry['handovers']} Q hand-overs: submit -> take median "
                          f"{entry['handover_median_ms']:.2f} ms, p99 "

@@ -45,8 +45,9 @@ class ControllerSettings:
     weight_z: float = 1.0
     weight_y: float = 10.0
     restoring_eps: float = 0.0  # 0: the paper's exact thrust-difference objective
-    # "inline" (simulation: bit-identical for a seed) | "thread" (real-time: the model update
-    # runs on a worker thread and is handed over at a later cycle; see control.model_update)
+    # "inline" (simulation: bit-identical for a seed) | "slack" (real time: the model update
+    # runs in ``after_command``, after the cycle's command has gone out) | "thread" (real time:
+    # on a worker thread, handed over at a later cycle); see control.model_update
     model_update: str = "inline"
     # regulated-difference: the reference's time constant (s); None: from the model
     null_time_constant_s: float | None = None
@@ -112,6 +113,7 @@ class Controller:
         self._last_command: Command | None = None
         self._model_ok = True
         self._saturated = False
+        self._installed_after_command = False  # the slack schedule's Q, for the next command
 
     def _reference_gain(self) -> float:
         tau = self.settings.null_time_constant_s
@@ -157,6 +159,22 @@ class Controller:
         self._model_ok = True
         return True
 
+    def _take(self, update: ModelUpdate) -> bool:
+        """Install a finished update; True if it gave a new Q."""
+        q_updated = self._install(update)
+        if q_updated or self._last_q_time is None:
+            self._last_q_time = update.sample_time_s
+        return q_updated
+
+    def after_command(self) -> None:
+        """The cycle's slack, once its command has gone out: on the ``slack`` schedule the model
+        update this cycle asked for is computed and installed here, so the next cycle flies with
+        the new Q and no cycle carries any of it (``inline``, ``thread``: nothing to do). A loop
+        on the slack schedule that never calls it still gets its updates, one cycle later, from
+        ``step``, which then carries them."""
+        if self.updater.work():
+            self._installed_after_command = self._take(self.updater.take())
+
     def close(self) -> None:
         """Stop the model thread of the ``thread`` schedule (nothing to do inline)."""
         self.updater.close()
@@ -182,17 +200,18 @@ class Controller:
         """One control cycle. ``joint_angles``: measured rigid joints (+ commanded virtual ones,
         e.g. the serial-link's q4, q5); ``measured_thrusters``: poses in the base frame that
         replace the model's p_i, u_i (the paper used motion capture for thrust5)."""
-        q_updated = False
+        q_updated, self._installed_after_command = self._installed_after_command, False
+        updater = self.updater
+        if updater.busy and updater.work():  # slack: after_command was not called for it
+            q_updated = self._take(updater.take()) or q_updated
         if self._q_due(t):
-            self.updater.submit(t, joint_angles, measured_thrusters)  # no-op while one is busy
-        update = self.updater.take()  # inline: the one just submitted
-        if update is None and self.allocator.operator is None and self.updater.busy:
-            self.updater.wait()  # the first Q (thread schedule): nothing to fly with before it
-            update = self.updater.take()
+            updater.submit(t, joint_angles, measured_thrusters)  # no-op while one is busy
+        update = updater.take()  # inline: the one just submitted
+        if update is None and self.allocator.operator is None and updater.busy:
+            updater.wait()  # the first Q (real-time schedules): nothing to fly with before it
+            update = updater.take()
         if update is not None:
-            q_updated = self._install(update)
-            if q_updated or self._last_q_time is None:
-                self._last_q_time = update.sample_time_s
+            q_updated = self._take(update) or q_updated
         if self.allocator.operator is None:
             raise FlexairError(
                 "the model could not be built at the first cycle "

@@ -1,21 +1,28 @@
 """The low-rate model update (kinematics, loop closure, CoG, inertia, Q) off the control cycle.
 
 One ``ModelUpdater`` computes a ``ModelUpdate`` from joint angles: ``ModelState.update``, then the
-allocator's ``prepare`` (the minimum-norm operator of the new Q). Two schedules, one code path:
+allocator's ``prepare`` (the minimum-norm operator of the new Q). Three schedules, one code path
+(``compute``):
 
 * ``inline`` (the simulation's default): ``submit`` computes at once and the very same cycle takes
   the result, exactly as a synchronous update, so a run stays bit-identical for a seed;
-* ``thread`` (a real-time loop): ``submit`` hands the angles to a worker thread and returns; the
-  finished update waits in a second buffer until the control thread ``take``s it at the start of
-  a later cycle, so the cycle that asks for a new Q pays nothing for it and the one that takes it
-  pays only ``Allocator.install``. The worker owns the ``ModelState``; the control thread only
-  ever sees finished, immutable updates. Hand-over times are kept in ``handovers``.
+* ``slack`` (a real-time loop, one thread, deterministic): ``submit`` only keeps the angles; the
+  loop calls ``work`` once the cycle's command has gone out (``Controller.after_command``), in
+  the slack before the next cycle, and the controller installs the result there too, so no
+  control cycle carries any of the model update: the next one flies with the new Q;
+* ``thread`` (a real-time loop that cannot give the controller its slack): ``submit`` hands the
+  angles to a worker thread and returns; the finished update waits in a second buffer until the
+  control thread ``take``s it at the start of a later cycle, which then pays
+  ``Allocator.install``. The worker owns the ``ModelState``; the control thread only ever sees
+  finished, immutable updates.
 
-The thread schedule is not deterministic (when an update lands depends on the machine), which is
-why the simulation runs inline. The worker holds the GIL while it computes; a real-time loop
-sleeps most of each cycle, which is when the worker runs. The worker never dies: an exception in
-an update is kept in ``error`` and that update counts as failed (the old model stays, the
-commands say ``model_ok=False``), where inline it would reach the caller.
+Hand-over times (submit -> take) of both real-time schedules are kept in ``handovers``. The thread
+schedule is not deterministic (when an update lands depends on the machine), which is why the
+simulation runs inline; and its worker competes with the control thread for the GIL (in
+``flexair bench controller`` the cycles that submit cost 2-3x the others in CPU), which the slack
+schedule avoids. The worker never dies: an exception in an update is kept in ``error`` and that
+update counts as failed (the old model stays, the commands say ``model_ok=False``), where inline
+it would reach the caller.
 """
 
 from __future__ import annotations
@@ -32,7 +39,7 @@ from flexair.control.pose import MassProperties
 from flexair.errors import FlexairError, LoopClosureError
 from flexair.model import MeasuredThrusterPose, ModelState
 
-SCHEDULES = ("inline", "thread")
+SCHEDULES = ("inline", "slack", "thread")
 
 
 @dataclass(frozen=True)
@@ -115,6 +122,10 @@ class ModelUpdater:
         poses = ({name: MeasuredThrusterPose(np.array(p.position_m, dtype=float),
                                              np.array(p.axis, dtype=float))
                   for name, p in measured.items()} if measured else None)
+        if self.schedule == "slack":
+            self._submitted_at = time.perf_counter()
+            self._job = (t_s, angles, poses)
+            return True
         with self._wake:
             if self._worker is None:
                 self._worker = threading.Thread(target=self._run, name="flexair-model",
@@ -125,6 +136,15 @@ class ModelUpdater:
             self._wake.notify()
         return True
 
+    def work(self) -> bool:
+        """The slack schedule: compute the update submitted, if any (True if one was)."""
+        job = self._job
+        if self.schedule != "slack" or job is None:
+            return False
+        self._job = None
+        self._ready = self.compute(*job)
+        return True
+
     def take(self) -> ModelUpdate | None:
         """The finished update not yet taken, if any (then a new one may be submitted)."""
         ready = self._ready
@@ -132,13 +152,16 @@ class ModelUpdater:
             return None
         self._ready = None
         self._busy = False
-        if self.schedule == "thread":
+        if self.schedule != "inline":
             self.handovers.append(Handover(ready.sample_time_s, ready.compute_s,
                                            time.perf_counter() - self._submitted_at))
         return ready
 
     def wait(self, timeout_s: float | None = None) -> bool:
-        """Block until the update in flight is ready (tests, start-up); True if one is ready."""
+        """Block until the update in flight is ready (tests, start-up; the slack schedule
+        computes it now); True if one is ready."""
+        if self.work():
+            return True
         if self._busy and self._ready is None:
             self._done.wait(timeout_s)
         return self._ready is not None

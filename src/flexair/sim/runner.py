@@ -192,6 +192,7 @@ class _Flight:
         self.use_mocap_pose = (settings.thrust5_pose_source == "mocap"
                                and bool(description.flexible_thruster))
         self.flexible_thruster = description.flexible_thruster
+        self.slack_schedule = settings.controller.model_update == "slack"
 
         joints = {**description.initial_joint_angles(), **scenario.initial_joints}
         if scenario.start_on_ground:
@@ -290,6 +291,8 @@ class _Flight:
             joint_target_rad=timeline.joint_target,
             bend_rad=timeline.bend_target if len(timeline.bend_target) else None,
         ))
+        if self.slack_schedule:  # the real-time loop's order: the model update after the command
+            self.controller.after_command()
         return command
 
 
@@ -319,7 +322,7 @@ def _finish(flight: _Flight, wall: float, cpu: float, out_dir: str | Path | None
     own = flight.own_controller
     own.close()  # the model thread of the real-time schedule, if one was started
     handovers = own.updater.handovers
-    if handovers:  # the thread schedule: when each model update reached the control cycle
+    if handovers:  # real-time schedules: when each model update reached the control cycle
         delays = np.array([h.handover_s for h in handovers])
         log.meta["model_handovers"] = {
             "count": len(handovers), "median_s": float(np.median(delays)),
