@@ -18,7 +18,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from flexair.allocation import AllocationStructure, Allocator, Objective
+from flexair.allocation import AllocationStatus, AllocationStructure, Allocator, Objective
 from flexair.allocation.regulation import null_time_constant_s
 from flexair.control.divergence import DivergenceMonitor
 from flexair.control.model_update import ModelUpdate, ModelUpdater
@@ -223,23 +223,15 @@ class Controller:
             estimate, setpoint, self.mass, self.dt_s, hold_integral=self._saturated
         )
         allocation = self.allocator.solve(wrench, prev=self._lambda_prev)
-        self._saturated = allocation.status.value == "saturated"
-        self._lambda_prev = allocation.lambda_full
+        status = allocation.status
+        self._saturated = status is AllocationStatus.SATURATED
+        self._lambda_prev = lam = allocation.lambda_full
         nullspace_norm = allocation.nullspace_norm
-        thrust, gimbal = thrust_commands(self.model.layout, allocation.lambda_full)
-        command = Command(
-            thrust_n=thrust,
-            gimbal_rad=gimbal,
-            lambda_full=allocation.lambda_full,
-            wrench=wrench,
-            status=allocation.status.value,
-            dropped_rows=allocation.dropped_rows,
-            nullspace_norm=nullspace_norm,
-            q_updated=q_updated,
-            model_ok=self._model_ok,
-            estimate_ok=True,
-            divergence=self.monitor.update(allocation.lambda_full, nullspace_norm),
-        )
+        thrust, gimbal = thrust_commands(self.model.layout, lam)
+        # (positional, in the field order, and the enum's _value_: this runs every cycle)
+        command = Command(thrust, gimbal, lam, wrench, status._value_, allocation.dropped_rows,
+                          nullspace_norm, q_updated, self._model_ok, True,
+                          self.monitor.update(lam, nullspace_norm))
         self._last_command = command
         return command
 

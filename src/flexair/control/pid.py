@@ -25,6 +25,8 @@ class Pid:
         self.gains = gains
         self._integral = [0.0] * size
         self._bound = gains.integral_limit / gains.i if gains.i > 0 else 0.0
+        self._integrates = gains.i > 0
+        self._gains = (gains.p, gains.i, gains.d)
 
     @property
     def integral(self) -> np.ndarray:
@@ -44,13 +46,14 @@ class Pid:
     def update_floats(self, error: Sequence[float], error_rate: Sequence[float], dt_s: float,
                       hold_integral: bool = False) -> list[float]:
         """``update`` on Python floats (one per entry)."""
-        g = self.gains
         integral = self._integral
-        if g.i > 0 and not hold_integral:
-            bound, low = self._bound, -self._bound
+        if self._integrates and not hold_integral:
+            bound = self._bound
+            low = -bound
             for k, e in enumerate(error):
                 # max then min, NaN kept: what np.minimum(np.maximum(x, -b), b) gives
                 value = max(integral[k] + e * dt_s, low)
                 integral[k] = min(value, bound)
-        p, i, d = g.p, g.i, g.d
-        return [p * e + i * s + d * r for e, s, r in zip(error, integral, error_rate, strict=True)]
+        p, i, d = self._gains
+        return [p * e + i * s + d * r
+                for e, s, r in zip(error, integral, error_rate, strict=True)]

@@ -23,34 +23,54 @@ _GRAVITY = tuple(GRAVITY.tolist())
 POSITION_INTEGRATION_BAND_M = 0.15  # the position integral runs only this close to the setpoint
 
 
+def _cross_floats(a: list[float], b: list[float]) -> list[float]:
+    a0, a1, a2 = a
+    b0, b1, b2 = b
+    return [a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0]
+
+
 def cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """3-vector cross product (np.cross costs ~10 us on tiny arrays; this runs every cycle)."""
-    a0, a1, a2 = a.tolist()  # Python floats: the same IEEE products, without numpy scalars
-    b0, b1, b2 = b.tolist()
-    return np.array([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0])
+    # Python floats: the same IEEE products, without numpy scalars
+    return np.array(_cross_floats(a.tolist(), b.tolist()))
 
 
 def _floats(vector) -> list[float]:
     return np.asarray(vector, dtype=float).tolist()
 
 
+def _attitude_error_floats(rotation: np.ndarray, desired_t: np.ndarray) -> list[float]:
+    """``attitude_error`` as floats, given R_d^T (contiguous), from one matrix product: R^T R_d
+    is (R_d^T R)^T, entry for entry the same products summed in the same order, so
+    E = A - A^T needs A alone."""
+    a = desired_t.dot(rotation).tolist()
+    return [0.5 * (a[2][1] - a[1][2]), 0.5 * (a[0][2] - a[2][0]), 0.5 * (a[1][0] - a[0][1])]
+
+
 def attitude_error(rotation: np.ndarray, desired: np.ndarray) -> np.ndarray:
     """e_R = 1/2 vee(R_d^T R - R^T R_d), body frame (Lee et al.'s geometric error)."""
-    E = desired.T @ rotation - rotation.T @ desired
-    return 0.5 * np.array([E[2, 1], E[0, 2], E[1, 0]])
+    return np.array(_attitude_error_floats(rotation, np.ascontiguousarray(desired.T)))
+
+
+def _heading(yaw_rad: float) -> list[float]:
+    return np.array([np.cos(yaw_rad), np.sin(yaw_rad), 0.0]).tolist()
+
+
+def _rotation_rows(thrust_direction: np.ndarray, heading: list[float]) -> np.ndarray:
+    """The transpose of ``desired_rotation`` for a heading ``_heading(yaw_rad)`` (its rows are
+    the columns x, y, z; elementwise steps on floats)."""
+    n = norm(thrust_direction)
+    z = [c / n for c in thrust_direction.tolist()]
+    y = _cross_floats(z, heading)
+    n = norm(np.array(y))
+    y = [c / n for c in y]
+    return np.array([_cross_floats(y, z), y, z])
 
 
 def desired_rotation(thrust_direction: np.ndarray, yaw_rad: float) -> np.ndarray:
     """The rotation whose z axis is ``thrust_direction`` and whose heading is ``yaw_rad``."""
-    z = thrust_direction / norm(thrust_direction)
-    heading = np.array([np.cos(yaw_rad), np.sin(yaw_rad), 0.0])
-    y = cross(z, heading)
-    y /= norm(y)
-    rotation = np.empty((3, 3))  # the columns x, y, z (np.column_stack costs 3x more)
-    rotation[:, 0] = cross(y, z)
-    rotation[:, 1] = y
-    rotation[:, 2] = z
-    return rotation
+    rows = _rotation_rows(np.asarray(thrust_direction, dtype=float), _heading(yaw_rad))
+    return np.ascontiguousarray(rows.T)
 
 
 @dataclass
@@ -71,7 +91,9 @@ class PoseController:
         self.attitude_rp = Pid(settings.roll_pitch, 2)
         self.attitude_yaw = Pid(settings.yaw, 1)
         self._level_yaw: float | None = None
-        self._level = np.eye(3)
+        self._level_t = np.eye(3)  # the level attitude's transpose
+        self._heading_yaw: float | None = None
+        self._heading = _heading(0.0)
 
     def reset(self) -> None:
         for pid in (self.position_xy, self.position_z, self.attitude_rp, self.attitude_yaw):
@@ -92,29 +114,35 @@ class PoseController:
         matrices stay numpy's."""
         R = estimate.rotation
         omega = estimate.angular_velocity_rad_s
-        cog_world = (estimate.position_m + R @ mass.cog_base_m).tolist()
-        cog_velocity = (estimate.velocity_m_s + R @ cross(omega, mass.cog_base_m)).tolist()
-        error = [s - c for s, c in zip(_floats(setpoint.position_m), cog_world, strict=True)]
-        error_rate = [s - c for s, c in zip(_floats(setpoint.velocity_m_s), cog_velocity,
-                                            strict=True)]
+        cog = mass.cog_base_m
+        rates = omega.tolist()
+        # (.dot: the same BLAS product as @ at half its call cost on 3-vectors)
+        px, py, pz = (estimate.position_m + R.dot(cog)).tolist()
+        vx, vy, vz = (estimate.velocity_m_s
+                      + R.dot(np.array(_cross_floats(rates, cog.tolist())))).tolist()
+        sx, sy, sz = _floats(setpoint.position_m)
+        svx, svy, svz = _floats(setpoint.velocity_m_s)
+        ex, ey, ez = sx - px, sy - py, sz - pz
         # Anti-windup: integrate the position error only near the setpoint, so a takeoff ramp the
         # robot lags behind (or time spent on the ground) does not wind the integral up.
-        hold_position = hold_integral or any(abs(e) > POSITION_INTEGRATION_BAND_M
-                                             for e in error)
-        correction = (self.position_xy.update_floats(error[:2], error_rate[:2], dt_s,
-                                                     hold_position)
-                      + self.position_z.update_floats(error[2:], error_rate[2:], dt_s,
-                                                      hold_position))
-        mass_kg = mass.mass_kg
-        force_world = np.array([mass_kg * ((a + c) + g) for a, c, g in zip(
-            _floats(setpoint.acceleration_m_s2), correction, _GRAVITY, strict=True)])
+        band = POSITION_INTEGRATION_BAND_M
+        hold_position = hold_integral or abs(ex) > band or abs(ey) > band or abs(ez) > band
+        cx, cy = self.position_xy.update_floats((ex, ey), (svx - vx, svy - vy), dt_s,
+                                                hold_position)
+        (cz,) = self.position_z.update_floats((ez,), (svz - vz,), dt_s, hold_position)
+        ax, ay, az = _floats(setpoint.acceleration_m_s2)
+        gx, gy, gz = _GRAVITY
+        m = mass.mass_kg
+        force_world = np.array([m * ((ax + cx) + gx), m * ((ay + cy) + gy),
+                                m * ((az + cz) + gz)])
 
         if self.fully_actuated:
             if self._level_yaw != setpoint.yaw_rad:  # level attitude: rebuilt only on a new yaw
-                self._level = desired_rotation(np.array([0.0, 0.0, 1.0]), setpoint.yaw_rad)
+                self._level_t = _rotation_rows(np.array([0.0, 0.0, 1.0]),
+                                               _heading(setpoint.yaw_rad))
                 self._level_yaw = setpoint.yaw_rad
-            desired = self._level
-            force = R.T @ force_world
+            desired_t = self._level_t
+            force = R.T.dot(force_world).tolist()
         else:
             direction = force_world / max(norm(force_world), 1e-9)
             cos_tilt = float(direction[2])  # clipped to [-1, 1] (NaN kept), as np.clip would
@@ -123,14 +151,18 @@ class PoseController:
             if tilt > limit:  # keep the horizontal direction, bound the tilt
                 horizontal = direction[:2] / max(norm(direction[:2]), 1e-12)
                 direction = np.array([*(np.sin(limit) * horizontal), np.cos(limit)])
-            desired = desired_rotation(direction, setpoint.yaw_rad)
-            force = np.array([0.0, 0.0, max(force_world @ R[:, 2], 0.0)])
+            if self._heading_yaw != setpoint.yaw_rad:
+                self._heading = _heading(setpoint.yaw_rad)
+                self._heading_yaw = setpoint.yaw_rad
+            desired_t = _rotation_rows(direction, self._heading)
+            force = [0.0, 0.0, max(force_world.dot(R[:, 2]), 0.0)]
 
-        e_R = attitude_error(R, desired).tolist()
-        rates = omega.tolist()
-        angular_acceleration = np.array([-v for v in (
-            self.attitude_rp.update_floats(e_R[:2], rates[:2], dt_s, hold_integral)
-            + self.attitude_yaw.update_floats(e_R[2:], rates[2:], dt_s, hold_integral))])
+        e_roll, e_pitch, e_yaw = _attitude_error_floats(R, desired_t)
+        wx, wy, wz = rates
+        roll, pitch = self.attitude_rp.update_floats((e_roll, e_pitch), (wx, wy), dt_s,
+                                                     hold_integral)
+        (yaw,) = self.attitude_yaw.update_floats((e_yaw,), (wz,), dt_s, hold_integral)
         inertia = mass.inertia_kg_m2
-        torque = inertia @ angular_acceleration + cross(omega, inertia @ omega)
-        return np.concatenate([force, torque])
+        tx, ty, tz = inertia.dot(np.array([-roll, -pitch, -yaw])).tolist()
+        cx, cy, cz = _cross_floats(rates, inertia.dot(omega).tolist())
+        return np.array([*force, tx + cx, ty + cy, tz + cz])

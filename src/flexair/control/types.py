@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -21,6 +22,13 @@ class StateEstimate:
     angular_velocity_rad_s: np.ndarray
 
     def is_finite(self) -> bool:
+        # Every cycle: one sum of the entries is finite iff all are (NaN and inf carry through)
+        # unless finite entries overflow it, which the exact check below then settles.
+        total = (sum(self.position_m.tolist()) + sum(self.velocity_m_s.tolist())
+                 + sum(self.angular_velocity_rad_s.tolist())
+                 + sum(self.rotation.ravel().tolist()))
+        if math.isfinite(total):
+            return True
         return bool(
             np.isfinite(self.position_m).all()
             and np.isfinite(self.rotation).all()
