@@ -14,7 +14,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from flexair.allocation.backends.base import FAILED, INFEASIBLE, SOLVED, Backend, meets
+from flexair.allocation.backends.base import FAILED, INFEASIBLE, INSIDE, SOLVED, Backend, meets
 from flexair.allocation.backends.closed_form import BOUND_SLACK, ClosedFormBackend
 from flexair.allocation.backends.daqp_qp import DaqpBackend
 from flexair.allocation.backends.osqp_qp import OsqpBackend
@@ -33,6 +33,7 @@ SOLVERS = ("daqp", "osqp", "fast")
 # A back-end answer whose wrench error exceeds this, relative to |(1, wrench, prev)|, is not
 # trusted (exact solvers reach ~1e-13; this only catches answers that ignore the equalities).
 EQUALITY_CHECK = 1e-7
+_EQUALITY_CHECK_SQUARED = EQUALITY_CHECK * EQUALITY_CHECK
 
 # A controlled wrench row beyond this many times the farthest reachable one is out of reach by
 # far: it is scaled down to that (direction kept) before the best effort is computed.
@@ -124,6 +125,7 @@ class Allocator:
             else None
         self._fallback = SaturationFallback(structure)
         self._size = structure.size
+        self._prev_shape = (structure.size,)
         self._rows = structure.rows
         self._row_index = np.array(structure.rows)
         self._all_rows = structure.rows == (0, 1, 2, 3, 4, 5)
@@ -220,7 +222,7 @@ class Allocator:
         target = None
         if prev is not None:
             prev = np.asarray(prev, dtype=float)
-            if prev.shape != (self._size,):
+            if prev.shape != self._prev_shape:
                 raise AllocationError(f"prev must have shape ({self._size},), got {prev.shape}")
             check += prev.dot(prev)
             if self._difference:
@@ -244,8 +246,8 @@ class Allocator:
         if self._regulated:
             target = prev = self._regulate(rhs)
         x, outcome, name = self._backend.solve(rhs, target)
-        if outcome == SOLVED:
-            result = self._accept(x, w, check, name, prev)
+        if outcome == SOLVED or outcome == INSIDE:
+            result = self._accept(x, w, check, name, prev, outcome == SOLVED)
             if result is not None:
                 return result
             self._backend.reset()  # an answer that misses the wrench is not an optimum
@@ -311,13 +313,14 @@ class Allocator:
         return np.minimum(np.maximum(x, lower), upper)
 
     def _accept(self, x: np.ndarray, w: np.ndarray, check: float, name: str,
-                prev: np.ndarray | None) -> Allocation | None:
-        """Clip a back-end's optimum to the bounds; None if it then misses the wrench."""
-        lam = np.minimum(np.maximum(x, self._lower, out=x), self._upper, out=x)
+                prev: np.ndarray | None, clip: bool = True) -> Allocation | None:
+        """Clip a back-end's optimum to the bounds (unless it came ``INSIDE`` them already);
+        None if it then misses the wrench."""
+        lam = np.minimum(np.maximum(x, self._lower, out=x), self._upper, out=x) if clip else x
         residual = self._q.dot(lam)  # type: ignore[union-attr]  # (.dot: 3x faster than @ here)
         residual -= w
         error = residual if self._all_rows else residual[self._row_index]
-        if not error.dot(error) <= EQUALITY_CHECK * EQUALITY_CHECK * (1.0 + check):
+        if not error.dot(error) <= _EQUALITY_CHECK_SQUARED * (1.0 + check):
             return None  # (written so that a NaN answer is refused too)
         lam.setflags(write=False)
         self._last = lam

@@ -23,6 +23,8 @@ INFEASIBLE = 1
 """No thrust within bounds produces the wrench (saturation)."""
 FAILED = 2
 """The back-end failed for another reason (iteration limit, cycling, numerical trouble)."""
+INSIDE = 3
+"""The optimum, already clipped to the bounds by the back-end (the allocator need not clip it)."""
 
 # DAQP treats |bound| >= 1e30 as absent; numpy inf is mapped onto it.
 DAQP_INFINITY = 1e30

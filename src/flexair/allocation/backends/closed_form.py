@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from flexair.allocation.backends.base import SOLVED, Answer
+from flexair.allocation.backends.base import INSIDE, Answer
 from flexair.allocation.backends.daqp_qp import DaqpBackend
 from flexair.allocation.diagnostics import MinNormOperator
 from flexair.allocation.types import AllocationStructure
@@ -41,16 +41,19 @@ class ClosedFormBackend:
 
     def solve(self, rhs: np.ndarray, target: np.ndarray | None) -> Answer:
         if self._full_rank:
-            # ndarray.dot: on these tiny matrices it costs a third of the @ operator
+            # ndarray.dot: on these tiny matrices it costs a third of the @ operator. (The
+            # correction K (b - A t) is added to t rather than lambda = K b + (I - K A) t taken
+            # as one product: that saves a call but loses digits when K A is ill-conditioned;
+            # the allocation fuzz then found fewer optima.)
             if target is None:
                 x = self._gain.dot(rhs)
             else:
                 x = self._gain.dot(rhs - self._controlled.dot(target))
                 x += target
             clipped = np.minimum(np.maximum(x, self._lower), self._upper)
-            overshoot = clipped - x
-            if overshoot.dot(overshoot) <= BOUND_SLACK * BOUND_SLACK:
-                return clipped, SOLVED, self.name
+            x -= clipped
+            if x.dot(x) <= BOUND_SLACK * BOUND_SLACK:
+                return clipped, INSIDE, self.name  # already clipped: not clipped again
         return self._exact.solve(rhs, target)
 
     def reset(self) -> None:

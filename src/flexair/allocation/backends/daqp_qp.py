@@ -55,6 +55,11 @@ class DaqpBackend:
         self._sense = np.concatenate(
             [np.zeros(size, dtype=np.intc), np.full(rows, EQUALITY, dtype=np.intc)]
         )
+        # views of the wrench rows of the bound buffers, and the buffer of f (DAQP reads all
+        # three through the pointers it keeps; see solve)
+        self._bupper_rows = self._bupper[size:]
+        self._blower_rows = self._blower[size:]
+        self._linear = np.zeros(size)
         self._model: daqp.Model | None = None
 
     def update(self, controlled_q: np.ndarray, operator: MinNormOperator) -> None:
@@ -72,13 +77,16 @@ class DaqpBackend:
         model = self._model
         if model is None:
             return None, FAILED, self.name
-        size = self._size
-        self._bupper[size:] = rhs
-        self._blower[size:] = rhs
+        self._bupper_rows[...] = rhs
+        self._blower_rows[...] = rhs
+        # DAQP keeps pointers to the buffers it was given and refreshes its bound data from both
+        # whenever one bound array is passed, so passing bupper alone re-reads blower too (a
+        # third of the update's cost saved; the same numbers)
         if target is None:
-            model.update(f=self._zero, bupper=self._bupper, blower=self._blower)
+            model.update(f=self._zero, bupper=self._bupper)
         else:
-            model.update(f=self._neg_weights * target, bupper=self._bupper, blower=self._blower)
+            np.multiply(self._neg_weights, target, out=self._linear)
+            model.update(f=self._linear, bupper=self._bupper)
         x, _, flag, _ = model.solve()
         if flag == OPTIMAL_EXIT:
             return x, SOLVED, self.name
