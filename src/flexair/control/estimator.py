@@ -20,6 +20,7 @@ from flexair.control.types import StateEstimate
 from flexair.model.small_vectors import norm
 
 GRAVITY = np.array([0.0, 0.0, -9.80665])
+_GRAVITY = tuple(GRAVITY.tolist())
 _IDENTITY = np.eye(3)
 _IDENTITY.setflags(write=False)
 
@@ -33,8 +34,10 @@ class EstimatorSettings:
 
 
 def _finite(values) -> bool:
-    """``np.isfinite(values).all()`` for a small array, without numpy's per-call cost."""
-    return all(map(math.isfinite, np.asarray(values, dtype=float).ravel().tolist()))
+    """``np.isfinite(values).all()`` for a small array, without numpy's per-call cost: their sum
+    is finite iff they all are (NaN and inf carry through), unless finite values overflow it."""
+    flat = np.asarray(values, dtype=float).ravel().tolist()
+    return math.isfinite(sum(flat)) or all(map(math.isfinite, flat))
 
 
 def exp_so3(w: np.ndarray) -> np.ndarray:
@@ -42,9 +45,9 @@ def exp_so3(w: np.ndarray) -> np.ndarray:
     angle = norm(w)
     if angle < 1e-12:
         return np.eye(3)
-    k = w / angle
-    K = np.array([[0.0, -k[2], k[1]], [k[2], 0.0, -k[0]], [-k[1], k[0], 0.0]])
-    return _IDENTITY + np.sin(angle) * K + (1.0 - np.cos(angle)) * (K @ K)
+    k0, k1, k2 = (w / angle).tolist()
+    K = np.array([[0.0, -k2, k1], [k2, 0.0, -k0], [-k1, k0, 0.0]])
+    return _IDENTITY + np.sin(angle) * K + (1.0 - np.cos(angle)) * K.dot(K)
 
 
 class Estimator:
@@ -75,12 +78,14 @@ class Estimator:
         if _finite(gyro_rad_s):
             self.angular_velocity_rad_s = np.asarray(gyro_rad_s, dtype=float).copy()
         if dt > 0:  # between samples the attitude follows the gyro
-            self.rotation = self.rotation @ exp_so3(self.angular_velocity_rad_s * dt)
+            # (.dot: the same BLAS product as @ at half its call cost on 3x3)
+            self.rotation = self.rotation.dot(exp_so3(self.angular_velocity_rad_s * dt))
         if dt > 0 and self.initialised:
             # 3-vectors on Python floats: numpy's elementwise operations in its order
             position, velocity = self.position_m.tolist(), self.velocity_m_s.tolist()
             if self.settings.use_accelerometer and _finite(accel_m_s2):
-                acceleration = (self.rotation @ np.asarray(accel_m_s2) + GRAVITY).tolist()
+                acceleration = [a + g for a, g in zip(
+                    self.rotation.dot(np.asarray(accel_m_s2)).tolist(), _GRAVITY, strict=True)]
                 self.position_m = np.array([p + (v * dt + 0.5 * a * dt * dt) for p, v, a
                                             in zip(position, velocity, acceleration,
                                                    strict=True)])
