@@ -107,6 +107,9 @@ class Controller:
         self.updater = ModelUpdater(self.state, self.allocator.prepare,
                                     self.settings.model_update)
         self.dt_s = 1.0 / self.settings.rate_hz
+        # half a control period of slack so a 20 Hz hold at 200 Hz is exactly every 10th cycle
+        self._q_interval = (None if self.settings.q_rate_hz is None
+                            else 1.0 / self.settings.q_rate_hz - 0.5 * self.dt_s)
         self.monitor = self._new_monitor()
         self._last_q_time: float | None = None
         self._lambda_prev: np.ndarray | None = None
@@ -183,10 +186,9 @@ class Controller:
         frozen = self.settings.q_frozen_after_s
         if frozen is not None and self._last_q_time is not None and t >= frozen:
             return False
-        if self._last_q_time is None or self.settings.q_rate_hz is None:
+        if self._last_q_time is None or self._q_interval is None:
             return True
-        # half a control period of slack so a 20 Hz hold at 200 Hz is exactly every 10th cycle
-        return t - self._last_q_time >= 1.0 / self.settings.q_rate_hz - 0.5 * self.dt_s
+        return t - self._last_q_time >= self._q_interval
 
     # -- every cycle ---------------------------------------------------------------------------
     def step(

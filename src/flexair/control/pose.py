@@ -86,18 +86,16 @@ class PoseController:
     def __init__(self, settings: ControlSettings, fully_actuated: bool) -> None:
         self.settings = settings
         self.fully_actuated = fully_actuated
-        self.position_xy = Pid(settings.xy, 2)
-        self.position_z = Pid(settings.z, 1)
-        self.attitude_rp = Pid(settings.roll_pitch, 2)
-        self.attitude_yaw = Pid(settings.yaw, 1)
+        self.position = Pid((settings.xy, settings.xy, settings.z))  # x, y, z
+        self.attitude = Pid((settings.roll_pitch, settings.roll_pitch, settings.yaw))
         self._level_yaw: float | None = None
         self._level_t = np.eye(3)  # the level attitude's transpose
         self._heading_yaw: float | None = None
         self._heading = _heading(0.0)
 
     def reset(self) -> None:
-        for pid in (self.position_xy, self.position_z, self.attitude_rp, self.attitude_yaw):
-            pid.reset()
+        self.position.reset()
+        self.attitude.reset()
 
     def wrench(
         self,
@@ -127,9 +125,8 @@ class PoseController:
         # robot lags behind (or time spent on the ground) does not wind the integral up.
         band = POSITION_INTEGRATION_BAND_M
         hold_position = hold_integral or abs(ex) > band or abs(ey) > band or abs(ez) > band
-        cx, cy = self.position_xy.update_floats((ex, ey), (svx - vx, svy - vy), dt_s,
-                                                hold_position)
-        (cz,) = self.position_z.update_floats((ez,), (svz - vz,), dt_s, hold_position)
+        cx, cy, cz = self.position.update_floats((ex, ey, ez), (svx - vx, svy - vy, svz - vz),
+                                                 dt_s, hold_position)
         ax, ay, az = _floats(setpoint.acceleration_m_s2)
         gx, gy, gz = _GRAVITY
         m = mass.mass_kg
@@ -157,11 +154,8 @@ class PoseController:
             desired_t = _rotation_rows(direction, self._heading)
             force = [0.0, 0.0, max(force_world.dot(R[:, 2]), 0.0)]
 
-        e_roll, e_pitch, e_yaw = _attitude_error_floats(R, desired_t)
-        wx, wy, wz = rates
-        roll, pitch = self.attitude_rp.update_floats((e_roll, e_pitch), (wx, wy), dt_s,
-                                                     hold_integral)
-        (yaw,) = self.attitude_yaw.update_floats((e_yaw,), (wz,), dt_s, hold_integral)
+        roll, pitch, yaw = self.attitude.update_floats(_attitude_error_floats(R, desired_t),
+                                                       rates, dt_s, hold_integral)
         inertia = mass.inertia_kg_m2
         tx, ty, tz = inertia.dot(np.array([-roll, -pitch, -yaw])).tolist()
         cx, cy, cz = _cross_floats(rates, inertia.dot(omega).tolist())
