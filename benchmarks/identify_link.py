@@ -107,7 +107,7 @@ def with_section(description: Description, stiffness, stiff_joints_n_m: float | 
     return replace(description, links=tuple(links), joints=joints, sim=sim)
 
 
-FAST = {"trim_s": 14.0, "record_s": 3.0, "check_linearity": False}  # protocol: search runs
+FAST = {"trim_s": 14.0, "record_s": 3.0, "check_linearity": False}  # search (+ 10 s free)
 
 
 def with_attitude_scale(description: Description, scale: float) -> Description:
@@ -156,6 +156,8 @@ def measure_target(name: str, strip_height_mm: float, loop_width_mm: float,
         "shape_reached": result.trim.shape_reached,
         "shape_error_rad": result.trim.shape_error_rad,
         "record_used_s": result.record_used_s,
+        "operating_point_shift_n": result.trim.operating_point_shift_n,
+        "trim_departure_s": result.trim_departure_s,
     }
 
 

@@ -129,3 +129,63 @@ def test_modes_command_on_the_morphed_loop_link(morphed_loop_link):
 def test_modes_command_rejects_an_unknown_joint(capsys):
     assert cli(["modes", "loop-link", "--joint", "q9=1.0"]) == 2
     assert "q9" in capsys.readouterr().err
+
+
+# -- the closed loop against an independent free decay (issue 19) ----------------------------
+FREQUENCY_TOLERANCE = 0.05  # relative, modes' least-damped mode vs the nearest fitted component
+
+
+@pytest.fixture(scope="module")
+def bent_serial_link():
+    from flexair.description import load_robot
+    from flexair.sim.free_decay import free_decay
+    from flexair.sim.modes import modes_settings, robot_modes
+
+    robot = load_robot("serial-link")
+    settings = modes_settings(robot, objective="thrust", q_rate_hz=20.0, check_linearity=False)
+    modes = robot_modes(robot, settings, {}, {"flex": 1.0}, open_loop=False)
+    decay = free_decay(robot, settings.controller, {}, {"flex": 1.0})
+    return modes, decay
+
+
+def test_least_damped_closed_loop_mode_of_the_bent_serial_link_matches_its_free_decay(
+        bent_serial_link):
+    """The trim is the operating point the flight reaches, and the least-damped structural
+    closed-loop mode is one the flight's free decay shows: same frequency within 5 %, damping of
+    the same sign. (Before the fix, a trim damped from the start linearised another equilibrium,
+    thrust5 at 3.4 N instead of 0.23 N, and reported a 2.9 Hz mode growing at zeta -0.42.)"""
+    modes, decay = bent_serial_link
+    assert modes.trim.shape_reached and modes.trim.operating_point_kept
+    assert modes.trim_departure_s is None
+    least = modes.least_damped()
+    assert least is not None and least.kind == "structural"
+    fitted = decay.nearest(least.frequency_hz)
+    assert fitted is not None
+    assert abs(fitted.frequency_hz - least.frequency_hz) <= (FREQUENCY_TOLERANCE
+                                                             * least.frequency_hz)
+    assert np.sign(fitted.damping_ratio) == np.sign(least.damping_ratio)
+
+
+def test_every_strong_free_decay_component_of_the_bent_serial_link_is_a_closed_loop_mode(
+        bent_serial_link):
+    modes, decay = bent_serial_link
+    resolved = [m for m in modes.closed_loop if modes.resolved(m) and m.frequency_hz > 0]
+    strong = [c for c in decay.components if c.amplitude >= 0.25 * decay.components[0].amplitude]
+    assert len(strong) >= 2
+    for c in strong:
+        nearest = min(resolved, key=lambda m: abs(m.frequency_hz - c.frequency_hz))
+        assert abs(nearest.frequency_hz - c.frequency_hz) <= FREQUENCY_TOLERANCE * c.frequency_hz
+        assert np.sign(nearest.damping_ratio) == np.sign(c.damping_ratio)
+
+
+def test_damped_sinusoids_recovers_a_known_signal():
+    from flexair.sim.free_decay import damped_sinusoids
+
+    dt = 0.005
+    t = np.arange(1200) * dt
+    y = (1e-3 * np.exp(-0.02 * 2 * math.pi * 3.0 * t) * np.cos(2 * math.pi * 3.0 * t)
+         + 4e-4 * np.exp(0.05 * 2 * math.pi * 1.2 * t) * np.sin(2 * math.pi * 1.2 * t))
+    fitted = damped_sinusoids(y, dt, order=8)
+    assert [round(c.frequency_hz, 3) for c in fitted[:2]] == [3.0, 1.2]
+    assert fitted[0].damping_ratio == pytest.approx(0.02, abs=1e-3)
+    assert fitted[1].damping_ratio == pytest.approx(-0.05, abs=1e-3)

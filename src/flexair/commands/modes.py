@@ -110,6 +110,14 @@ def format_result(result: ModesResult, show_all: bool = False) -> str:
         lines.append(f"  WARNING: the shape was NOT reached (error {shape['shape_error_rad']:.3f}"
                      f" rad > {shape['tolerance_rad']} rad): these are the modes of the reached "
                      "shape")
+    if not s["operating_point_kept"]:
+        lines.append(f"  WARNING: the damped trim moved the thrusts by "
+                     f"{s['operating_point_shift_n']:.2f} N from where the free flight was "
+                     "going: the closed-loop modes may be those of another equilibrium")
+    if s["trim_departure_s"] is not None:
+        lines.append(f"  WARNING: the unperturbed flight left its trim {s['trim_departure_s']:.2f}"
+                     " s after the kick: the loop does not hold this equilibrium, and a flight "
+                     "will not sit at it")
     lines.append(f"  closed loop fitted on {s['record_used_s']:.2f} s of response "
                  f"(non-linear part {s['nonlinearity']:.1e})")
     for title, modes, closed in (

@@ -1,8 +1,16 @@
 """Linearised modes of a robot in flight at a given shape, with its controller and without.
 
 Trim. The robot is flown by the one run loop (``flexair.sim.runner.run``) with every sensor's
-noise off (rates and latencies kept), starting in the air in the requested shape (rigid joints
-relaxed there at t = 0, tendon bends commanded at t = 0), for ``trim_s`` seconds.
+noise off (rates and latencies kept), starting in the air with the requested shape commanded at
+t = 0 (rigid joints at their servos' speed, tendon bends). Once the joints have moved it flies
+freely for ``free_trim_s``, so that the loop settles toward the operating point a flight
+reaches; then extra damping (no static effect) polishes that convergence for ``trim_s`` and is
+removed at the kick. Damping from the start is not enough: on the bent serial-link it led the
+flight to another equilibrium (thrust5 at 3.4 N instead of the flight's 0.23 N) that the
+undamped loop does not hold, and its modes (a 2.9 Hz mode growing at zeta -0.42) were modes no
+flight shows. The thrusts at the start of the damping are kept beside the trim's
+(``operating_point_shift_n``), and the time at which the unperturbed flight leaves its trim after
+the kick is reported (``trim_departure_s``): both flag a linearisation of the wrong point.
 
 Open loop, "the structure alone": at the trim state, with the thrust and servo commands held, the
 plant's one-step map is differentiated by MuJoCo (``mjd_transitionFD``, centred). Its eigenvalues
@@ -48,6 +56,7 @@ STRUCTURAL_SHARE = 0.25  # flexible-hinge strain energy / kinetic energy of a st
 SHAPE_TOLERANCE_RAD = 0.03  # flagged beyond this (the CHOSEN tendon servo droops 2 %)
 MIN_DIVERGENCE_PER_S = 0.02  # slower real poles are the free body's drift, not a divergence
 MIN_RESPONSE_SAMPLES = 60  # 0.3 s at 200 Hz: the shortest response ERA is given
+OPERATING_POINT_TOLERANCE_N = 0.5  # thrust change allowed while the damped trim settles
 
 
 @dataclass(frozen=True)
@@ -56,7 +65,11 @@ class ModeSettings:
 
     controller: ControllerSettings
     thrust5_pose_source: str = "mocap"
-    trim_s: float = 20.0  # hover in the shape (once reached) before the kick
+    # The trim: once the shape is reached, ``free_trim_s`` of plain flight (the loop settles at
+    # the operating point a flight reaches), then ``trim_s`` with extra damping that polishes
+    # the convergence to that point, removed at the kick.
+    free_trim_s: float = 10.0
+    trim_s: float = 10.0
     trim_damping_s: float = 0.3  # time scale of the damping that settles the trim flight
     record_s: float = 6.0
     kick_rad_s: float = 1e-5  # largest DOF velocity of the kick (m/s or rad/s)
@@ -102,6 +115,8 @@ class Trim:
     bends: dict[str, float]
     thrust_n: dict[str, float]
     residual_velocity: float  # |qvel| at the kick: how far the trim flight was from rest
+    # the thrusts when the damping was switched on: the operating point the free flight reached
+    free_flight_thrust_n: dict[str, float] = field(default_factory=dict)
 
     @property
     def shape_error_rad(self) -> float:
@@ -112,6 +127,17 @@ class Trim:
     @property
     def shape_reached(self) -> bool:
         return self.shape_error_rad <= SHAPE_TOLERANCE_RAD
+
+    @property
+    def operating_point_shift_n(self) -> float:
+        """Largest thrust change while the damping settled the flight: a large one means the
+        damped trim moved to another equilibrium than the one the free flight was reaching."""
+        return max((abs(self.thrust_n[k] - v) for k, v in self.free_flight_thrust_n.items()),
+                   default=0.0)
+
+    @property
+    def operating_point_kept(self) -> bool:
+        return self.operating_point_shift_n <= OPERATING_POINT_TOLERANCE_N
 
 
 @dataclass
@@ -125,6 +151,9 @@ class ModesResult:
     nonlinearity: float  # |(y+ + y- - 2 y0) / 2| / |(y+ - y-) / 2| over the record used
     record_used_s: float  # the linear part of the record that ERA was given
     plant: Plant = field(repr=False)
+    # s after the kick at which the unperturbed flight left its trim (None: held to the end):
+    # an equilibrium the loop does not hold, whose modes no flight shows for long
+    trim_departure_s: float | None = None
 
     def least_damped(self, loop: str = "closed", kind: str = "structural") -> Mode | None:
         """The least-damped oscillating mode of ``kind`` (a divergence has no frequency: see
@@ -158,6 +187,10 @@ class ModesResult:
                       "shape_error_rad": t.shape_error_rad, "shape_reached": t.shape_reached,
                       "tolerance_rad": SHAPE_TOLERANCE_RAD},
             "trim_thrust_n": t.thrust_n,
+            "free_flight_thrust_n": t.free_flight_thrust_n,
+            "operating_point_shift_n": t.operating_point_shift_n,
+            "operating_point_kept": t.operating_point_kept,
+            "trim_departure_s": self.trim_departure_s,
             "trim_residual_velocity": t.residual_velocity,
             "least_damped_structural_closed_loop": least.summary() if least else None,
             "closed_loop_divergences": [
@@ -201,7 +234,8 @@ def robot_modes(description: Description, settings: ModeSettings,
     initial = description.initial_joint_angles()
     speed = {j.name: j.max_speed_rad_s for j in description.rigid_joints}
     move_s = max([abs(v - initial[n]) / speed[n] for n, v in joints.items()], default=0.0)
-    kick_s = move_s + settings.trim_s
+    damp_s = move_s + settings.free_trim_s
+    kick_s = damp_s + settings.trim_s
     scenario = Scenario("modes", "hover, morph to a fixed shape, then a small kick",
                         kick_s + settings.record_s, start_on_ground=False, settle_time_s=0.0,
                         joint_moves=(JointMove(0.0, joints),) if joints else (),
@@ -211,7 +245,7 @@ def robot_modes(description: Description, settings: ModeSettings,
                                plant=PlantOptions(sensors=noiseless_sensors(description),
                                                   spec_hook=_without_joint_stops(description)))
     signs = (1.0, -1.0, 0.0) if settings.check_linearity else (1.0, -1.0)
-    flights = {sign: _fly(description, scenario, run_settings, settings, sign, kick_s)
+    flights = {sign: _fly(description, scenario, run_settings, settings, sign, damp_s, kick_s)
                for sign in signs}
     n = min(len(f.qpos) for f in flights.values())
     base = flights[signs[-1]]
@@ -230,8 +264,8 @@ def robot_modes(description: Description, settings: ModeSettings,
             mujoco.mj_integratePos(m, reference[k], linear[k], 1.0)
     skip = int(round(settings.skip_s * settings.controller.rate_hz))
     drift = _tangent(m, np.repeat(reference[:1], n, axis=0), reference)
-    end = min(_linear_end(linear, nonlinear, settings.max_nonlinearity),
-              _near_trim_end(drift, plant, settings.max_trim_departure))
+    departure = _near_trim_end(drift, plant, settings.max_trim_departure)
+    end = min(_linear_end(linear, nonlinear, settings.max_nonlinearity), departure)
     response = linear[skip:end].T
     nonlinearity = (float(np.linalg.norm(nonlinear[skip:end])
                           / max(np.linalg.norm(response), 1e-300))
@@ -250,7 +284,8 @@ def robot_modes(description: Description, settings: ModeSettings,
     open_modes = (open_loop_modes(plant, base.trim, settings.max_frequency_hz) if open_loop
                   else [])
     return ModesResult(description.name, settings, base.trim, open_modes, closed, real,
-                       nonlinearity, (end - skip) * dt, plant)
+                       nonlinearity, (end - skip) * dt, plant,
+                       departure * dt if departure < n else None)
 
 
 def _without_joint_stops(description: Description):
@@ -276,20 +311,25 @@ class _Flight:
 
 
 def _fly(description: Description, scenario: Scenario, run_settings: RunSettings,
-         settings: ModeSettings, sign: float, kick_s: float) -> _Flight:
+         settings: ModeSettings, sign: float, damp_s: float, kick_s: float) -> _Flight:
     rng = np.random.default_rng(settings.seed)
-    state: dict = {"qpos": [], "trim": None, "plant": None, "damping": None}
+    state: dict = {"qpos": [], "trim": None, "plant": None, "damping": None, "free": None}
     bends = {b.link: b.total_rad for b in scenario.bend_moves}
 
     def before(context: CycleContext) -> None:
         plant = context.plant
-        if state["plant"] is None:  # first cycle: damp the flight into its equilibrium
+        if state["damping"] is None and context.t >= damp_s - 1e-9:
+            # the free flight has settled near its operating point: damp it into it
             state["plant"] = plant
+            state["free"] = dict(zip(plant.built.thrusters, plant.true_state().thrust_n,
+                                     strict=True))
             state["damping"] = plant.model.dof_damping.copy()
             plant.model.dof_damping[:] += _trim_damping(plant, settings.trim_damping_s)
         if state["trim"] is None and context.t >= kick_s - 1e-9:
             plant.model.dof_damping[:] = state["damping"]
-            state["trim"] = _trim(plant, context, bends)
+            state["trim"] = replace(_trim(plant, context, bends),
+                                    free_flight_thrust_n={k: float(v) for k, v in
+                                                          state["free"].items()})
             kick = rng.standard_normal(plant.model.nv)
             plant.data.qvel[:] += sign * settings.kick_rad_s * kick / np.abs(kick).max()
 
