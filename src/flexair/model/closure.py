@@ -17,7 +17,9 @@ good shape, and is deterministic. A cold start bends the section by the turn the
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+import math
+from collections.abc import Callable
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -45,6 +47,22 @@ class LoopStructure:
     stiffness: np.ndarray  # N m/rad of those joints
     planar: bool
     winding: int
+    # derived once from the fields above (they do not depend on q): see compile_loop
+    stiffness_matrix: np.ndarray = field(default=None, repr=False)  # type: ignore[assignment]
+    tip_moves_all: bool = field(default=False, repr=False)  # every joint moves the tip
+    planar_turn: np.ndarray | None = field(default=None, repr=False)  # axis_z * tip_side
+    planar_later: np.ndarray | None = field(default=None, repr=False)  # max(i, j)
+    planar_sign_product: np.ndarray | None = field(default=None, repr=False)  # axis_z outer
+
+    target_yaw: float = field(default=0.0, repr=False)  # of target_rotation (planar loops)
+    winding_turn: float = field(default=0.0, repr=False)  # 2 pi winding
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "stiffness_matrix", np.diag(self.stiffness))
+        object.__setattr__(self, "target_yaw",
+                           np.arctan2(self.target_rotation[1, 0], self.target_rotation[0, 0]))
+        object.__setattr__(self, "winding_turn", 2.0 * np.pi * self.winding)
+        object.__setattr__(self, "tip_moves_all", bool(np.all(self.tip_side > 0)))
 
 
 @dataclass
@@ -77,6 +95,15 @@ def compile_loop(description: Description, model: KinematicModel) -> LoopStructu
     sides = np.array([s for _, s in found], dtype=float)
     target_rotation = rpy_matrix(loop.rpy_rad)
     planar = model.planar is not None and np.allclose(target_rotation[2], [0, 0, 1])
+    planar_fields = {}
+    if planar:  # a planar tree's joint axes are +-z whatever q is: what Poses will hold
+        axis_z = model.planar.joint_sign[model.planar.joint_body][joints]
+        n = len(joints)
+        planar_fields = {
+            "planar_turn": axis_z * sides,
+            "planar_later": np.maximum.outer(np.arange(n), np.arange(n)),
+            "planar_sign_product": np.outer(axis_z, axis_z),
+        }
     return LoopStructure(
         tip_body=tip_body,
         tip_offset_m=tip_offset,
@@ -88,6 +115,7 @@ def compile_loop(description: Description, model: KinematicModel) -> LoopStructu
         stiffness=model.virtual_stiffness[joints - model.n_rigid],
         planar=planar,
         winding=loop.winding,
+        **planar_fields,
     )
 
 
@@ -133,49 +161,72 @@ def closure_residual(loop: LoopStructure, poses: Poses) -> np.ndarray:
     """Planar: (dx, dy, dheading); otherwise (dp, rotation vector), base frame."""
     tip, target = _ends(loop, poses)
     if loop.planar:
-        target_yaw = np.arctan2(loop.target_rotation[1, 0], loop.target_rotation[0, 0])
-        dheading = (
-            poses.heading[loop.tip_body]
-            - poses.heading[loop.target_body]
-            - target_yaw
-            - 2.0 * np.pi * loop.winding
-        )
-        return np.array([tip[0] - target[0], tip[1] - target[1], dheading])
+        return _planar_residual(loop, poses, tip, target)
     target_rotation = poses.rotation[loop.target_body] @ loop.target_rotation
     angle = _rotation_vector(poses.rotation[loop.tip_body] @ target_rotation.T)
     return np.concatenate([tip - target, angle])
 
 
+def _planar_residual(loop: LoopStructure, poses: Poses, tip: np.ndarray, target: np.ndarray
+                     ) -> np.ndarray:
+    dheading = (
+        poses.heading[loop.tip_body]
+        - poses.heading[loop.target_body]
+        - loop.target_yaw
+        - loop.winding_turn
+    )
+    return np.array([tip[0] - target[0], tip[1] - target[1], dheading])
+
+
 def closure_jacobian(loop: LoopStructure, poses: Poses) -> np.ndarray:
     """d(residual)/d(loop joints)."""
     tip, target = _ends(loop, poses)
-    axes = poses.joint_axis_world[loop.joints]
-    origins = poses.joint_origin_world[loop.joints]
+    if loop.planar and loop.tip_moves_all:
+        return _planar_jacobian(loop, *_planar_levers(loop, poses, tip))
+    origins = poses.joint_origin_world.take(loop.joints, axis=0)
     point = np.where(loop.tip_side[:, None] > 0, tip, target)
-    if loop.planar:  # axes are +-z: a x r = (-a_z r_y, a_z r_x)
+    if loop.planar:
         lever = point - origins
-        turn = axes[:, 2] * loop.tip_side
-        jacobian = np.empty((3, len(turn)))  # rows filled in place (np.vstack: 3x the cost)
-        jacobian[0] = -turn * lever[:, 1]
-        jacobian[1] = turn * lever[:, 0]
-        jacobian[2] = turn
-        return jacobian
+        return _planar_jacobian(loop, lever[:, 0], lever[:, 1])
+    axes = poses.joint_axis_world[loop.joints]
     linear = _cross(axes, point - origins) * loop.tip_side[:, None]
     angular = axes * loop.tip_side[:, None]
-    if loop.planar:
-        return np.vstack([linear[:, 0], linear[:, 1], angular[:, 2]])
     return np.vstack([linear.T, angular.T])
 
 
-def _planar_constraint_hessian(loop: LoopStructure, poses: Poses, mu: np.ndarray) -> np.ndarray:
+def _planar_levers(loop: LoopStructure, poses: Poses, tip: np.ndarray
+                   ) -> tuple[np.ndarray, np.ndarray]:
+    """x and y of p - o_j, from each loop joint's origin to the tip."""
+    origins = poses.joint_origin_world.take(loop.joints, axis=0)
+    return tip[0] - origins[:, 0], tip[1] - origins[:, 1]
+
+
+def _planar_jacobian(loop: LoopStructure, lever_x: np.ndarray, lever_y: np.ndarray
+                     ) -> np.ndarray:
+    """Axes are +-z: a x r = (-a_z r_y, a_z r_x), and the heading turns by a_z."""
+    turn = loop.planar_turn
+    jacobian = np.empty((3, len(turn)))  # rows filled in place (np.vstack: 3x the cost)
+    jacobian[0] = -turn * lever_y
+    jacobian[1] = turn * lever_x
+    jacobian[2] = turn
+    return jacobian
+
+
+def _planar_constraint_hessian(loop: LoopStructure, lever_x: np.ndarray, lever_y: np.ndarray,
+                               mu: np.ndarray) -> np.ndarray:
     """sum_k mu_k d2c_k/dv_i dv_j for a planar chain whose joints all move the tip."""
-    tip, _ = _ends(loop, poses)
-    lever = tip[:2] - poses.joint_origin_world[loop.joints][:, :2]  # p - o_j
-    signs = poses.joint_axis_world[loop.joints][:, 2]
-    n = len(loop.joints)
-    later = np.maximum.outer(np.arange(n), np.arange(n))  # joints are sorted base -> tip
-    product = np.outer(signs, signs)
-    return -(mu[0] * lever[later, 0] + mu[1] * lever[later, 1]) * product
+    later = loop.planar_later  # max(i, j): joints are sorted base -> tip, (p - o_later)
+    return -(mu[0] * lever_x.take(later) + mu[1] * lever_y.take(later)) \
+        * loop.planar_sign_product
+
+
+def _planar_closure(model: KinematicModel, loop: LoopStructure, q: np.ndarray, poses: Poses
+                    ) -> tuple[np.ndarray, np.ndarray, tuple[np.ndarray, np.ndarray]]:
+    """Forward kinematics, then the residual, Jacobian and levers from one look at the ends."""
+    forward_kinematics(model, q, poses)
+    tip, target = _ends(loop, poses)
+    levers = _planar_levers(loop, poses, tip)
+    return _planar_residual(loop, poses, tip, target), _planar_jacobian(loop, *levers), levers
 
 
 def cold_start(model: KinematicModel, loop: LoopStructure, q: np.ndarray, poses: Poses) -> None:
@@ -189,9 +240,34 @@ def cold_start(model: KinematicModel, loop: LoopStructure, q: np.ndarray, poses:
     q[loop.joints] = loop.tip_side * needed * compliance / compliance.sum()
 
 
+def _lapack_solve() -> Callable[[np.ndarray, np.ndarray], np.ndarray] | None:
+    """The LAPACK gesv kernel behind ``np.linalg.solve`` for one vector, without the wrapper's
+    checks and error-state set-up (three quarters of its cost on these 3x3..10x10 systems):
+    singular systems come back as NaN with the invalid flag, silenced here. None if this numpy
+    does not expose it."""
+    try:
+        from numpy.linalg import _umath_linalg
+        kernel = _umath_linalg.solve1
+    except (ImportError, AttributeError):
+        return None
+
+    @np.errstate(invalid="ignore")
+    def solve(matrix: np.ndarray, rhs: np.ndarray) -> np.ndarray:
+        return kernel(matrix, rhs, signature="dd->d")
+
+    return solve
+
+
+_SOLVE_KERNEL = _lapack_solve()
+
+
 def _solve(matrix: np.ndarray, rhs: np.ndarray) -> np.ndarray:
     """A direct solve, least squares when the loop is singular (e.g. stretched straight)."""
-    try:
+    if _SOLVE_KERNEL is not None:
+        solution = _SOLVE_KERNEL(matrix, rhs)  # the same kernel np.linalg.solve calls
+        if math.isfinite(solution.dot(solution)):
+            return solution
+    try:  # singular (or not finite): numpy's own checks decide, as they always did
         return np.linalg.solve(matrix, rhs)
     except np.linalg.LinAlgError:
         return np.linalg.lstsq(matrix, rhs, rcond=1e-12)[0]
@@ -241,14 +317,12 @@ def _projected_sqp(
 def _newton(
     model: KinematicModel, loop: LoopStructure, q: np.ndarray, poses: Poses
 ) -> ClosureResult:
-    if not (loop.planar and bool(np.all(loop.tip_side > 0))):
+    if not (loop.planar and loop.tip_moves_all):
         return _projected_sqp(model, loop, q, poses)
-    K = np.diag(loop.stiffness)
+    K = loop.stiffness_matrix
     n = len(loop.joints)
-    forward_kinematics(model, q, poses)
-    residual = closure_residual(loop, poses)
-    jacobian = closure_jacobian(loop, poses)
-    v = q[loop.joints]
+    residual, jacobian, levers = _planar_closure(model, loop, q, poses)
+    v = q.take(loop.joints)
     mu = _solve(jacobian @ jacobian.T, jacobian @ (K @ v))  # least-squares multipliers
     m = len(residual)
     for iteration in range(1, MAX_ITERATIONS + 1):
@@ -258,10 +332,10 @@ def _newton(
         if (
             position_error < POSITION_TOLERANCE_M
             and angle_error < ANGLE_TOLERANCE_RAD
-            and float(np.max(np.abs(stationarity))) < STATIONARITY_TOLERANCE
+            and float(np.abs(stationarity).max()) < STATIONARITY_TOLERANCE
         ):
             return ClosureResult(position_error, angle_error, iteration - 1, True)
-        hessian = K - _planar_constraint_hessian(loop, poses, mu)
+        hessian = K - _planar_constraint_hessian(loop, *levers, mu)
         kkt = np.zeros((n + m, n + m))
         kkt[:n, :n] = hessian
         kkt[:n, n:] = -jacobian.T
@@ -272,18 +346,17 @@ def _newton(
         merit = norm(np.concatenate([stationarity, residual]))
         scale = 1.0
         for _ in range(10):  # backtrack on the KKT residual norm
-            q[loop.joints] = v + scale * step
-            forward_kinematics(model, q, poses)
-            new_residual = closure_residual(loop, poses)
-            new_jacobian = closure_jacobian(loop, poses)
+            q.put(loop.joints, v + scale * step)
+            new_residual, new_jacobian, new_levers = _planar_closure(model, loop, q, poses)
             new_mu = mu + scale * dmu
             new_merit = norm(
-                np.concatenate([K @ q[loop.joints] - new_jacobian.T @ new_mu, new_residual])
+                np.concatenate([K @ q.take(loop.joints) - new_jacobian.T @ new_mu, new_residual])
             )
             if new_merit < merit * (1 - 1e-4 * scale) or merit < 1e-10:
                 break
             scale /= 2
-        v, mu, residual, jacobian = q[loop.joints].copy(), new_mu, new_residual, new_jacobian
+        v, mu, residual, jacobian = q.take(loop.joints), new_mu, new_residual, new_jacobian
+        levers = new_levers
     position_error = float(norm(residual[:2] if loop.planar else residual[:3]))
     angle_error = float(norm(residual[2:] if loop.planar else residual[3:]))
     return ClosureResult(position_error, angle_error, MAX_ITERATIONS, False)

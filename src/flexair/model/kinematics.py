@@ -10,7 +10,7 @@ All poses are in the base link's frame (the base sits at the origin with identit
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -48,6 +48,16 @@ class PlanarTree:
     joint_sign: np.ndarray  # +1 for axis +z, -1 for -z
     offset_m: np.ndarray  # (bodies x 3)
     joint_body: np.ndarray  # body carrying each joint
+    # derived from the fields above, once (forward kinematics reads them every call)
+    has_joint: np.ndarray = field(default=None, repr=False)  # type: ignore[assignment]
+    offset_columns: tuple[np.ndarray, ...] = field(default=(), repr=False)  # x, y, z, contiguous
+    joint_axis_z: np.ndarray = field(default=None, repr=False)  # type: ignore[assignment]
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "has_joint", self.joint >= 0)
+        object.__setattr__(self, "offset_columns",
+                           tuple(np.ascontiguousarray(self.offset_m[:, k]) for k in range(3)))
+        object.__setattr__(self, "joint_axis_z", self.joint_sign[self.joint_body])
 
 
 @dataclass(frozen=True)
@@ -297,16 +307,16 @@ class Poses:
 
 
 def _planar_forward_kinematics(tree: PlanarTree, q: np.ndarray, poses: Poses) -> Poses:
-    angle = q[tree.joint] if q.size else np.zeros(tree.joint.shape)  # a robot without joints
-    turn = tree.fixed_yaw + tree.joint_sign * np.where(tree.joint >= 0, angle, 0.0)
+    angle = q.take(tree.joint) if q.size else np.zeros(tree.joint.shape)  # a robot without joints
+    turn = tree.fixed_yaw + tree.joint_sign * np.where(tree.has_joint, angle, 0.0)
     heading = tree.ancestry @ turn
-    parent_heading = heading[tree.parent]
+    parent_heading = heading.take(tree.parent)
     c, s = np.cos(parent_heading), np.sin(parent_heading)
-    offsets = tree.offset_m
-    rotated = np.empty(offsets.shape)  # columns filled in place (np.column_stack: 3x the cost)
-    rotated[:, 0] = c * offsets[:, 0] - s * offsets[:, 1]
-    rotated[:, 1] = s * offsets[:, 0] + c * offsets[:, 1]
-    rotated[:, 2] = offsets[:, 2]
+    offset_x, offset_y, offset_z = tree.offset_columns
+    rotated = np.empty(tree.offset_m.shape)  # columns filled in place (column_stack: 3x the cost)
+    rotated[:, 0] = c * offset_x - s * offset_y
+    rotated[:, 1] = s * offset_x + c * offset_y
+    rotated[:, 2] = offset_z
     poses.origin[:] = tree.ancestry @ rotated
     c, s = np.cos(heading), np.sin(heading)
     rotation = poses.rotation
@@ -316,8 +326,8 @@ def _planar_forward_kinematics(tree: PlanarTree, q: np.ndarray, poses: Poses) ->
     rotation[:, 1, 1] = c
     rotation[:, 2, 2] = 1.0
     poses.heading[:] = heading
-    poses.joint_origin_world[:] = poses.origin[tree.joint_body]
-    poses.joint_axis_world[:, 2] = tree.joint_sign[tree.joint_body]
+    poses.joint_origin_world[:] = poses.origin.take(tree.joint_body, axis=0)
+    poses.joint_axis_world[:, 2] = tree.joint_axis_z
     return poses
 
 

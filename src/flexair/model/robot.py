@@ -7,6 +7,7 @@ Everything is expressed in the CoG frame: origin at the CoG, axes of the base li
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping
 from dataclasses import dataclass
 
@@ -16,7 +17,11 @@ from flexair.description import Description, load_robot
 from flexair.errors import FlexairError, LoopClosureError
 from flexair.model.closure import ClosureResult, LoopStructure, compile_loop, solve_closure
 from flexair.model.kinematics import KinematicModel, Poses, compile_kinematics, forward_kinematics
+from flexair.model.small_vectors import einsum
 from flexair.model.thrust import ThrustLayout, allocation_matrix, thrust_layout
+
+_IDENTITY3 = np.eye(3)
+_IDENTITY3.setflags(write=False)
 
 
 @dataclass(frozen=True)
@@ -165,7 +170,7 @@ class ModelState:
                     f"unknown joint {name!r} (joints: "
                     f"{', '.join(model.rigid_joint_names + model.commanded_virtual)})"
                 ) from None
-            if not np.isfinite(value):
+            if not math.isfinite(value):
                 raise FlexairError(f"joint angle {name!r} is not finite: {value}")
             q[index] = float(value)
         if model.loop is not None:
@@ -225,24 +230,24 @@ class ModelState:
     def _mass_properties(self) -> None:
         model = self.model
         rotation, origin = self.poses.rotation, self.poses.origin
-        coms = origin + np.einsum("bij,bj->bi", rotation, model.body_com_m)
+        coms = origin + einsum("bij,bj->bi", rotation, model.body_com_m)
         self.cog_base_m = model.body_mass_kg @ coms / model.total_mass_kg
         d = coms - self.cog_base_m
-        rotated = np.einsum("bij,bjk,blk->il", rotation, model.body_inertia_kg_m2, rotation)
-        parallel_axis = (model.body_mass_kg @ np.sum(d * d, axis=1)) * np.eye(3)
-        parallel_axis -= np.einsum("b,bi,bj->ij", model.body_mass_kg, d, d)
+        rotated = einsum("bij,bjk,blk->il", rotation, model.body_inertia_kg_m2, rotation)
+        parallel_axis = (model.body_mass_kg @ (d * d).sum(axis=1)) * _IDENTITY3
+        parallel_axis -= einsum("b,bi,bj->ij", model.body_mass_kg, d, d)
         self.inertia_kg_m2 = rotated + parallel_axis
 
     def _thrusters(self, measured: Mapping[str, MeasuredThrusterPose]) -> None:
         model = self.model
-        rotation = self.poses.rotation[model.mount_body]
+        rotation = self.poses.rotation.take(model.mount_body, axis=0)
         self.positions_m[:] = (
-            self.poses.origin[model.mount_body]
-            + np.einsum("tij,tj->ti", rotation, model.mount_position_m)
+            self.poses.origin.take(model.mount_body, axis=0)
+            + einsum("tij,tj->ti", rotation, model.mount_position_m)
             - self.cog_base_m
         )
-        self.axes_z[:] = np.einsum("tij,tj->ti", rotation, model.mount_axis)
-        self.axes_y[:] = np.einsum("tij,tj->ti", rotation, model.mount_axis_y)
+        self.axes_z[:] = einsum("tij,tj->ti", rotation, model.mount_axis)
+        self.axes_y[:] = einsum("tij,tj->ti", rotation, model.mount_axis_y)
         for name, pose in measured.items():
             i = model.layout.names.index(name)
             axis = np.asarray(pose.axis, dtype=float)

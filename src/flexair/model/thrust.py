@@ -18,6 +18,8 @@ from flexair.description import Description
 from flexair.model.thrust_conversion import from_thruster_commands, totals_and_angles
 
 WRENCH_ROWS = ("fx", "fy", "fz", "tx", "ty", "tz")
+_NEXT = np.array([1, 2, 0])  # y, z, x
+_AFTER = np.array([2, 0, 1])  # z, x, y
 
 
 @dataclass(frozen=True)
@@ -50,6 +52,11 @@ class ThrustLayout:
     def column_owner(self) -> np.ndarray:
         """The physical thruster of each column of Q."""
         return np.array([i for i, cols in enumerate(self.columns) for _ in cols])
+
+    @cached_property
+    def column_sigma(self) -> np.ndarray:
+        """The reaction-torque ratio of each column's thruster, as a column (N x 1)."""
+        return self.sigma_m[self.column_owner][:, None]
 
     @cached_property
     def column_is_y(self) -> np.ndarray:
@@ -124,14 +131,16 @@ def allocation_matrix(
     computed for all columns at once.
     """
     owner = layout.column_owner
-    u = np.where(layout.column_is_y[:, None], axes_y[owner], axes_z[owner])
-    p = positions[owner]
-    sigma = layout.sigma_m[owner]
+    # (ndarray.take: the same gather as fancy indexing at a third of its cost on these sizes)
+    u = np.where(layout.column_is_y[:, None], axes_y.take(owner, axis=0),
+                 axes_z.take(owner, axis=0))
+    p = positions.take(owner, axis=0)
     Q = np.empty((6, layout.n_columns)) if out is None else out
     Q[:3] = u.T
-    Q[3] = p[:, 1] * u[:, 2] - p[:, 2] * u[:, 1] + sigma * u[:, 0]
-    Q[4] = p[:, 2] * u[:, 0] - p[:, 0] * u[:, 2] + sigma * u[:, 1]
-    Q[5] = p[:, 0] * u[:, 1] - p[:, 1] * u[:, 0] + sigma * u[:, 2]
+    # p x u + sigma u, its three components at once through the cyclic permutations of (x, y, z)
+    # (row tx is p_y u_z - p_z u_y + sigma u_x, and so on: the same operations, a third the calls)
+    Q[3:] = (p.take(_NEXT, axis=1) * u.take(_AFTER, axis=1)
+             - p.take(_AFTER, axis=1) * u.take(_NEXT, axis=1) + layout.column_sigma * u).T
     return Q
 
 
