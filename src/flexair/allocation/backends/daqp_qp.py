@@ -7,9 +7,10 @@ Layout of the DAQP problem (its convention: simple bounds first, then the rows o
 
 Pitfalls of the Python interface (daqp 0.11) handled here: ``Model.update`` silently ignores an
 array of the wrong size (so sizes are fixed at set-up and checked by the allocator), it keeps a
-pointer to the arrays it was given (so the bound buffers are owned here and always passed again
-after being changed), infinite bounds must be +-1e30, and ``exitflag`` must be checked on every
-solve: only 1 is an optimum, -1 is infeasible, anything else is a failure.
+pointer to the arrays it was given (so the bound buffers are owned here, written in place, and
+re-read by DAQP whenever f is passed, which every solve does), infinite bounds must be +-1e30,
+and ``exitflag`` must be checked on every solve: only 1 is an optimum, -1 is infeasible,
+anything else is a failure.
 
 A worse pitfall, found with rank-deficient Q (two controlled rows dependent, or a row that is
 zero, e.g. roll torque of a serial robot stretched in a line): after an inconsistent right-hand
@@ -79,14 +80,14 @@ class DaqpBackend:
             return None, FAILED, self.name
         self._bupper_rows[...] = rhs
         self._blower_rows[...] = rhs
-        # DAQP keeps pointers to the buffers it was given and refreshes its bound data from both
-        # whenever one bound array is passed, so passing bupper alone re-reads blower too (a
-        # third of the update's cost saved; the same numbers)
+        # DAQP keeps pointers to the buffers it was given, and a new f makes it recompute its
+        # bound data (d = b + M v depends on v = R^-T f) from both bound buffers: passing f
+        # alone is the whole update, half the cost of passing the bounds too, the same numbers
         if target is None:
-            model.update(f=self._zero, bupper=self._bupper)
+            model.update(f=self._zero)
         else:
             np.multiply(self._neg_weights, target, out=self._linear)
-            model.update(f=self._linear, bupper=self._bupper)
+            model.update(f=self._linear)
         x, _, flag, _ = model.solve()
         if flag == OPTIMAL_EXIT:
             return x, SOLVED, self.name
