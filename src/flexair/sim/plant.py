@@ -52,6 +52,9 @@ class PlantOptions:
     control_chunk_steps: int = 5  # servo rate limiter update period (steps)
     settle_time_s: float = 3.0
     spec_hook: Callable[[mujoco.MjSpec], None] | None = None  # edit the MjSpec before compiling
+    # forces written into MjData before every physics step (e.g. a bag's trapped air,
+    # ``flexair.sim.bag_air.apply_trapped_air``); None: MuJoCo steps in blocks
+    step_forces: Callable[[mujoco.MjModel, mujoco.MjData], None] | None = None
 
 
 class Command(NamedTuple):
@@ -219,6 +222,7 @@ class Plant:
         """
         b, m, d = self.built, self.model, self.data
         chunk = max(1, self.options.control_chunk_steps)
+        forces = self.options.step_forces
         end = self._step + int(n)
         while self._step < end and not self._diverged:
             k_chunk = min(chunk, end - self._step)
@@ -244,10 +248,13 @@ class Plant:
             chunk_end = self._step + k_chunk
             while self._step < chunk_end:
                 k = min(chunk_end, self._next_record) - self._step
-                if k > 0 and self._belts is not None:  # the tooth profile, every step
+                if k > 0 and (self._belts is not None or forces is not None):  # every step
                     for _ in range(k):
-                        ctrl[b.rigid_act] = self._belts.actuator_ctrl(d.qpos[b.rigid_qpos],
-                                                                      self._servo)
+                        if self._belts is not None:  # the tooth profile
+                            ctrl[b.rigid_act] = self._belts.actuator_ctrl(d.qpos[b.rigid_qpos],
+                                                                          self._servo)
+                        if forces is not None:
+                            forces(m, d)
                         mujoco.mj_step(m, d)
                     self._step += k
                 elif k > 0:

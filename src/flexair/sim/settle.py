@@ -71,7 +71,7 @@ def settle(plant: Plant, angles: np.ndarray, bend: np.ndarray, on_ground: bool,
         m.opt.gravity[:] = 0.0
         m.actuator_gainprm[b.thruster_act, 0] = 0.0
         for k in range(chunks):
-            mujoco.mj_step(m, d, chunk)
+            _step(plant, d, chunk)
             if k >= 4 and np.all(np.abs(d.qvel[b.base_dof + 6:]) < 1e-4):  # 0 dofs: settled
                 break
         if not np.all(np.isfinite(d.qpos)):
@@ -84,7 +84,7 @@ def settle(plant: Plant, angles: np.ndarray, bend: np.ndarray, on_ground: bool,
         if on_ground:
             d.qpos[b.base_qpos + 2] -= _lowest_point(plant, d) - 1e-4
             for k in range(chunks):
-                mujoco.mj_step(m, d, chunk)
+                _step(plant, d, chunk)
                 if k >= 10 and np.abs(d.qvel).max() < 1e-3:
                     break
             if not np.all(np.isfinite(d.qpos)):
@@ -96,6 +96,17 @@ def settle(plant: Plant, angles: np.ndarray, bend: np.ndarray, on_ground: bool,
         m.opt.gravity[:] = saved_gravity
         m.actuator_gainprm[b.thruster_act, 0] = saved_gain
     return d.qpos.copy(), d.act.copy()
+
+
+def _step(plant: Plant, d: mujoco.MjData, n: int) -> None:
+    """n physics steps, with the plant's per-step forces (a bag's air) if it has them."""
+    forces = plant.options.step_forces
+    if forces is None:
+        mujoco.mj_step(plant.model, d, n)
+        return
+    for _ in range(n):
+        forces(plant.model, d)
+        mujoco.mj_step(plant.model, d)
 
 
 def _servo_hold(plant: Plant, d: mujoco.MjData, angles: np.ndarray, bend: np.ndarray) -> None:

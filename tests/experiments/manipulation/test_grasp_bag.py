@@ -60,3 +60,15 @@ def test_a_grasp_that_lifts_nothing_says_whether_the_joints_stalled():
     assert "q1, q3 reached their command" in text and "touching" in text
     stalled = grasp_verdict({**m, "joints_at_grasp_rad": [1.6, 1.3, 1.6]})[1]
     assert "reached their command" not in stalled
+
+
+def test_the_bag_is_tied_with_air_around_its_bottle():
+    """The bag keeps the air it was tied with (``flexair.sim.bag_air``): its sealed volume is the
+    bag's box less the bottle, so the squeezed film cannot collapse flat on the bottle."""
+    case = bag_case(0)
+    bag, (bottle,) = case.soft_bag, case.objects
+    radius, half = bottle.size_m[:2]
+    assert bag.air is not None
+    assert bag.air.contents_m3 == pytest.approx(np.pi * radius ** 2 * 2 * half
+                                                + 4 / 3 * np.pi * radius ** 3)
+    assert bag.air.sealed_volume_m3(np.prod(bag.size_m)) < np.prod(bag.size_m)

@@ -61,6 +61,7 @@ from flexair.experiments.manipulation.grasp_cases import (
 from flexair.log import AllocationCode
 from flexair.report import Report
 from flexair.report.figures import new_figure
+from flexair.sim.bag_air import air_state, sealed_volume, update_trapped_air
 from flexair.sim.flexbag import BAG_PHYSICS, PREFIX, bag_vertices
 from flexair.sim.physics import PhysicsOptions
 from flexair.sim.plant import PlantOptions
@@ -190,6 +191,11 @@ def run_grasp(case: GraspCase, out_dir: str | Path, quick: bool = False, seed: i
             extra["in_container"] = (where[1:] - where[0]).reshape(-1)  # from the bag's centroid
             extra["inside_container"] = np.array(inside, dtype=float)
             bottoms = np.concatenate([[film[:, 2].min() - bag.radius_m], bottoms])
+            if bag.air is not None:
+                volume, pressure = air_state(plant.model, d, PREFIX + bag.name)
+                extra["bag_air_volume_ratio"] = volume / sealed_volume(plant.model,
+                                                                       PREFIX + bag.name)
+                extra["bag_air_pressure_pa"] = pressure
             # how close the loop comes to what is inside the bag (through the film)
             extra["robot_gap_to_contents_m"] = min(
                 mujoco.mj_geomDistance(plant.model, d, int(g), inner, 1.0, None)
@@ -203,7 +209,8 @@ def run_grasp(case: GraspCase, out_dir: str | Path, quick: bool = False, seed: i
                 "contact_spread_m": spread, "contact_force_n": force}
 
     options = (PlantOptions(spec_hook=bag.spec_hook(extra_geoms_hook(case)),
-                            physics=replace(BAG_PHYSICS, impratio=GRASP_PHYSICS.impratio))
+                            physics=replace(BAG_PHYSICS, impratio=GRASP_PHYSICS.impratio),
+                            step_forces=update_trapped_air if bag.air else None)
                if bag else PlantOptions(spec_hook=extra_geoms_hook(case), physics=GRASP_PHYSICS))
     result = fly(full, plan, ControllerSettings.from_description(model), seed=seed, hook=hook,
                  plant_options=options, model_after=model)
@@ -282,6 +289,14 @@ def run_grasp(case: GraspCase, out_dir: str | Path, quick: bool = False, seed: i
         measurements["contained"] = inside_names
         measurements["inside_container_end"] = inside_end
         measurements["motion_in_container_hold_m"] = motion_inside
+        if bag.air is not None:
+            ratio = log.array("bag_air_volume_ratio")
+            pressure = log.array("bag_air_pressure_pa")
+            measurements["bag_air_volume_ratio_range"] = [float(ratio.min()), float(ratio.max())]
+            measurements["bag_air_pressure_at_grasp_pa"] = (float(np.median(pressure[grasped]))
+                                                            if grasped.any() else None)
+            measurements["bag_air_pressure_hold_pa"] = (float(np.median(pressure[during]))
+                                                        if during.any() else None)
     grade, reason = grasp_verdict(measurements)
     series = {"t": t.tolist(), "object_bottom": bottom.min(axis=1).tolist(),
               "cog_z": log.array("cog_true")[:, 2].tolist(),

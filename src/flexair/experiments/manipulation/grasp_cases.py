@@ -12,6 +12,7 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
+from flexair.sim.bag_air import TrappedAir
 from flexair.sim.flexbag import FlexBag
 from flexair.sim.world import WORLD_CONTACT, WorldObject
 
@@ -100,23 +101,31 @@ BAG_CENTRE_M = (0.14, 0.425, SUPPORT_HEIGHT_M + 0.07)
 BAG_COUNT = (8, 3, 3)  # film vertices along each edge
 BOTTLE_RADIUS_M = 0.04
 BOTTLE_HALF_LENGTH_M = 0.09  # cylindrical part; 0.26 m long in all
+BOTTLE_VOLUME_M3 = (np.pi * BOTTLE_RADIUS_M ** 2 * 2 * BOTTLE_HALF_LENGTH_M
+                    + 4.0 / 3.0 * np.pi * BOTTLE_RADIUS_M ** 3)
+# The bag is tied with air in it (``flexair.sim.bag_air``): p0 = 101.3 kPa, sealed full in its
+# box shape around the bottle (both CHOSEN there: the paper shows the bag, not how much air it
+# held), so a squeeze pushes back instead of crumpling the film flat.
+BAG_AIR = TrappedAir(contents_m3=float(BOTTLE_VOLUME_M3))
 
 
 def bag_case(seed: int = 0, close_rad: float = 2.0) -> GraspCase:
     """A 0.05 kg plastic bag closed around a loose 0.5 kg bottle lying at a random place in it.
 
     The bag is a soft film (``flexair.sim.flexbag``: a closed 0.70 x 0.22 x 0.12 m box of flex
-    triangles with inextensible edges and no bending stiffness) that settles, drapes over the
-    bottle and crumples when the loop closes on it. The bottle is a free capsule (0.08 m across,
-    0.26 m long) at a seeded random position and yaw inside it, held only by contact with the
-    film, so it can roll and slide inside the bag; its slip in the robot's base frame is
-    measured like the bag's (the bag's position: its vertices' centroid). q1 = q3 close toward
+    triangles with inextensible edges and no bending stiffness) holding the air it was tied
+    with (``BAG_AIR``), so it changes shape but keeps its volume when the loop closes on it.
+    The bottle is a free capsule (0.08 m across, 0.26 m long) at a seeded random position and
+    yaw inside it, held only by contact with the film, so it can roll and slide inside the bag;
+    its slip in the robot's base frame is measured like the bag's (the bag's position: its
+    vertices' centroid). q1 = q3 close toward
     ``close_rad`` until the grip force.
     """
     rng = np.random.default_rng(seed)
     sx, sy, sz = BAG_SIZE_M
     cx, cy, cz = BAG_CENTRE_M
-    bag = FlexBag("bag", BAG_SIZE_M, BAG_CENTRE_M, mass_kg=BAG_MASS_KG, count=BAG_COUNT)
+    bag = FlexBag("bag", BAG_SIZE_M, BAG_CENTRE_M, mass_kg=BAG_MASS_KG, count=BAG_COUNT,
+                  air=BAG_AIR)
     yaw = float(rng.uniform(-0.6, 0.6))
     reach = (BOTTLE_HALF_LENGTH_M + BOTTLE_RADIUS_M) * abs(np.cos(yaw)) + BOTTLE_RADIUS_M
     x = cx + float(rng.uniform(-1.0, 1.0)) * max(sx / 2 - reach - 0.02, 0.0)
