@@ -19,7 +19,7 @@ from flexair.experiments.manipulation.grasp_cases import GraspCase, box_case
 from flexair.experiments.manipulation.impact import impact_verdict
 from flexair.experiments.manipulation.painting import painting_verdict
 from flexair.experiments.manipulation.payload import payload_verdict
-from flexair.experiments.manipulation.thrust5 import verdict
+from flexair.experiments.manipulation.thrust5 import verdict, voltage_for_full_thrust
 
 
 @pytest.fixture(scope="module")
@@ -90,6 +90,19 @@ def test_verdict_logic():
     assert grasp_verdict({**held, "slip_m": 0.2})[0] == "partial"
     assert grasp_verdict({**held, "lifted_and_held": False})[0] == "not-reproduced"
     assert grasp_verdict({**held, "robot_status": "failed"})[0] == "not-reproduced"
+
+
+def test_battery_voltage_for_a_rotor_thrust_follows_the_authors_table():
+    # jsk MotorInfo_9inch.yaml: 26.5 N at 25.2 V ... 20.3 N at 21.2 V; beyond its ends linear
+    assert voltage_for_full_thrust(26.5) == pytest.approx(25.2)
+    assert voltage_for_full_thrust(22.3) == pytest.approx(22.2)
+    assert voltage_for_full_thrust(23.0) == pytest.approx(22.2 + 0.7 / 1.4)
+    assert voltage_for_full_thrust(18.3) == pytest.approx(20.2)  # 2.0 N/V below 21.2 V
+    limited = {"crashed": False, "lost_control": False, "reason": "", "flown_s": 6.0,
+               "peak_thrust_ratio_rise": 17.8 / 23.0, "peak_thrust_rise_n": 17.8,
+               "thrust_limit_n": [23.0] * 4}
+    text = verdict({"crashed": False, "lost_control": False}, limited)[1]
+    assert "19.9 V under load (3.32 V per cell" in text and "22.7 V" in text
 
 
 def test_description_edits_keep_mass():

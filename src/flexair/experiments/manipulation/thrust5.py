@@ -57,10 +57,24 @@ LOSS_M = 0.5
 HOVER_S = 3.0
 RISE_M = 1.0
 RISE_SPEED_M_S = 0.5  # jsk_aerial_robot navigator: max_teleop_z_vel (default), full stick
-# Reference facts (paper, jsk) used to say what a non-crash would need: a rigid rotor gives
-# 26.5 N at 25.2 V (the model bounds it at 23 N); at full throttle a fixed-pitch prop's thrust
-# goes about as the square of the voltage (speed ~ KV x V, thrust ~ speed^2).
-ROTOR_FULL_N, FULL_VOLTAGE_V = 26.5, 25.2
+# What a crash would need, from the authors' own rotor data: the 9-inch rigid rotors' full
+# throttle thrust per battery voltage under load (jsk_aerial_robot robots/delta/config/
+# MotorInfo_9inch.yaml, motor_info ref1..ref5: voltage -> max_thrust; 26.5 N at 25.2 V is the
+# paper's figure). The battery's voltage under load in the paper's flight is not known (neither
+# the paper nor the authors' configs give it), so no voltage is flown; the report says at which
+# voltage the climb's largest command would be the rotors' full thrust. 6S pack (jsk bat_cell).
+ROTOR_THRUST_BY_VOLTAGE = ((21.2, 20.3), (22.2, 22.3), (23.2, 23.7), (24.2, 25.5), (25.2, 26.5))
+BATTERY_CELLS = 6
+
+
+def voltage_for_full_thrust(thrust_n: float) -> float:
+    """Battery voltage under load at which a rigid rotor's full thrust is ``thrust_n`` (the
+    authors' table, linear between its points and beyond its ends)."""
+    volts = np.array([v for v, _ in ROTOR_THRUST_BY_VOLTAGE])
+    thrust = np.array([f for _, f in ROTOR_THRUST_BY_VOLTAGE])
+    k = int(np.clip(np.searchsorted(thrust, thrust_n) - 1, 0, len(thrust) - 2))
+    slope = (volts[k + 1] - volts[k]) / (thrust[k + 1] - thrust[k])
+    return float(volts[k] + slope * (thrust_n - thrust[k]))
 
 
 def teleop_rise(t0: float, distance: float, speed: float):
@@ -159,11 +173,14 @@ def verdict(with_t5: dict, without_t5: dict) -> tuple[str, str]:
     ratio, peak = without_t5.get("peak_thrust_ratio_rise"), without_t5.get("peak_thrust_rise_n")
     if ratio is not None and peak:
         # what the run says a crash would need: rotors that saturate at the climb's peak command
-        volts = FULL_VOLTAGE_V * np.sqrt(peak / ROTOR_FULL_N)
+        volts = voltage_for_full_thrust(peak)
+        bound = max(without_t5["thrust_limit_n"])
         text += (f" (largest rotor command during the climb {peak:.1f} N, {100 * ratio:.0f} % of "
-                 f"its {max(without_t5['thrust_limit_n']):g} N bound); it would saturate with "
-                 f"rotors limited to {peak:.1f} N, i.e. a battery sagging to about {volts:.1f} V "
-                 f"(thrust ~ V^2 from {ROTOR_FULL_N:g} N at {FULL_VOLTAGE_V:g} V), or a climb "
+                 f"its {bound:g} N bound); it would saturate with rotors whose full thrust is "
+                 f"{peak:.1f} N: by the authors' 9-inch rotor table a battery at {volts:.1f} V "
+                 f"under load ({volts / BATTERY_CELLS:.2f} V per cell; the {bound:g} N bound is "
+                 f"its {voltage_for_full_thrust(bound):.1f} V), a voltage the paper does not "
+                 "report, or a climb "
                  "asking more than the upward reserve")
     return NOT_REPRODUCED, text
 
