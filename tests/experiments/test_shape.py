@@ -6,7 +6,7 @@ import pytest
 from flexair.description import load_robot
 from flexair.experiments.definitions import EXPERIMENTS
 from flexair.experiments.execute import run_arm
-from flexair.experiments.shape import JOINT_TOLERANCE_RAD, check_shape
+from flexair.experiments.shape import BEND_TOLERANCE_RAD, JOINT_TOLERANCE_RAD, check_shape
 from flexair.experiments.vibration_summary import summarise_rows
 
 MORPH = np.array([1.5, 1.3, 1.5])
@@ -37,6 +37,36 @@ def test_a_back_driven_joint_is_not_the_commanded_shape():
     assert not check.reached
     assert "q2" in check.reason and check.joint_error_max_rad["q2"] > JOINT_TOLERANCE_RAD
     assert check.chord_m > check.chord_target_m + 0.2  # close to the hover chord
+
+
+SQUARE = np.full(3, 1.5708)
+SERIAL_META = {"rigid_joints": ["q1", "q2", "q3"], "tendon_links": ["flex"]}
+
+
+def _bent_log(bend: np.ndarray) -> dict:
+    n = len(bend)
+    log = _log(SQUARE, SQUARE, n)
+    log["bend_true"], log["bend_target"] = bend[:, None], np.ones((n, 1))
+    return log
+
+
+def test_a_bend_vibrating_about_its_target_holds_the_shape():
+    # the slow-Q takeoff's pattern: 2 % droop, ~0.1 s bursts to 0.058 rad every ~3 s
+    t = np.arange(1600) * 0.005
+    bend = 1.0 - 0.018 - 0.04 * np.exp(-(((t % 3.0) - 1.5) / 0.04) ** 2)
+    check = check_shape(load_robot("serial-link"), _bent_log(bend), SERIAL_META, (0.0, 8.0))
+    assert check.reached, check.reason
+    assert check.joint_error_max_rad["flex"] > BEND_TOLERANCE_RAD  # the excursion, reported
+    assert check.bend_held_error_max_rad["flex"] < 0.03
+
+
+def test_a_bend_drooping_for_longer_than_a_second_is_not_the_commanded_shape():
+    t = np.arange(1600) * 0.005
+    bend = np.where((t > 3.0) & (t < 4.5), 0.93, 0.99)
+    check = check_shape(load_robot("serial-link"), _bent_log(bend), SERIAL_META, (0.0, 8.0))
+    assert not check.reached
+    assert "flex's bend" in check.reason
+    assert check.bend_held_error_max_rad["flex"] == pytest.approx(0.07, abs=1e-6)
 
 
 def test_an_experiment_with_a_run_off_its_shape_is_invalid_not_unreproduced():

@@ -14,7 +14,12 @@ import numpy as np
 
 from flexair.analysis import amplitude_spectrum
 from flexair.experiments.protocol import verdict_status
-from flexair.experiments.shape import BEND_TOLERANCE_RAD, CHORD_TOLERANCE_M, JOINT_TOLERANCE_RAD
+from flexair.experiments.shape import (
+    BEND_MEAN_WINDOW_S,
+    BEND_TOLERANCE_RAD,
+    CHORD_TOLERANCE_M,
+    JOINT_TOLERANCE_RAD,
+)
 from flexair.experiments.vibration_result import ScanArm, ScanRow, Spread, VibrationSummary
 from flexair.report import Report
 from flexair.report.figures import arm_comparison_figure, bar_summary_figure
@@ -142,8 +147,9 @@ def experiment_section(report: Report, name: str, exp: VibrationSummary,
                   "psi_roll half p-p", "psi_roll p99", "lambda5 mean (N)", "null-space |.| (N)",
                   "saturated", "shape reached"], arm_rows,
                  caption=f"{name}: per arm, over seeds. Shape reached: every rigid joint "
-                 f"within {JOINT_TOLERANCE_RAD:g} rad and every tendon bend within "
-                 f"{BEND_TOLERANCE_RAD:g} rad of its target over the analysis window, and "
+                 f"within {JOINT_TOLERANCE_RAD:g} rad and every tendon bend, averaged over "
+                 f"a sliding {BEND_MEAN_WINDOW_S:g} s, within {BEND_TOLERANCE_RAD:g} rad of "
+                 f"its target over the analysis window, and "
                  f"the flexible section's flown chord within {CHORD_TOLERANCE_M:g} m of the "
                  "commanded shape's.")
     figure = _comparison_figure(name, exp, series_rows)
