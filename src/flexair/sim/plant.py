@@ -110,8 +110,8 @@ class Plant:
         self._robot_bodies = np.flatnonzero(self.model.body_rootid == b.base_body)
         self._bend_index = [(b.chains[n].horizontal_sign, b.chains[n].qpos["horizontal"])
                             for n in b.tendon_links]
-        self._robot_not_leg = np.asarray(b.robot_geom, dtype=bool) & ~np.asarray(b.leg_geom,
-                                                                                  dtype=bool)
+        self._robot_not_leg_list = (np.asarray(b.robot_geom, dtype=bool)
+                                    & ~np.asarray(b.leg_geom, dtype=bool)).tolist()
         sensor_options = self.options.sensors or SensorOptions.from_settings(description.sensors)
         self._sensor_options = sensor_options
         self._settle_cache: dict = {}
@@ -426,15 +426,18 @@ class Plant:
         vertical.
         """
         d, b = self.data, self.built
-        if self._diverged or not np.isfinite(d.qpos).all():
+        qpos = d.qpos
+        # (every cycle: a finite sum of squares means all finite; else the exact check)
+        if self._diverged or (not math.isfinite(qpos.dot(qpos)) and not np.isfinite(qpos).all()):
             return "diverged"
         if d.xmat[b.base_body][8] < math.cos(self.options.tilt_limit_rad):
             return "tilt"
-        if d.ncon:
-            pairs = d.contact.geom
-            on_ground = pairs == b.ground_geom
-            others = np.concatenate([pairs[on_ground[:, 0], 1], pairs[on_ground[:, 1], 0]])
-            others = others[others >= 0]  # -1: a flex (a soft bag) on the ground
-            if self._robot_not_leg[others].any():
-                return "ground_hit"
+        if d.ncon:  # a few contacts: a loop over them costs less than numpy's masks
+            ground, robot_not_leg = b.ground_geom, self._robot_not_leg_list
+            for g1, g2 in d.contact.geom.tolist():
+                # -1: a flex (a soft bag) on the ground
+                if g1 == ground and g2 >= 0 and robot_not_leg[g2]:
+                    return "ground_hit"
+                if g2 == ground and g1 >= 0 and robot_not_leg[g1]:
+                    return "ground_hit"
         return None
