@@ -103,3 +103,25 @@ def test_the_bridge_drops_nan_commands_and_clips_the_rest_to_the_thrust_bounds(
     finally:
         node.close()
         session.close()
+
+
+def test_on_the_slack_schedule_the_node_updates_the_model_after_each_command(loop_description):
+    session = open_session()
+    settings = ControllerSettings.from_description(loop_description, model_update="slack")
+    node = ControllerNode(loop_description, settings, session)
+    statuses = []
+    node._command_pub.put = lambda m: None
+    node._status_pub.put = lambda m: statuses.append(msg.read_diagnostics(m)[2])
+    try:
+        for k in range(25):
+            node._on_odometry(msg.odometry(0.005 * k, [0.0, 0.0, 1.0], np.eye(3), np.zeros(3),
+                                           np.zeros(3)), b"")
+        assert node.error is None
+        # Q due at cycles 0, 10, 20: the first one in its cycle (nothing to fly with before it),
+        # the later ones installed after that cycle's command, so flown from the next one on
+        updated = [k for k, values in enumerate(statuses) if values["q_updated"] == "1"]
+        assert updated == [0, 11, 21]
+        assert len(node.controller.updater.handovers) == 3
+    finally:
+        node.close()
+        session.close()

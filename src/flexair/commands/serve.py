@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import json
+from dataclasses import replace
 
 from flexair.allocation import Objective
 from flexair.commands.common import controller_settings
@@ -48,6 +49,11 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--objective", choices=tuple(o.value for o in Objective), default=None)
     parser.add_argument("--q-rate", type=float, default=None, metavar="HZ",
                         help="Q update rate (default: the robot's; 0 = every control cycle)")
+    parser.add_argument("--model-update", choices=("inline", "slack", "thread"), default="inline",
+                        help="when the model update behind Q runs: in the cycle that asks for it "
+                        "(inline, default: the commands of an in-process flight), after that "
+                        "cycle's command has been published (slack: no cycle carries it), or on "
+                        "a worker thread")
     add_zenoh_arguments(parser, "connect to")
     parser.add_argument("--trigger", choices=("state", "timer"), default="state",
                         help="one cycle per received odometry (state, default) or every control "
@@ -66,7 +72,7 @@ def main(args: argparse.Namespace) -> int:
     from flexair.ros.node import serve
 
     description = load_robot(args.robot)
-    settings = controller_settings(description, args)
+    settings = replace(controller_settings(description, args), model_update=args.model_update)
     listen, connect = zenoh_endpoints(args, "connect to")
     for value, name in ((args.duration, "--duration"), (args.idle_timeout, "--idle-timeout")):
         if value is not None and not value > 0:

@@ -204,6 +204,12 @@ class ControllerNode:
             self.done.set()
             return
         self.timing.finish(started)
+        try:  # the slack schedule's model update, once the command is out (else nothing)
+            self.controller.after_command()
+        except Exception as error:
+            self.error = f"{type(error).__name__}: {error}"
+            self.done.set()
+            return
         if self.max_cycles is not None and self.timing.cycles >= self.max_cycles:
             self.done.set()
 
@@ -212,6 +218,7 @@ class ControllerNode:
         if self._timer is not None:
             self._timer.join(timeout=2.0)
         self.node.close()
+        self.controller.close()  # the thread schedule's worker, if it was started
 
 
 def serve(description: Description, settings: ControllerSettings, *,
