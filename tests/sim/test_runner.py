@@ -124,3 +124,17 @@ def test_a_flight_on_a_real_time_schedule_logs_its_model_hand_overs(serial, sche
     assert handovers["p99_s"] >= handovers["median_s"] >= handovers["compute_median_s"] > 0
     inline = run(serial, scenario, RunSettings(ControllerSettings.from_description(serial)))
     assert "model_handovers" not in inline.log.meta  # inline: nothing is handed over
+
+
+def test_the_slack_schedule_flies_the_same_log_every_time(serial):
+    # one thread, the model update after each command: deterministic, unlike the worker thread
+    scenario = builtin_scenarios("serial-link")["hover"].with_duration(0.5)
+    settings = RunSettings(ControllerSettings.from_description(serial, model_update="slack"))
+    first, second = run(serial, scenario, settings), run(serial, scenario, settings)
+    inline = run(serial, scenario, RunSettings(ControllerSettings.from_description(serial)))
+    for name in ("thrust_cmd", "lambda_full", "q_updated"):
+        np.testing.assert_array_equal(first.log.array(name), second.log.array(name))
+    # each Q is flown from the cycle after the one that asked for it (inline: that cycle)
+    slack_q = np.flatnonzero(first.log.array("q_updated"))
+    inline_q = np.flatnonzero(inline.log.array("q_updated"))
+    np.testing.assert_array_equal(slack_q[1:], inline_q[1:] + 1)
