@@ -137,6 +137,8 @@ class Allocator:
         self._regulated = objective is Objective.REGULATED_DIFFERENCE
         self.reference_gain = float(reference_gain)
         self._reference: np.ndarray | None = None
+        # regulated-difference: lambda* of the last solve that moved the reference (else None)
+        self.least_thrust: np.ndarray | None = None
         self._shrink = 1.0 / (1.0 + self.restoring_eps)
         self._q: np.ndarray | None = None
         self._updated = False
@@ -235,6 +237,7 @@ class Allocator:
             if not self._updated:
                 raise AllocationError("call update(Q) before solve()")
             if not (self._q_valid and self._finite_overflow(w, demand, prev)):
+                self.least_thrust = None
                 return self._invalid(w)
         rhs = w if self._all_rows else w[self._row_index]
         if check > self._demand_limit:  # rare: maybe a demand far beyond any reachable wrench
@@ -242,6 +245,7 @@ class Allocator:
             if scaled is not None:
                 if self._regulated:  # the reference is not moved toward an absurd demand
                     target = prev = self._reference
+                    self.least_thrust = None
                 return self._best_effort(w, scaled, target, prev, True)
         if self._regulated:
             target = prev = self._regulate(rhs)
@@ -284,9 +288,9 @@ class Allocator:
         overflows (a wrench near 1e300)."""
         minimum = self._operator.gain.dot(rhs)  # type: ignore[union-attr]
         if not math.isfinite(minimum.dot(minimum)):
-            self._reference = None
+            self._reference = self.least_thrust = None
             return None
-        minimum = self._least_thrust(rhs, minimum)
+        minimum = self.least_thrust = self._least_thrust(rhs, minimum)
         reference = self._reference
         if reference is None:
             reference = minimum
@@ -329,11 +333,11 @@ class Allocator:
     def min_thrust(self, wrench: np.ndarray) -> Allocation:
         """The exact bounded minimum-thrust allocation (eq. 7-9), whatever the objective: the
         reference the null-space drift of the thrust-difference objective is measured from."""
-        last, reference = self._last, self._reference
+        last, reference, least = self._last, self._reference, self.least_thrust
         try:
             return self.solve(wrench)
         finally:
-            self._last, self._reference = last, reference
+            self._last, self._reference, self.least_thrust = last, reference, least
 
     # -- rare paths ---------------------------------------------------------------------------
 

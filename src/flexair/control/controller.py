@@ -133,7 +133,7 @@ class Controller:
 
     def _new_monitor(self) -> DivergenceMonitor:
         return DivergenceMonitor(self.description, self.model.layout, self.model.total_mass_kg,
-                                 self.settings.rate_hz)
+                                 self.settings.rate_hz, self.structure, self.allocator.objective)
 
     def reset(self) -> None:
         self.pose.reset()
@@ -158,6 +158,7 @@ class Controller:
             self._model_ok = False
             return False
         self.allocator.install(update.prepared)
+        self.monitor.install(update.prepared)
         self.mass = update.mass
         self._model_ok = True
         return True
@@ -233,7 +234,8 @@ class Controller:
         # (positional, in the field order, and the enum's _value_: this runs every cycle)
         command = Command(thrust, gimbal, lam, wrench, status._value_, allocation.dropped_rows,
                           nullspace_norm, q_updated, self._model_ok, True,
-                          self.monitor.update(lam, nullspace_norm))
+                          self.monitor.update(lam, wrench, self.allocator.least_thrust,
+                                              self.allocator.operator))
         self._last_command = command
         return command
 
