@@ -61,6 +61,7 @@ class Command:
     q_updated: bool  # whether Q was rebuilt this cycle
     model_ok: bool  # False when the last model update failed (e.g. the loop could not close)
     estimate_ok: bool  # False when the estimate had NaN: the previous command was held
-    # bits of control.divergence: 1 null-space component growing, 2 a thrust pinned at a bound,
-    # 4 thrust5 oscillating above the control band (divergence.flag_names gives the names)
+    # bits of control.divergence: 1 the command drifting from the thrust objective's answer,
+    # 2 a thrust pinned at a bound, 4 a tracked thruster oscillating narrow-band above the
+    # control band (divergence.flag_names gives the names; docs/divergence-flags.md)
     divergence: int = 0
