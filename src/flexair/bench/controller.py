@@ -36,7 +36,7 @@ from flexair.control.types import Setpoint, StateEstimate
 from flexair.description import load_robot
 
 WARMUP_CYCLES = 20
-REPEATS = 3
+REPEATS = 5
 ARMS = (  # label, Q rate, schedule
     ("Q at 20 Hz, slack (real time)", 20.0, "slack"),
     ("Q at 20 Hz, model thread", 20.0, "thread"),
