@@ -31,6 +31,7 @@ class Timeline:
         self._rigid_names = rigid_names
         self._tendon_links = tendon_links
         self._start_cog = start_cog_m
+        self._start_x, self._start_y = (float(v) for v in start_cog_m[:2])
         self._ground_cog_z = ground_cog_z_m
         self._setpoint_hook = setpoint_hook
         self.joint_target = np.array([joints[n] for n in rigid_names])
@@ -61,6 +62,6 @@ class Timeline:
             self.current_setpoint = self._setpoint_hook(t, self._start_cog)
         else:
             self.current_setpoint.position_m = np.array([
-                self._start_cog[0], self._start_cog[1],
+                self._start_x, self._start_y,
                 setpoint_height(self.scenario, t, self._ground_cog_z)])
         return self.current_setpoint
