@@ -324,9 +324,9 @@ def _newton(
     residual, jacobian, levers = _planar_closure(model, loop, q, poses)
     v = q.take(loop.joints)
     mu = _solve(jacobian @ jacobian.T, jacobian @ (K @ v))  # least-squares multipliers
+    stationarity = K @ v - jacobian.T @ mu
     m = len(residual)
     for iteration in range(1, MAX_ITERATIONS + 1):
-        stationarity = K @ v - jacobian.T @ mu
         position_error = float(norm(residual[:2] if loop.planar else residual[:3]))
         angle_error = float(norm(residual[2:] if loop.planar else residual[3:]))
         if (
@@ -343,20 +343,19 @@ def _newton(
         rhs = -np.concatenate([stationarity, residual])
         solution = _solve(kkt, rhs)
         step, dmu = solution[:n], solution[n:]
-        merit = norm(np.concatenate([stationarity, residual]))
+        merit = norm(rhs)  # |-x| is |x| to the bit
         scale = 1.0
         for _ in range(10):  # backtrack on the KKT residual norm
             q.put(loop.joints, v + scale * step)
             new_residual, new_jacobian, new_levers = _planar_closure(model, loop, q, poses)
             new_mu = mu + scale * dmu
-            new_merit = norm(
-                np.concatenate([K @ q.take(loop.joints) - new_jacobian.T @ new_mu, new_residual])
-            )
+            new_stationarity = K @ q.take(loop.joints) - new_jacobian.T @ new_mu
+            new_merit = norm(np.concatenate([new_stationarity, new_residual]))
             if new_merit < merit * (1 - 1e-4 * scale) or merit < 1e-10:
                 break
             scale /= 2
         v, mu, residual, jacobian = q.take(loop.joints), new_mu, new_residual, new_jacobian
-        levers = new_levers
+        levers, stationarity = new_levers, new_stationarity  # (what the next check needs)
     position_error = float(norm(residual[:2] if loop.planar else residual[:3]))
     angle_error = float(norm(residual[2:] if loop.planar else residual[3:]))
     return ClosureResult(position_error, angle_error, MAX_ITERATIONS, False)
