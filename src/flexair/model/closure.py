@@ -47,22 +47,32 @@ class LoopStructure:
     stiffness: np.ndarray  # N m/rad of those joints
     planar: bool
     winding: int
-    # derived once from the fields above (they do not depend on q): see compile_loop
-    stiffness_matrix: np.ndarray = field(default=None, repr=False)  # type: ignore[assignment]
-    tip_moves_all: bool = field(default=False, repr=False)  # every joint moves the tip
-    planar_turn: np.ndarray | None = field(default=None, repr=False)  # axis_z * tip_side
-    planar_later: np.ndarray | None = field(default=None, repr=False)  # max(i, j)
-    planar_sign_product: np.ndarray | None = field(default=None, repr=False)  # axis_z outer
-
-    target_yaw: float = field(default=0.0, repr=False)  # of target_rotation (planar loops)
-    winding_turn: float = field(default=0.0, repr=False)  # 2 pi winding
+    # planar loops: each joint's axis z (+-1), which no q changes; None otherwise
+    joint_axis_z: np.ndarray | None = None
+    # derived from the fields above once (none depends on q), never passed in
+    stiffness_matrix: np.ndarray = field(init=False, repr=False)  # diag(stiffness)
+    tip_moves_all: bool = field(init=False, repr=False)  # every joint moves the tip
+    target_yaw: float = field(init=False, repr=False)  # of target_rotation (planar loops)
+    winding_turn: float = field(init=False, repr=False)  # 2 pi winding
+    planar_turn: np.ndarray | None = field(init=False, repr=False)  # axis_z * tip_side
+    planar_later: np.ndarray | None = field(init=False, repr=False)  # max(i, j)
+    planar_sign_product: np.ndarray | None = field(init=False, repr=False)  # axis_z outer
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "stiffness_matrix", np.diag(self.stiffness))
-        object.__setattr__(self, "target_yaw",
-                           np.arctan2(self.target_rotation[1, 0], self.target_rotation[0, 0]))
-        object.__setattr__(self, "winding_turn", 2.0 * np.pi * self.winding)
-        object.__setattr__(self, "tip_moves_all", bool(np.all(self.tip_side > 0)))
+        derived = {
+            "stiffness_matrix": np.diag(self.stiffness),
+            "tip_moves_all": bool(np.all(self.tip_side > 0)),
+            "target_yaw": np.arctan2(self.target_rotation[1, 0], self.target_rotation[0, 0]),
+            "winding_turn": 2.0 * np.pi * self.winding,
+            "planar_turn": None, "planar_later": None, "planar_sign_product": None,
+        }
+        if self.planar and self.joint_axis_z is not None:
+            n = len(self.joints)
+            derived["planar_turn"] = self.joint_axis_z * self.tip_side
+            derived["planar_later"] = np.maximum.outer(np.arange(n), np.arange(n))
+            derived["planar_sign_product"] = np.outer(self.joint_axis_z, self.joint_axis_z)
+        for name, value in derived.items():
+            object.__setattr__(self, name, value)
 
 
 @dataclass
@@ -95,15 +105,8 @@ def compile_loop(description: Description, model: KinematicModel) -> LoopStructu
     sides = np.array([s for _, s in found], dtype=float)
     target_rotation = rpy_matrix(loop.rpy_rad)
     planar = model.planar is not None and np.allclose(target_rotation[2], [0, 0, 1])
-    planar_fields = {}
-    if planar:  # a planar tree's joint axes are +-z whatever q is: what Poses will hold
-        axis_z = model.planar.joint_sign[model.planar.joint_body][joints]
-        n = len(joints)
-        planar_fields = {
-            "planar_turn": axis_z * sides,
-            "planar_later": np.maximum.outer(np.arange(n), np.arange(n)),
-            "planar_sign_product": np.outer(axis_z, axis_z),
-        }
+    # a planar tree's joint axes are +-z whatever q is: what Poses will hold
+    axis_z = model.planar.joint_sign[model.planar.joint_body][joints] if planar else None
     return LoopStructure(
         tip_body=tip_body,
         tip_offset_m=tip_offset,
@@ -115,7 +118,7 @@ def compile_loop(description: Description, model: KinematicModel) -> LoopStructu
         stiffness=model.virtual_stiffness[joints - model.n_rigid],
         planar=planar,
         winding=loop.winding,
-        **planar_fields,
+        joint_axis_z=axis_z,
     )
 
 

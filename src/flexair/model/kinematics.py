@@ -49,9 +49,9 @@ class PlanarTree:
     offset_m: np.ndarray  # (bodies x 3)
     joint_body: np.ndarray  # body carrying each joint
     # derived from the fields above, once (forward kinematics reads them every call)
-    has_joint: np.ndarray = field(default=None, repr=False)  # type: ignore[assignment]
-    offset_columns: tuple[np.ndarray, ...] = field(default=(), repr=False)  # x, y, z, contiguous
-    joint_axis_z: np.ndarray = field(default=None, repr=False)  # type: ignore[assignment]
+    has_joint: np.ndarray = field(init=False, repr=False)  # joint >= 0
+    offset_columns: tuple[np.ndarray, ...] = field(init=False, repr=False)  # x, y, z, contiguous
+    joint_axis_z: np.ndarray = field(init=False, repr=False)  # of each joint, +-1
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "has_joint", self.joint >= 0)
