@@ -25,7 +25,8 @@ COMMANDS = {
     "design": "leaf-spring designs of the flexible links: stiffness, frequencies, buckling",
     "bench": "measure speed and exactness of components",
     "export": "write a robot as URDF, or a run's log as MCAP (Foxglove, PlotJuggler)",
-    "analyze": "FFT peaks of lambda5 and psi_roll of a flight (run folder, MCAP or ROS bag)",
+    "analyze": "FFT peaks of lambda and psi_roll of each tracked thruster of a flight (run "
+               "folder, MCAP or ROS bag)",
     "animate": "render a flight (run folder or MCAP) as GIF/MP4 and still PNGs",
     "sweep": "sweep settings over a grid of points into a resumable CSV",
     "serve": "run the controller as a ROS 2 node over Zenoh (for sim --bridge or a robot)",

@@ -26,18 +26,29 @@ def test_a_wandering_oscillation_is_under_reported_by_the_long_window_peak_only(
     assert m.half_peak_to_peak == pytest.approx(0.8, rel=0.01)
 
 
-def test_flight_metrics_from_log_columns():
+def test_flight_metrics_of_each_tracked_thruster_from_log_columns():
+    """Two tracked thrusters, listed in another order than the thrusters: each one's lambda is
+    its own thrust_cmd column and its psi_roll its own tracked_roll_true column."""
     t = np.arange(0, 20, 1 / RATE)
     n = len(t)
-    thrust = np.column_stack([np.full(n, 10.0), 4.0 + 0.3 * np.sin(2 * np.pi * 3 * t)])
-    arrays = {"t": t, "thrust_cmd": thrust, "psi_roll_true": 0.01 * np.sin(2 * np.pi * 3 * t),
+    wave = np.sin(2 * np.pi * 3 * t)
+    thrust = np.column_stack([np.full(n, 10.0), 4.0 + 0.3 * wave, 6.0 + 0.6 * wave])
+    arrays = {"t": t, "thrust_cmd": thrust,
+              "tracked_roll_true": np.column_stack([0.02 * wave, 0.01 * wave]),
               "nullspace_norm": np.full(n, 2.0),
               "alloc_status": (np.arange(n) % 4 == 0).astype(float)}
-    m = flight_metrics(arrays, ["rotor1", "thrust5"], "thrust5", RATE, (5.0, 20.0), (1.0, 8.0),
+    meta = {"thrusters": ["rotor1", "flexA", "flexB"], "tracked_thrusters": ["flexB", "flexA"]}
+    a = flight_metrics(arrays, meta, "flexA", RATE, (5.0, 20.0), (1.0, 8.0),
                        paper_window=(5.0, 15.0))
-    assert m.lambda5_mean_n == pytest.approx(4.0, abs=0.01)
-    assert m.mean_total_thrust_n == pytest.approx(14.0, abs=0.01)
-    assert m.saturated_fraction == pytest.approx(0.25, abs=0.01)
-    assert m.signals["lambda5"].peak_frequency_hz == pytest.approx(3.0, abs=0.1)
-    assert m.signals["psi_roll"].peak_amplitude == pytest.approx(0.01, rel=0.05)
-    assert m.to_dict()["signals"]["lambda5"]["paper_window_s"] == [5.0, 15.0]
+    b = flight_metrics(arrays, meta, "flexB", RATE, (5.0, 20.0), (1.0, 8.0))
+    assert a.lambda_mean_n == pytest.approx(4.0, abs=0.01)
+    assert b.lambda_mean_n == pytest.approx(6.0, abs=0.01)
+    assert a.mean_total_thrust_n == pytest.approx(20.0, abs=0.01)
+    assert a.saturated_fraction == pytest.approx(0.25, abs=0.01)
+    assert a.signals["lambda"].peak_frequency_hz == pytest.approx(3.0, abs=0.1)
+    assert a.signals["lambda"].peak_amplitude == pytest.approx(0.3, rel=0.05)
+    assert b.signals["lambda"].peak_amplitude == pytest.approx(0.6, rel=0.05)
+    assert a.signals["psi_roll"].peak_amplitude == pytest.approx(0.01, rel=0.05)
+    assert b.signals["psi_roll"].peak_amplitude == pytest.approx(0.02, rel=0.05)
+    assert a.to_dict()["signals"]["lambda"]["paper_window_s"] == [5.0, 15.0]
+    assert flight_metrics(arrays, meta, None, RATE, (5.0, 20.0), (1.0, 8.0)).signals == {}

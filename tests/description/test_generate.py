@@ -49,7 +49,7 @@ def test_the_drawn_robots_cover_every_kind_within_the_stated_ranges(robots):
         assert 3 <= len(rigid) <= 6
         assert HOVER_RATIO[0] <= robot.hover_ratio <= HOVER_RATIO[1]
         assert (description.loop is not None) == (robot.flexible == "loop")
-        assert (description.flexible_thruster is not None) == (robot.flexible != "none")
+        assert bool(description.tracked_thrusters) == (robot.flexible != "none")
         for thruster in description.thrusters:
             tilt = math.acos(min(1.0, thruster.axis[2]))
             assert tilt <= MAX_TILT_RAD + 1e-6

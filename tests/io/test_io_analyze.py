@@ -16,13 +16,13 @@ def test_peaks_of_a_reread_log_equal_the_runs_own(tmp_path, synthetic_log):
     again = analyse_flight(read_mcap(write_mcap(synthetic_log, tmp_path / "f.mcap")))
     assert own["signals"] == again["signals"]
     arrays = synthetic_log.arrays()
-    series = signal_series(arrays, synthetic_log.meta["thrusters"], "thrust5")
+    series = signal_series(arrays, synthetic_log.meta, "thrust5")
     window = tuple(synthetic_log.meta["scenario"]["analysis_window_s"])
     for name, values in series.items():  # exactly what the experiments compute
-        assert own["signals"][name] == analyse_signal(arrays["t"], values, 200.0, window,
-                                                      (1.0, 8.0))
-        assert own["signals"][name]["peak_frequency_hz"] == pytest.approx(PEAK_HZ, abs=0.13)
-    assert own["signals"]["lambda5"]["peak_amplitude"] == pytest.approx(0.5, rel=0.1)
+        ours = own["signals"]["thrust5"][name]
+        assert ours == analyse_signal(arrays["t"], values, 200.0, window, (1.0, 8.0))
+        assert ours["peak_frequency_hz"] == pytest.approx(PEAK_HZ, abs=0.13)
+    assert own["signals"]["thrust5"]["lambda"]["peak_amplitude"] == pytest.approx(0.5, rel=0.1)
 
 
 def test_analyze_command_on_a_folder_and_an_mcap(tmp_path, synthetic_log, capsys, cli):
@@ -36,7 +36,7 @@ def test_analyze_command_on_a_folder_and_an_mcap(tmp_path, synthetic_log, capsys
     assert from_folder["signals"] == from_mcap["signals"]
     assert cli(["analyze", str(folder), "--window", "2", "8", "--band", "2", "5"]) == 0
     text = capsys.readouterr().out
-    assert "lambda5" in text and "psi_roll" in text and "3.0" in text
+    assert "thrust5:" in text and "lambda" in text and "psi_roll" in text and "3.0" in text
     assert cli(["analyze", str(folder), "--window", "5", "1"]) == 2
 
 

@@ -9,7 +9,7 @@ from flexair.io.flight import analyse_flight, load_flight
 from flexair.io.mcap_log import (
     CHANNELS,
     POSE,
-    THRUST5,
+    TRACKED,
     quaternion_to_rotation,
     read_mcap,
     rotation_to_quaternion,
@@ -52,12 +52,13 @@ def test_channels_counts_and_context_seen_by_the_mcap_library(tmp_path, syntheti
     assert "foxglove.PoseInFrame" in {s.name for s in summary.schemas.values()}
     assert attachments["robot.toml"].data.decode() == synthetic_log.meta["description_text"]
     assert json.loads(attachments["run.json"].data)["scenario"]["name"] == "synthetic"
-    assert metadata["flexair"]["flexible_thruster"] == "thrust5"
+    assert json.loads(metadata["flexair"]["tracked_thrusters"]) == ["thrust5"]
     with path.open("rb") as stream:
-        first = next(mcap_reader.make_reader(stream).iter_messages(topics=[THRUST5]))
+        first = next(mcap_reader.make_reader(stream).iter_messages(topics=[TRACKED]))
     message = json.loads(first[2].data)
-    assert {"timestamp", "t", "lambda5", "psi_roll"} <= set(message)
-    assert message["lambda5"] == pytest.approx(6.0)
+    assert {"timestamp", "t", "thrust_n", "roll", "axis_mocap"} <= set(message)
+    assert message["thrust_n"] == {"thrust5": pytest.approx(6.0)}
+    assert set(message["axis_true_base"]["thrust5"]) == {"x", "y", "z"}
 
 
 def test_round_trip_is_exact_for_synthetic_and_real_runs(tmp_path, synthetic_log, hover_run, cli):
@@ -73,33 +74,58 @@ def test_round_trip_is_exact_for_synthetic_and_real_runs(tmp_path, synthetic_log
     assert back.meta["description_text"] == real.meta["description_text"]
 
 
-def test_an_mcap_from_another_source_with_the_documented_channels(tmp_path):
-    """A 'real flight': only /flexair/thrust5, epoch timestamps with jitter, no 't' field."""
+def _real_flight(path, topic: str, body) -> tuple[float, float]:
+    """A 'real flight' with one channel, epoch timestamps with jitter, no 't' field; ``body(t,
+    wave)`` gives a message. Returns (rate, peak frequency)."""
     from mcap.writer import Writer
 
     rate, seconds, peak = 250.0, 10.0, 2.5
     rng = np.random.default_rng(1)
     t = np.arange(int(rate * seconds)) / rate + rng.uniform(0, 0.3e-3, int(rate * seconds))
     epoch = 1_700_000_000_000_000_000
-    path = tmp_path / "real-flight.mcap"
     with path.open("wb") as stream:
         writer = Writer(stream)
         writer.start()
         schema = writer.register_schema("custom", "jsonschema", b'{"type":"object"}')
-        channel = writer.register_channel(THRUST5, "json", schema)
+        channel = writer.register_channel(topic, "json", schema)
         for ti in t:
-            body = {"lambda5": 5.0 + 0.8 * np.sin(2 * np.pi * peak * ti),
-                    "psi_roll": 0.03 * np.sin(2 * np.pi * peak * ti)}
             ns = epoch + int(ti * 1e9)
-            writer.add_message(channel, ns, json.dumps(body).encode(), ns)
+            writer.add_message(channel, ns, json.dumps(body(np.sin(2 * np.pi * peak * ti)))
+                               .encode(), ns)
         writer.finish()
-    result = analyse_flight(load_flight(path))
+    return rate, peak
+
+
+def _assert_peaks(result: dict, rate: float, peak: float, expected: dict) -> None:
     assert result["resampled"] is True
     assert result["rate_hz"] == pytest.approx(rate, rel=0.01)
-    for name, amplitude in (("lambda5", 0.8), ("psi_roll", 0.03)):
-        signal = result["signals"][name]
-        assert signal["peak_frequency_hz"] == pytest.approx(peak, abs=0.15)
-        assert signal["peak_amplitude"] == pytest.approx(amplitude, rel=0.25)
+    assert set(result["signals"]) == set(expected)
+    for thruster, amplitudes in expected.items():
+        for name, amplitude in zip(("lambda", "psi_roll"), amplitudes, strict=True):
+            signal = result["signals"][thruster][name]
+            assert signal["peak_frequency_hz"] == pytest.approx(peak, abs=0.15)
+            assert signal["peak_amplitude"] == pytest.approx(amplitude, rel=0.25)
+
+
+def test_an_mcap_from_another_source_with_two_tracked_thrusters(tmp_path):
+    """Only /flexair/tracked, each field keyed by thruster: both are analysed."""
+    path = tmp_path / "real-flight.mcap"
+    rate, peak = _real_flight(path, TRACKED, lambda wave: {
+        "thrust_n": {"left": 5.0 + 0.8 * wave, "right": 4.0 + 0.4 * wave},
+        "roll": {"left": 0.03 * wave, "right": 0.06 * wave}})
+    _assert_peaks(analyse_flight(load_flight(path)), rate, peak,
+                  {"left": (0.8, 0.03), "right": (0.4, 0.06)})
+
+
+def test_an_mcap_of_the_older_layout_is_read_as_one_tracked_thruster(tmp_path):
+    """Before tracked thrusters: /flexair/thrust5 with the paper's lambda5 and psi_roll."""
+    path = tmp_path / "old-flight.mcap"
+    rate, peak = _real_flight(path, "/flexair/thrust5", lambda wave: {
+        "lambda5": 5.0 + 0.8 * wave, "psi_roll": 0.03 * wave})
+    log = load_flight(path)
+    assert log.meta["tracked_thrusters"] == ["thrust5"]
+    assert log.array("tracked_roll_true").shape[1] == 1
+    _assert_peaks(analyse_flight(log), rate, peak, {"thrust5": (0.8, 0.03)})
 
 
 def test_quaternions_round_trip():
@@ -130,7 +156,7 @@ def test_the_mcap_of_a_run_does_not_depend_on_the_wall_clock(tmp_path):
                                  "result": {"status": "ok", "wall_time": wall_s,
                                             "realtime_factor": 1.0 / wall_s}})
         for k in range(50):
-            flight.append(t=k * 0.005, lambda5=float(k), psi_roll_true=0.0)
+            flight.append(t=k * 0.005, tracked_thrust_cmd=[float(k)], tracked_roll_true=[0.0])
         return flight
 
     first = write_mcap(log(1.25), tmp_path / "a.mcap").read_bytes()

@@ -22,8 +22,11 @@ def test_a_flight_logs_exactly_the_declared_columns_in_their_shapes(serial_descr
     log = run(serial_description, scenario, RunSettings(
         ControllerSettings.from_description(serial_description))).log
     assert log.names == [c.name for c in COLUMNS]
-    sizes = {key: len(log.meta[key]) for key in ("thrusters", "lambda_columns", "rigid_joints",
+    sizes = {key: len(log.meta[key]) for key in ("thrusters", "tracked_thrusters",
+                                                 "lambda_columns", "rigid_joints",
                                                  "tendon_links")}
+    assert log.meta["tracked_thrusters"] == ["thrust5"]
+    assert log.array("tracked_axis_true_base").shape == (len(log), 1, 3)
     for column in COLUMNS:
         rows = log.array(column.name)
         assert rows.shape == (len(log), *column.row_shape(sizes)), column.name

@@ -24,7 +24,7 @@ def test_hover_beyond_the_bounds_is_reported_infeasible():
 def test_thrust5_expands_the_wrench_space(robot):
     summary = model_summary(robot)
     with_t5 = summary["wrench_margins"]["margins"]
-    without = summary["wrench_margins_without_flexible_thruster"]["margins"]
+    without = summary["wrench_margins_without"]["thrust5"]["margins"]
     assert all(with_t5[k] >= without[k] - 1e-6 for k in with_t5)  # never smaller
     assert with_t5["fz+"] > without["fz+"] + 1.0  # more thrust to spare at hover
 
@@ -33,5 +33,5 @@ def test_without_thrust5_the_loop_link_has_little_upward_margin():
     """The paper: without thrust5 the loop-link robot flies near thrust saturation."""
     summary = model_summary("loop-link")
     with_t5 = summary["wrench_margins"]["margins"]["fz+"]
-    without = summary["wrench_margins_without_flexible_thruster"]["margins"]["fz+"]
+    without = summary["wrench_margins_without"]["thrust5"]["margins"]["fz+"]
     assert with_t5 > 1.5 * without

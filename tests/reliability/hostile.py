@@ -99,7 +99,7 @@ NON_NEGATIVE = {"thrust_min_n", "mocap_latency_s", "mocap_position_noise_m",
 COUNTS = {"model_segments": (1, 64), "sim_segments": (1, 64), "winding": (-3, 3),
           "encoder_counts_per_rev": (1, 1 << 24)}
 STRINGS = {"name", "kind", "link", "parent", "child", "target", "objective", "base_link",
-           "flexible_thruster", "summary"}
+           "summary"}
 
 
 def kind_of(section: str, item: dict) -> str:

@@ -55,7 +55,7 @@ hostile_values = st.one_of(
 )
 hostile_meta = st.dictionaries(
     st.sampled_from(["control_rate_hz", "scenario", "result", "thrusters", "flexible_thruster",
-                     "description_text", "robot"]),
+                     "tracked_thrusters", "description_text", "robot"]),
     st.one_of(st.none(), st.integers(), st.floats(), st.text(max_size=4),
               st.lists(st.integers(), max_size=3),
               st.dictionaries(st.sampled_from(["analysis_window_s", "duration_s",
@@ -135,7 +135,8 @@ def _write_mcap(path, messages: list[tuple[str, dict]]) -> None:
 
 @settings(max_examples=80, deadline=None,
           suppress_health_check=[HealthCheck.function_scoped_fixture])
-@given(topic=st.sampled_from(["/flexair/thrust5", "/flexair/commands", "/flexair/allocation",
+@given(topic=st.sampled_from(["/flexair/tracked", "/flexair/thrust5", "/flexair/commands",
+                              "/flexair/allocation",
                               "/flexair/joints", "/flexair/pose", "/flexair/state",
                               "/flexair/extra"]),
        field=st.sampled_from(["t", "lambda5", "psi_roll", "thrust_n", "pose", "setpoint",

@@ -137,7 +137,7 @@ def broken_tree(draw) -> Mutant:
     joints = data["joints"]
     case = draw(st.sampled_from(["cycle", "drop", "second_parent", "base_child", "dangling",
                                  "loop_self", "loop_dangling", "duplicate", "flex_mount",
-                                 "flex_base", "no_thrusters", "no_flexible_thruster"]))
+                                 "flex_base", "no_thrusters", "unknown_tracked_thruster"]))
     index = draw(st.integers(0, len(joints) - 1))
     if case == "cycle":  # parent := own child, or a descendant
         joints[index]["parent"] = joints[min(index + 1, len(joints) - 1)]["child"]
@@ -177,8 +177,8 @@ def broken_tree(draw) -> Mutant:
         data["thrusters"] = []
         field = "thrusters"
     else:
-        data["flexible_thruster"] = "rotor9"
-        field = "flexible_thruster"
+        data["tracked_thrusters"] = ["rotor9"]
+        field = "tracked_thrusters[0]"
     return Mutant(hostile.dumps(data), field, case)
 
 

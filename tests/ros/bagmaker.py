@@ -107,8 +107,8 @@ def write_bag(log: FlightLog, path: Path, style: str = "flexair", ros_version: i
                     base_thrust=np.asarray(a["thrust_cmd"][k], dtype=np.float32))
             messages = {
                 thrust_topic: thrust,
-                t5_topic: m.pose_stamped(stamp, [0.3, 0.0, 1.0],
-                                         thrust5_rotation(yaw, float(a["psi_roll_true"][k]))),
+                t5_topic: m.pose_stamped(stamp, [0.3, 0.0, 1.0], thrust5_rotation(
+                    yaw, float(a["tracked_roll_true"][k, 0]))),
                 f"{ns}/mocap/pose": m.pose_stamped(stamp, a["position_true"][k], rotation),
                 f"{ns}/joint_states": m.joint_state(stamp, log.meta["rigid_joints"],
                                                     a["joints_measured"][k]),

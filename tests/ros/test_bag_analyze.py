@@ -26,7 +26,7 @@ BAGS = {  # name -> (style, ROS version, storage)
 def injected(loop_description):
     """A flight with an injected 2.5 Hz oscillation: lambda5 0.4 N, psi_roll 0.015 rad."""
     return synthetic_flight(loop_description, duration_s=8.0, frequency_hz=2.5,
-                            lambda5_amplitude_n=0.4, psi_roll_amplitude_rad=0.015)
+                            lambda_amplitude_n=0.4, psi_roll_amplitude_rad=0.015)
 
 
 @pytest.fixture(scope="module")
@@ -38,7 +38,7 @@ def bags(tmp_path_factory, injected):
 
 def _peaks(out: str) -> list[str]:
     return [line.split("rms")[0].strip() for line in out.splitlines()
-            if line.strip().startswith(("lambda5", "psi_roll"))]
+            if line.strip().startswith(("lambda", "psi_roll"))]
 
 
 @pytest.mark.parametrize("name", list(BAGS))
@@ -57,10 +57,10 @@ def test_analyze_prints_the_same_peaks_on_a_bag_as_on_its_flexair_log(
 @pytest.mark.parametrize("name", list(BAGS))
 def test_the_bag_recovers_the_injected_frequency_and_amplitude(name, bags, cli, capsys):
     assert cli(["analyze", str(bags[name]), *WINDOW, "--json"]) == 0
-    signals = json.loads(capsys.readouterr().out)["signals"]
-    assert signals["lambda5"]["peak_frequency_hz"] == pytest.approx(2.5, abs=0.15)
+    signals = json.loads(capsys.readouterr().out)["signals"]["thrust5"]
+    assert signals["lambda"]["peak_frequency_hz"] == pytest.approx(2.5, abs=0.15)
     assert signals["psi_roll"]["peak_frequency_hz"] == pytest.approx(2.5, abs=0.15)
-    assert signals["lambda5"]["peak_amplitude"] == pytest.approx(0.4, rel=0.1)
+    assert signals["lambda"]["peak_amplitude"] == pytest.approx(0.4, rel=0.1)
     assert signals["psi_roll"]["peak_amplitude"] == pytest.approx(0.015, rel=0.1)
 
 
@@ -68,12 +68,14 @@ def test_bag_signals_equal_the_logs_columns(bags, injected):
     log = read_bag(bags["ros2-sqlite3"], load_mapping("flexair"))
     a, b = injected.arrays(), log.arrays()
     np.testing.assert_allclose(b["t"], a["t"], atol=1e-9)
-    np.testing.assert_allclose(b["lambda5"], a["thrust_cmd"][:, 4], rtol=1e-12)
-    np.testing.assert_allclose(b["psi_roll_true"], a["psi_roll_true"], atol=1e-12)
+    assert log.meta["tracked_thrusters"] == ["thrust5"]
+    np.testing.assert_allclose(b["tracked_thrust_cmd"], a["thrust_cmd"][:, [4]], rtol=1e-12)
+    np.testing.assert_allclose(b["tracked_roll_true"], a["tracked_roll_true"], atol=1e-12)
     np.testing.assert_allclose(b["position_true"], a["position_true"], atol=1e-12)
     np.testing.assert_allclose(b["joints_measured"], a["joints_measured"], atol=1e-12)
     authors = read_bag(bags["ros1-authors-types.bag"], load_mapping("jsk-aerial-robot"))
-    np.testing.assert_allclose(authors.array("lambda5"), a["thrust_cmd"][:, 4], rtol=1e-6)
+    np.testing.assert_allclose(authors.array("tracked_thrust_cmd"), a["thrust_cmd"][:, [4]],
+                               rtol=1e-6)
 
 
 def test_the_authors_ros1_bag_carries_their_message_type(bags):
@@ -97,7 +99,7 @@ def test_bags_are_recognised_and_other_files_are_not(bags, tmp_path, synthetic_l
 def test_mapping_errors_are_one_line(bags, cli, capsys, tmp_path):
     bad = tmp_path / "bad.toml"
     bad.write_text('name = "x"\n[thrust]\ntopic = "/a"\nfield = "effort"\n'
-                   '[thrust5_pose]\ntopic = "/b"\n')
+                   '[tracked_pose]\ntopic = "/b"\n')
     assert cli(["analyze", str(bags["ros2-mcap"]), "--mapping", str(bad)]) == 2
     err = capsys.readouterr().err
     assert "exactly one of index" in err and len(err.strip().splitlines()) == 1
@@ -129,14 +131,14 @@ def test_an_oscillation_injected_into_a_real_hover_is_recovered_from_a_jittery_b
     thrust = log.array("thrust_cmd")
     thrust[:, five] += 0.3 * wave
     log.set_column("thrust_cmd", thrust)
-    log.set_column("psi_roll_true", log.array("psi_roll_true") + 0.01 * wave)
+    log.set_column("tracked_roll_true", log.array("tracked_roll_true") + 0.01 * wave[:, None])
     bag = write_bag(log, tmp_path / ("f.bag" if version == 1 else "f"), style, version,
                     storage or "sqlite3", jitter_s=0.0005)
     assert cli(["analyze", str(bag), "--window", "0.5", "5", "--json"]) == 0
     result = json.loads(capsys.readouterr().out)
     assert result["resampled"]  # the bag's clock jitters: resampled to a uniform one
-    signals = result["signals"]
-    for name, amplitude in (("lambda5", 0.3), ("psi_roll", 0.01)):
+    signals = result["signals"]["thrust5"]
+    for name, amplitude in (("lambda", 0.3), ("psi_roll", 0.01)):
         # the hover alone peaks below 0.006 N / 1e-4 rad elsewhere; the injected wave dominates
         assert signals[name]["peak_frequency_hz"] == pytest.approx(3.7, abs=0.05)
         assert signals[name]["peak_amplitude"] == pytest.approx(amplitude, rel=0.05)

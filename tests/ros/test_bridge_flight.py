@@ -84,7 +84,8 @@ def test_a_bag_recorded_off_the_wire_gives_the_bridged_flights_peaks(loop_descri
     settings = RunSettings(controller=ControllerSettings.from_description(loop_description))
     recorder = open_session(listen=[loopback(recorder_port)], connect=[loopback(plant_port)])
     mapping = load_mapping("flexair")
-    topics = {t.name: t for t in msg.interface("/flexair").values() if t.name in mapping.topics}
+    topics = {t.name: t for t in msg.interface("/flexair", ("thrust5",)).values()
+              if t.name in mapping.topics}
     samples = []
     node = RosNode(recorder, "recorder", "/flexair")
     for topic in topics.values():
@@ -122,14 +123,15 @@ def test_a_bag_recorded_off_the_wire_gives_the_bridged_flights_peaks(loop_descri
     flown = log.array("t") >= first - 1e-9
     bag_t = recorded.array("t")
     np.testing.assert_allclose(bag_t + first, log.array("t")[flown], atol=1e-9)
-    np.testing.assert_array_equal(recorded.array("lambda5"),
+    np.testing.assert_array_equal(recorded.array("tracked_thrust_cmd")[:, 0],
                                   log.array("thrust_cmd")[flown, thrusters.index("thrust5")])
-    np.testing.assert_allclose(recorded.array("psi_roll_true"),
-                               log.array("psi_roll_mocap")[flown], atol=1e-12)
+    np.testing.assert_allclose(recorded.array("tracked_roll_true"),
+                               log.array("tracked_roll_mocap")[flown], atol=1e-12)
     from_bag = analyse_flight(recorded, window=(1.0 - first, 5.0 - first))
-    log.set_column("psi_roll_true", log.array("psi_roll_mocap"))  # what the mocap topic carried
+    # what the mocap topic carried
+    log.set_column("tracked_roll_true", log.array("tracked_roll_mocap"))
     from_log = analyse_flight(log, window=(1.0, 5.0))
-    for name in ("lambda5", "psi_roll"):
-        ours, theirs = from_bag["signals"][name], from_log["signals"][name]
+    for name in ("lambda", "psi_roll"):
+        ours, theirs = from_bag["signals"]["thrust5"][name], from_log["signals"]["thrust5"][name]
         assert ours["peak_frequency_hz"] == pytest.approx(theirs["peak_frequency_hz"], rel=1e-9)
         assert ours["peak_amplitude"] == pytest.approx(theirs["peak_amplitude"], rel=1e-9)

@@ -86,7 +86,8 @@ def test_the_bridge_drops_nan_commands_and_clips_the_rest_to_the_thrust_bounds(
     try:
         local = Controller(loop_description)
         stats = BridgeStats()
-        remote = RemoteController(local, node, msg.interface(), LatencyPlant(None), 0.005, stats)
+        remote = RemoteController(local, node, msg.interface(tracked=("thrust5",)),
+                                  LatencyPlant(None), 0.005, stats)
         names = list(local.model.layout.names)
         thrust = np.full(len(names), 1e6)
         remote._on_command(msg.joint_state(0.01, names, np.zeros(len(names)), thrust), b"")

@@ -113,7 +113,7 @@ def test_same_seed_same_run_other_seed_other_noise(serial_description):
     np.testing.assert_array_equal(qpos_a, qpos_b)
     for a, b in zip(read_a, read_b, strict=True):
         np.testing.assert_array_equal(a.gyro_rad_s, b.gyro_rad_s)
-        np.testing.assert_array_equal(a.thrust5_rotation, b.thrust5_rotation)
+        np.testing.assert_array_equal(a.tracked_rotation, b.tracked_rotation)
     np.testing.assert_array_equal(qpos_a, qpos_c)  # the reference hover flies on the truth
     assert not np.array_equal(read_a[-1].gyro_rad_s, read_c[-1].gyro_rad_s)
 
@@ -142,9 +142,10 @@ def test_sensor_rate_latency_and_noise(serial_description):
         if k > 10:
             truth = history[round(reading.mocap_time_s, 6)]
             np.testing.assert_allclose(reading.base_position_m, truth.base_position_m, atol=1e-12)
-            np.testing.assert_allclose(reading.u5_base, truth.u5_base, atol=1e-12)
-            np.testing.assert_allclose(reading.thrust5_position_base_m,
-                                       truth.thrust5_position_base_m, atol=1e-12)
+            np.testing.assert_allclose(reading.tracked_axis_base, truth.tracked_axis_base,
+                                       atol=1e-12)
+            np.testing.assert_allclose(reading.tracked_position_base_m,
+                                       truth.tracked_position_base_m, atol=1e-12)
             np.testing.assert_allclose(reading.gyro_rad_s, state.base_angular_velocity_rad_s,
                                        atol=1e-12)
 
@@ -162,18 +163,19 @@ def test_sensor_rate_latency_and_noise(serial_description):
                        np.round(np.asarray(reading.joint_angles_rad) / quantum))
 
 
-def test_psi_roll_is_thrust5_roll_about_its_own_axis(serial_plant):
+def test_tracked_roll_is_the_thruster_roll_about_its_own_axis(serial_plant):
     serial_plant.reset(on_ground=False, position_m=(0.0, 0.0, 1.0))
     m, d, b = serial_plant.model, serial_plant.data, serial_plant.built
-    psi0 = serial_plant.psi_roll_rad()
-    unit = d.xmat[m.site_bodyid[b.thruster_site[b.flexible_thruster]]].reshape(3, 3)
+    assert [b.thrusters[i] for i in b.tracked] == ["thrust5"]
+    psi0 = serial_plant.tracked_roll_rad()[0]
+    unit = d.xmat[m.site_bodyid[b.thruster_site[b.tracked[0]]]].reshape(3, 3)
     axis = unit[:, 0]  # thrust5's unit x axis, horizontal at rest
     quat = np.zeros(4)
     mujoco.mju_axisAngle2Quat(quat, axis, 0.1)
     base = d.qpos[b.base_qpos + 3:b.base_qpos + 7].copy()
     mujoco.mju_mulQuat(d.qpos[b.base_qpos + 3:b.base_qpos + 7], quat, base)
     mujoco.mj_forward(m, d)
-    assert serial_plant.psi_roll_rad() - psi0 == pytest.approx(0.1, abs=2e-3)
+    assert serial_plant.tracked_roll_rad()[0] - psi0 == pytest.approx(0.1, abs=2e-3)
 
 
 def test_failures_are_reported(serial_plant):

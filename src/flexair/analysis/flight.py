@@ -1,8 +1,9 @@
 """Every flight metric in one place: from a log's columns and a window, the numbers that the
 paper's experiments, the sweeps and ``flexair analyze`` report.
 
-Per tracked signal (the paper's thrust5 command ``lambda5`` in N and thrust5's roll
-``psi_roll`` in rad, paper Sec. VI-B):
+Per tracked thruster k (``Description.tracked_thrusters``), two signals: its thrust command
+``lambda`` (lambda_k, N) and its roll ``psi_roll`` (psi_roll_k, rad); for the paper's thrust5
+these are lambda5 and psi_roll (paper Sec. VI-B), and the paper's experiments label them so:
 
 - the paper's measure: the dominant peak of the Hann-windowed single-sided FFT amplitude
   spectrum in the experiment's band, over the scenario's long analysis window;
@@ -13,8 +14,8 @@ Per tracked signal (the paper's thrust5 command ``lambda5`` in N and thrust5's r
   percentile of |x - mean| (a high percentile, robust to one spike), the RMS about the mean,
   and the growth ratio (oscillation level at the window's end over its start).
 
-Per flight: lambda5's mean (the operating point), the mean summed thrust, the mean null-space
-norm, the fraction of saturated allocations, the largest tilt and the position RMS.
+Per flight: the tracked thruster's lambda mean (its operating point), the mean summed thrust,
+the mean null-space norm, the fraction of saturated allocations.
 """
 
 from __future__ import annotations
@@ -29,8 +30,8 @@ from flexair.analysis.spectrum import amplitude_spectrum
 from flexair.analysis.summary import jsonable
 from flexair.log import AllocationCode
 
-SIGNALS = ("lambda5", "psi_roll")
-UNITS = {"lambda5": "N", "psi_roll": "rad"}
+SIGNALS = ("lambda", "psi_roll")  # per tracked thruster: lambda_k and psi_roll_k
+UNITS = {"lambda": "N", "psi_roll": "rad"}
 MIN_WINDOW_S = 4.0  # shorter windows resolve peaks too coarsely (0.25 Hz) to be compared
 HIGH_PERCENTILE = 99.0
 
@@ -54,11 +55,16 @@ class SignalMetrics:
         return jsonable(asdict(self))
 
 
-def signal_series(arrays: dict, thruster_names: list[str], flexible_thruster: str
-                  ) -> dict[str, np.ndarray]:
-    """The paper's two signals from a log's columns."""
-    index = thruster_names.index(flexible_thruster)
-    return {"lambda5": arrays["thrust_cmd"][:, index], "psi_roll": arrays["psi_roll_true"]}
+def signal_series(arrays: dict, meta: dict, tracked: str) -> dict[str, np.ndarray]:
+    """The two signals (``SIGNALS``) of the tracked thruster ``tracked`` from a log's columns
+    and meta (``thrusters``, ``tracked_thrusters``): its ``thrust_cmd`` column (or, in a log
+    read from a flight without thrust_cmd, ``tracked_thrust_cmd``) and ``tracked_roll_true``."""
+    column = list(meta["tracked_thrusters"]).index(tracked)
+    if "thrust_cmd" in arrays:
+        thrust = arrays["thrust_cmd"][:, list(meta["thrusters"]).index(tracked)]
+    else:
+        thrust = arrays["tracked_thrust_cmd"][:, column]
+    return {"lambda": thrust, "psi_roll": arrays["tracked_roll_true"][:, column]}
 
 
 def window_mask(t: np.ndarray, window: tuple[float, float]) -> np.ndarray:
@@ -130,37 +136,38 @@ def signal_metrics(t: np.ndarray, values: np.ndarray, rate_hz: float,
 class FlightMetrics:
     """Everything one flight's analysis reports (JSON-ready through ``to_dict``)."""
 
-    signals: dict[str, SignalMetrics]
-    lambda5_mean_n: float | None
+    signals: dict[str, SignalMetrics]  # by SIGNALS' names (empty: no tracked thruster)
+    lambda_mean_n: float | None
     mean_total_thrust_n: float | None
     nullspace_norm_mean: float | None
     saturated_fraction: float | None
 
     def to_dict(self) -> dict:
         return jsonable({"signals": {k: v.to_dict() for k, v in self.signals.items()},
-                         "lambda5_mean_n": self.lambda5_mean_n,
+                         "lambda_mean_n": self.lambda_mean_n,
                          "mean_total_thrust_n": self.mean_total_thrust_n,
                          "nullspace_norm_mean": self.nullspace_norm_mean,
                          "saturated_fraction": self.saturated_fraction})
 
 
-def flight_metrics(arrays: dict, thruster_names: list[str], flexible_thruster: str | None,
-                   rate_hz: float, window: tuple[float, float], band: tuple[float, float],
+def flight_metrics(arrays: dict, meta: dict, tracked: str | None, rate_hz: float,
+                   window: tuple[float, float], band: tuple[float, float],
                    paper_window: tuple[float, float] | None = None) -> FlightMetrics:
-    """The metrics of one flight's log columns over ``window`` (already cut at a failure)."""
+    """The metrics of one flight's log columns over ``window`` (already cut at a failure), with
+    the signals of the tracked thruster ``tracked`` (None: none)."""
     t = arrays.get("t", np.zeros(0))
     inside = window_mask(t, window)
     signals: dict[str, SignalMetrics] = {}
-    lambda5_mean = None
-    if len(t) and flexible_thruster:
-        for name, values in signal_series(arrays, thruster_names, flexible_thruster).items():
+    lambda_mean = None
+    if len(t) and tracked:
+        for name, values in signal_series(arrays, meta, tracked).items():
             signals[name] = signal_metrics(t, values, rate_hz, window, band, paper_window)
-            if name == "lambda5" and inside.any():
-                lambda5_mean = float(np.mean(values[inside]))
+            if name == "lambda" and inside.any():
+                lambda_mean = float(np.mean(values[inside]))
     any_inside = bool(inside.any())
     return FlightMetrics(
         signals=signals,
-        lambda5_mean_n=lambda5_mean,
+        lambda_mean_n=lambda_mean,
         mean_total_thrust_n=(float(np.mean(np.sum(arrays["thrust_cmd"][inside], axis=1)))
                              if any_inside else None),
         nullspace_norm_mean=(float(np.mean(arrays["nullspace_norm"][inside]))

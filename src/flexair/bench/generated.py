@@ -73,7 +73,8 @@ def compare(seed: int, candidate: str = "regulated-difference", baseline: str = 
     robot = generate_robot(seed)
     out: dict = {"seed": seed, "flexible": robot.flexible, "vectoring": robot.vectoring,
                  "hover_ratio": robot.hover_ratio,
-                 "tracked": robot.description.flexible_thruster, "flights": {}}
+                 "tracked": next(iter(robot.description.tracked_thrusters), None),
+                 "flights": {}}
     with tempfile.TemporaryDirectory(prefix="flexair-gen-") as directory:
         path = write_robot(seed, directory)
         for where, scenario in scenarios(air_s, ground_s).items():

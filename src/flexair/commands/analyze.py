@@ -11,17 +11,20 @@ from flexair.io.flight import DEFAULT_BAND_HZ, analyse_flight, load_flight
 def register(subparsers: argparse._SubParsersAction) -> None:
     parser = subparsers.add_parser(
         "analyze",
-        help="FFT peaks of lambda5 and psi_roll of a flight (run folder, MCAP or ROS bag)",
-        description="Analyse a flight as the paper does (Sec. VI-B): the Hann-windowed amplitude "
-        "spectrum of thrust5's command lambda5 and its roll psi_roll over a time window, and the "
-        "dominant peak in a frequency band. LOG is a run folder (flexair sim) or an MCAP file, "
-        "flexair's or a real flight's with the channel /flexair/thrust5 (fields lambda5, "
-        "psi_roll; see flexair.io.mcap_log), or a ROS bag (ROS 1 .bag, ROS 2 bag folder or MCAP; "
+        help="FFT peaks of lambda and psi_roll of each tracked thruster of a flight (run "
+        "folder, MCAP or ROS bag)",
+        description="Analyse a flight as the paper does (Sec. VI-B): for each tracked thruster "
+        "(the paper's thrust5 is one), the Hann-windowed amplitude spectrum of its thrust "
+        "command lambda and its roll psi_roll over a time window, and the dominant peak in a "
+        "frequency band. LOG is a run folder (flexair sim) or an MCAP file, flexair's or a real "
+        "flight's with the channel /flexair/tracked (fields thrust_n and roll, keyed by "
+        "thruster; see flexair.io.mcap_log), or a ROS bag (ROS 1 .bag, ROS 2 bag folder or MCAP; "
         "needs the 'ros' extra) read through a topic mapping (see flexair.ros.mapping).")
     parser.add_argument("log", metavar="LOG",
                         help="run folder (log.npz + run.json), .mcap, or a ROS 1/2 bag")
     parser.add_argument("--mapping", default=None, metavar="NAME|FILE",
-                        help="for a ROS bag: which topics carry lambda5 and thrust5's pose "
+                        help="for a ROS bag: which topics carry the tracked thruster's "
+                        "command and pose "
                         "(built-in: jsk-aerial-robot, flexair; default: the one whose topics "
                         "the bag has)")
     parser.add_argument("--window", nargs=2, type=float, metavar=("T0", "T1"), default=None,
@@ -65,18 +68,20 @@ def format_analysis(result: dict) -> str:
                                          if result["resampled"] else ""),
         f"  window {t0:.3g}-{t1:.3g} s, band {f0:.3g}-{f1:.3g} Hz",
     ]
-    from flexair.analysis.flight import MIN_WINDOW_S
+    from flexair.analysis.flight import MIN_WINDOW_S, UNITS
 
-    units = {"lambda5": "N", "psi_roll": "rad"}
-    for name, r in result["signals"].items():
-        if r.get("note"):
-            lines.append(f"  {name:<8} {r['note']} (needs >= {MIN_WINDOW_S:g} s of flight in "
-                         "the window)")
-            continue
-        lines.append(
-            f"  {name:<8} peak {_value(r['peak_frequency_hz'], 'Hz', '.3f')}  amplitude "
-            f"{_value(r['peak_amplitude'], units[name])}  rms {_value(r['rms'], units[name])}  "
-            f"growth {_value(r['growth_ratio'], 'x', '.3g')}")
+    for thruster, signals in result["signals"].items():
+        lines.append(f"  {thruster}:")
+        for name, r in signals.items():
+            if r.get("note"):
+                lines.append(f"    {name:<8} {r['note']} (needs >= {MIN_WINDOW_S:g} s of flight "
+                             "in the window)")
+                continue
+            lines.append(
+                f"    {name:<8} peak {_value(r['peak_frequency_hz'], 'Hz', '.3f')}  amplitude "
+                f"{_value(r['peak_amplitude'], UNITS[name])}  "
+                f"rms {_value(r['rms'], UNITS[name])}  "
+                f"growth {_value(r['growth_ratio'], 'x', '.3g')}")
     return "\n".join(lines)
 
 

@@ -72,10 +72,7 @@ def format_summary(s: dict) -> str:
     lines.append(f"  controllable rows: {s['controllable_rows']}")
     for label, margins in (
         ("wrench margins", s["wrench_margins"]),
-        (
-            "  without " + str(s.get("flexible_thruster")),
-            s.get("wrench_margins_without_flexible_thruster"),
-        ),
+        *((f"  without {name}", without) for name, without in s["wrench_margins_without"].items()),
     ):
         if margins is None:
             continue

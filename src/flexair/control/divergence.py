@@ -68,8 +68,8 @@ def _smoothing(rate_hz: float, time_constant_s: float) -> float:
 
 
 def tracked_columns(description: Description, layout: ThrustLayout) -> tuple[int, ...]:
-    """The lambda columns of the description's tracked (flexible-link) thruster(s)."""
-    names = [] if description.flexible_thruster is None else [description.flexible_thruster]
+    """The lambda columns of the description's tracked (flexible-link) thrusters."""
+    names = description.tracked_thrusters
     return tuple(column for name in names if name in layout.names
                  for column in layout.columns[layout.names.index(name)])
 

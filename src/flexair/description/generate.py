@@ -240,7 +240,7 @@ def _header(seed: int, flexible: str, vectoring: bool, ratio: float) -> list[str
              f'hover ratio {ratio:.2f}"',
              'base_link = "link1"']
     if flexible != "none":
-        lines.append('flexible_thruster = "thrust5"')
+        lines.append('tracked_thrusters = ["thrust5"]  # its pose from motion capture')
     return lines + [""]
 
 

@@ -108,6 +108,7 @@ class RobotReader(PartsReader):
                 "name",
                 "summary",
                 "base_link",
+                "tracked_thrusters",
                 "flexible_thruster",
                 "links",
                 "joints",
@@ -161,11 +162,7 @@ class RobotReader(PartsReader):
                     raise self.fail(f"loop.{key}", f"no link named {name!r}")
             if loop.link == loop.target:
                 raise self.fail("loop.target", "a loop must join two different links")
-        flexible_thruster = data.get("flexible_thruster")
-        if flexible_thruster is not None:
-            flexible_thruster = self.string(data, "flexible_thruster", "")
-            if flexible_thruster not in {t.name for t in thrusters}:
-                raise self.fail("flexible_thruster", f"no thruster named {flexible_thruster!r}")
+        tracked_thrusters = self.tracked_thrusters(data, {t.name for t in thrusters})
 
         return Description(
             name=self.name(data, "name", "", mjcf=False),
@@ -178,11 +175,32 @@ class RobotReader(PartsReader):
             thrusters=thrusters,
             masses=masses,
             loop=loop,
-            flexible_thruster=flexible_thruster,
+            tracked_thrusters=tracked_thrusters,
             control=self.control(data.get("control")),
             sensors=self.sensors(data.get("sensors")),
             sim=sim,
         )
+
+    def tracked_thrusters(self, data: dict, thrusters: set[str]) -> tuple[str, ...]:
+        """``tracked_thrusters = [...]``, or the older ``flexible_thruster = "name"`` (one)."""
+        if "tracked_thrusters" in data and "flexible_thruster" in data:
+            raise self.fail("flexible_thruster", "give tracked_thrusters only (flexible_thruster "
+                            "is its older one-thruster form)")
+        if "flexible_thruster" in data:
+            names = [self.string(data, "flexible_thruster", "")]
+            key = "flexible_thruster"
+        else:
+            names = data.get("tracked_thrusters", [])
+            key = "tracked_thrusters"
+            if not isinstance(names, list) or not all(isinstance(n, str) and n for n in names):
+                raise self.fail(key, f"expected a list of thruster names, got "
+                                f"{checked._short(names)}")
+        self.unique(names, key)
+        for index, name in enumerate(names):
+            if name not in thrusters:
+                where = key if key == "flexible_thruster" else f"{key}[{index}]"
+                raise self.fail(where, f"no thruster named {name!r}")
+        return tuple(names)
 
     def rigid_owner(self, name: str, by_name: dict, path: str) -> None:
         if name not in by_name:

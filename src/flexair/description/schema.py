@@ -190,7 +190,9 @@ class Description:
     thrusters: tuple[Thruster, ...]
     masses: tuple[PointMass, ...]
     loop: Loop | None
-    flexible_thruster: str | None  # the thruster the paper calls thrust5
+    # thrusters whose pose motion capture tracks (on flexible links: the model cannot know
+    # their pose); the paper's thrust5 is the one of the loop-link and the serial-link
+    tracked_thrusters: tuple[str, ...]
     control: ControlSettings
     sensors: SensorSettings
     sim: dict = field(default_factory=dict)

@@ -54,6 +54,8 @@ class Experiment:
     paper_window_s: tuple[float, float] | None = None
     # amplitude floors per signal where the paper gives no baseline peak (else 10 % of it)
     amplitude_floor: dict = field(default_factory=dict)
+    # the tracked thruster whose signals are analysed (the paper's thrust5: lambda5, psi_roll)
+    tracked_thruster: str = "thrust5"
 
     @property
     def control_arm(self) -> Arm:

@@ -81,10 +81,11 @@ def fly_design(design: str, seed: int = 0, duration_s: float | None = None,
                  out_dir=out_dir)
     a = result.log.arrays()
     t = a["t"]
-    z5_mm = a["p5_true_base"][:, 2] * 1000.0 if len(t) else np.zeros(0)
-    roll_deg = np.degrees(a["psi_roll_true"]) if len(t) else np.zeros(0)
-    tilt_deg = (np.degrees(np.arccos(np.clip(a["u5_true_base"][:, 2], -1, 1))) if len(t)
-                else np.zeros(0))
+    five = result.log.meta["tracked_thrusters"].index("thrust5")  # the paper's thrust5
+    z5_mm = a["tracked_position_true_base"][:, five, 2] * 1000.0 if len(t) else np.zeros(0)
+    roll_deg = np.degrees(a["tracked_roll_true"][:, five]) if len(t) else np.zeros(0)
+    tilt_deg = (np.degrees(np.arccos(np.clip(a["tracked_axis_true_base"][:, five, 2], -1, 1)))
+                if len(t) else np.zeros(0))
 
     def mean(values: np.ndarray, span: tuple[float, float]) -> float | None:
         inside = _window(t, span)

@@ -17,6 +17,7 @@ from flexair.analysis.summary import jsonable
 from flexair.control import ControllerSettings
 from flexair.description import Description, PidGains, load_robot, with_spring_scale
 from flexair.experiments.definitions import Arm, Experiment
+from flexair.experiments.paper_signals import PAPER_NAMES as PAPER_SIGNALS
 from flexair.experiments.shape import check_shape
 from flexair.sim.runner import RunSettings, run
 from flexair.viz.vibration import save_qpos_window
@@ -67,9 +68,8 @@ def run_arm(experiment: Experiment, arm: Arm, seed: int, duration_s: float | Non
         result.log.save(out_dir)
     paper_window = (flown_window(experiment.paper_window_s, t, failed)
                     if experiment.paper_window_s else None)
-    metrics = flight_metrics(arrays, result.log.meta["thrusters"],
-                             description.flexible_thruster, controller.rate_hz, window,
-                             experiment.band_hz, paper_window)
+    metrics = flight_metrics(arrays, result.log.meta, experiment.tracked_thruster,
+                             controller.rate_hz, window, experiment.band_hz, paper_window)
     # a failed flight's shape is judged before its last second (the crash bends everything)
     shape_window = window if not failed else (window[0], window[1] - 1.0)
     shape = check_shape(description, arrays, result.log.meta, shape_window)
@@ -86,9 +86,9 @@ def run_arm(experiment: Experiment, arm: Arm, seed: int, duration_s: float | Non
         "wall_time_s": result.wall_time_s,
         "realtime_factor": result.realtime_factor,
         "window_s": list(window),
-        "signals": {name: m.to_dict() for name, m in metrics.signals.items()},
+        "signals": {PAPER_SIGNALS[name]: m.to_dict() for name, m in metrics.signals.items()},
         "diagnostics": jsonable({
-            "lambda5_mean": metrics.lambda5_mean_n,
+            "lambda5_mean": metrics.lambda_mean_n,
             "nullspace_norm_mean": metrics.nullspace_norm_mean,
             "saturated_fraction": metrics.saturated_fraction,
             "max_tilt_rad": result.max_tilt_rad,
@@ -98,8 +98,7 @@ def run_arm(experiment: Experiment, arm: Arm, seed: int, duration_s: float | Non
         "qpos_file": str(qpos_file) if qpos_file else None,
     }
     if keep_series:
-        series = signal_series(arrays, result.log.meta["thrusters"],
-                               description.flexible_thruster)
-        out["series"] = {"t": t.tolist(),
-                         **{name: values.tolist() for name, values in series.items()}}
+        series = signal_series(arrays, result.log.meta, experiment.tracked_thruster)
+        out["series"] = {"t": t.tolist(), **{PAPER_SIGNALS[name]: values.tolist()
+                                             for name, values in series.items()}}
     return out

@@ -20,13 +20,14 @@ from flexair.model.wrench_space import hover_wrench
 TWIST_RAD = 0.01
 
 
-def twist_sensitivity(robot: str, joint_angles: dict[str, float]) -> dict:
+def twist_sensitivity(robot: str, joint_angles: dict[str, float],
+                      name: str = "thrust5") -> dict:
+    """How the tracked thruster ``name``'s twist moves the allocation (the paper's thrust5)."""
     description = load_robot(robot)
     model = RobotModel(description)
     state = ModelState(model)
     angles = {**description.initial_joint_angles(), **joint_angles}
     state.update(angles)
-    name = description.flexible_thruster
     pose = state.thruster_pose_base(name)
     unit = next(t.link for t in description.thrusters if t.name == name)
     link_axis = state.poses.rotation[model.kinematics.link_base_body[unit]][:, 0]

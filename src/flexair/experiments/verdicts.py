@@ -6,7 +6,6 @@ this module only reads the runs' recorded numbers into them, seed by seed.
 
 from __future__ import annotations
 
-from flexair.analysis.flight import SIGNALS
 from flexair.analysis.verdict import (
     ArmPeaks,
     PaperReference,
@@ -16,6 +15,7 @@ from flexair.analysis.verdict import (
     judge_seed,
 )
 from flexair.experiments.definitions import MATCHED_OPERATING_POINT, Experiment
+from flexair.experiments.paper_signals import SIGNALS
 
 
 def paper_reference(experiment: Experiment) -> PaperReference:

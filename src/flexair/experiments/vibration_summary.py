@@ -11,10 +11,10 @@ from __future__ import annotations
 from dataclasses import asdict
 from typing import Any
 
-from flexair.analysis.flight import SIGNALS
 from flexair.errors import FlexairError
 from flexair.experiments.definitions import Experiment
 from flexair.experiments.mechanism import mechanism_rule
+from flexair.experiments.paper_signals import SIGNALS
 from flexair.experiments.verdicts import experiment_verdict, paper_reference
 from flexair.experiments.vibration_result import (
     SIGNAL_FIGURES,
@@ -115,7 +115,8 @@ def _mechanism(experiment: Experiment) -> dict | None:
     from flexair.experiments.mechanism import sensitivity_text, twist_sensitivity
 
     try:
-        result = twist_sensitivity(experiment.robot, experiment.morphed_joints)
+        result = twist_sensitivity(experiment.robot, experiment.morphed_joints,
+                                   experiment.tracked_thruster)
     except FlexairError as error:
         return {"error": str(error)}
     return {**result, "text": sensitivity_text(result)}

@@ -16,8 +16,8 @@ from flexair.faults.schedule import FaultSchedule
 from flexair.sim.plant import Command, Plant
 from flexair.sim.sensors import SensorReading
 
-_MOCAP_FIELDS = ("base_position_m", "base_rotation", "thrust5_position_m", "thrust5_rotation",
-                 "thrust5_position_base_m", "u5_base")
+_MOCAP_FIELDS = ("base_position_m", "base_rotation", "tracked_position_m", "tracked_rotation",
+                 "tracked_position_base_m", "tracked_axis_base")
 
 
 class FaultyPlant:
@@ -89,10 +89,11 @@ class FaultyPlant:
         fault = active[0]
         if fault.mode == "dropout":
             nan3, nan33 = np.full(3, np.nan), np.full((3, 3), np.nan)
+            tracked = np.full_like(reading.tracked_position_m, np.nan)
             return replace(reading, mocap_time_s=float("nan"), base_position_m=nan3,
-                           base_rotation=nan33, thrust5_position_m=nan3,
-                           thrust5_rotation=nan33, thrust5_position_base_m=nan3,
-                           u5_base=nan3)
+                           base_rotation=nan33, tracked_position_m=tracked,
+                           tracked_rotation=np.full_like(reading.tracked_rotation, np.nan),
+                           tracked_position_base_m=tracked, tracked_axis_base=tracked)
         if fault.mode == "frozen":
             if self._last_good is None:
                 return reading
@@ -100,4 +101,4 @@ class FaultyPlant:
             return replace(reading, **stale)  # fresh time stamps, stale poses
         offset = np.asarray(fault.offset_m, dtype=float)
         return replace(reading, base_position_m=reading.base_position_m + offset,
-                       thrust5_position_m=reading.thrust5_position_m + offset)
+                       tracked_position_m=reading.tracked_position_m + offset)

@@ -17,7 +17,6 @@ from flexair.errors import FlexairError
 from flexair.log import FlightLog
 
 DEFAULT_BAND_HZ = (1.0, 8.0)  # both of the paper's experiments look for the links' modes here
-SIGNAL_NAMES = ("lambda5", "psi_roll")
 
 
 def load_flight(path: str | Path) -> FlightLog:
@@ -52,7 +51,9 @@ def _load_run(folder: Path) -> FlightLog:
     if not isinstance(log.meta, dict):
         raise FlexairError(f"{folder / 'run.json'}: expected a JSON object, got "
                            f"{type(log.meta).__name__}")
-    return log
+    from flexair.log.legacy import upgrade
+
+    return upgrade(log)
 
 
 def _column(arrays: dict[str, np.ndarray], name: str, length: int | None, ndim: int
@@ -79,30 +80,54 @@ def _meta_value(log: FlightLog, key: str, kind: type | tuple[type, ...], default
     return value
 
 
-def flexible_thruster(log: FlightLog) -> str | None:
-    """The thruster the paper calls thrust5, from the log's meta or its robot description."""
-    from flexair.io.mcap_fields import flexible_from_text
+def tracked_thrusters(log: FlightLog) -> list[str]:
+    """The log's tracked thrusters (``meta["tracked_thrusters"]``; a log of the older format
+    names its one flexible thruster, see ``flexair.log.legacy``)."""
+    names = _meta_value(log, "tracked_thrusters", list, None)
+    if names is None:
+        from flexair.log.legacy import flexible_thruster
 
-    return log.meta.get("flexible_thruster") or flexible_from_text(
-        log.meta.get("description_text"))
+        name = flexible_thruster(log.meta)
+        return [name] if name else []
+    if not all(isinstance(n, str) for n in names):
+        raise FlexairError("run meta tracked_thrusters: expected a list of names")
+    return list(names)
 
 
 @dataclass(frozen=True)
-class PaperSignals:
-    """lambda5 and psi_roll on a uniform clock (resampled when the log's clock was not)."""
+class FlightSignals:
+    """Each tracked thruster's lambda (N) and psi_roll (rad) on a uniform clock (resampled when
+    the log's clock was not): ``series[thruster][signal]``, signals as ``analysis.flight``."""
 
     t: np.ndarray
-    lambda5: np.ndarray
-    psi_roll: np.ndarray
+    series: dict[str, dict[str, np.ndarray]]
     rate_hz: float
     resampled: bool
 
-    def series(self) -> dict[str, np.ndarray]:
-        return {"lambda5": self.lambda5, "psi_roll": self.psi_roll}
+
+def _tracked_thrust(log: FlightLog, arrays: dict, names: list[str], n: int) -> np.ndarray:
+    """(samples, tracked) thrust commands: thrust_cmd's columns, else tracked_thrust_cmd."""
+    if "thrust_cmd" in arrays:
+        thrusters = list(_meta_value(log, "thrusters", list, []))
+        missing = [name for name in names if name not in thrusters]
+        if missing:
+            raise FlexairError(f"cannot tell which thrust_cmd column is {missing[0]}: the log's "
+                               "thrusters do not name it")
+        commands = _column(arrays, "thrust_cmd", n, 2)
+        if commands.shape[1] != len(thrusters):
+            raise FlexairError(f"column thrust_cmd: {commands.shape[1]} thrusters, the log "
+                               f"names {len(thrusters)}")
+        return commands[:, [thrusters.index(name) for name in names]]
+    if "tracked_thrust_cmd" in arrays:
+        return _column(arrays, "tracked_thrust_cmd", n, 2)
+    raise FlexairError("the flight has no thrust command (thrust_cmd or tracked_thrust_cmd)")
 
 
-def paper_signals(log: FlightLog) -> PaperSignals:
-    """lambda5 (the flexible thruster's command) and psi_roll (its roll) of a flight."""
+def flight_signals(log: FlightLog) -> FlightSignals:
+    """lambda (the thrust command) and psi_roll (the roll) of each tracked thruster."""
+    from flexair.log.legacy import upgrade
+
+    upgrade(log)
     try:
         arrays = log.arrays()
     except ValueError as error:  # rows of one column with different shapes
@@ -112,24 +137,18 @@ def paper_signals(log: FlightLog) -> PaperSignals:
     t = _column(arrays, "t", None, 1)
     if not np.all(np.isfinite(t)):
         raise FlexairError("column t: the clock holds non-finite times")
-    if "lambda5" in arrays:
-        lambda5 = _column(arrays, "lambda5", len(t), 1)
-    elif "thrust_cmd" in arrays:
-        name = flexible_thruster(log)
-        thrusters = list(_meta_value(log, "thrusters", list, []))
-        if name not in thrusters:
-            raise FlexairError("cannot tell which thrust_cmd column is thrust5: the log names "
-                               "no flexible thruster among its thrusters")
-        commands = _column(arrays, "thrust_cmd", len(t), 2)
-        if commands.shape[1] != len(thrusters):
-            raise FlexairError(f"column thrust_cmd: {commands.shape[1]} thrusters, the log "
-                               f"names {len(thrusters)}")
-        lambda5 = commands[:, thrusters.index(name)]
-    else:
-        raise FlexairError("the flight has no lambda5 (nor thrust_cmd) signal")
-    if "psi_roll_true" not in arrays:
-        raise FlexairError("the flight has no psi_roll signal")
-    psi_roll = _column(arrays, "psi_roll_true", len(t), 1)
+    names = tracked_thrusters(log)
+    if not names:
+        raise FlexairError("the flight tracks no thruster (meta tracked_thrusters is empty): "
+                           "no lambda and psi_roll to analyse")
+    thrust = _tracked_thrust(log, arrays, names, len(t))
+    if "tracked_roll_true" not in arrays:
+        raise FlexairError("the flight has no psi_roll signal (column tracked_roll_true)")
+    roll = _column(arrays, "tracked_roll_true", len(t), 2)
+    for column, values in (("tracked_roll_true", roll), ("tracked_thrust_cmd", thrust)):
+        if values.shape[1] != len(names):
+            raise FlexairError(f"column {column}: {values.shape[1]} tracked thrusters, the log "
+                               f"names {len(names)}")
     rate = _meta_value(log, "control_rate_hz", (int, float), 0.0)
     try:
         rate = float(rate)
@@ -143,17 +162,23 @@ def paper_signals(log: FlightLog) -> PaperSignals:
     uniform = float(np.max(np.abs(steps - median))) <= 1e-3 * median
     if rate <= 0 or abs(1.0 / rate - median) > 1e-3 * median:
         rate = 1.0 / median
-    if uniform:
-        return PaperSignals(t, lambda5, psi_roll, rate, False)
-    # a real flight's clock jitters: the FFT wants uniform samples, about as many as it has
-    samples = (t[-1] - t[0]) * rate + 1
-    if samples > 4 * len(t) + 1000:
-        raise FlexairError(f"column t: the clock spans {t[-1] - t[0]:.3g} s with a median step "
-                           f"of {median:.3g} s: a uniform clock would need {samples:.3g} "
-                           f"samples for the {len(t)} recorded (gaps or a corrupt clock)")
-    grid = t[0] + np.arange(int(np.floor(samples - 1)) + 1) / rate
-    return PaperSignals(grid, np.interp(grid, t, lambda5), np.interp(grid, t, psi_roll), rate,
-                        True)
+    grid = t
+    if not uniform:
+        # a real flight's clock jitters: the FFT wants uniform samples, about as many as it has
+        samples = (t[-1] - t[0]) * rate + 1
+        if samples > 4 * len(t) + 1000:
+            raise FlexairError(f"column t: the clock spans {t[-1] - t[0]:.3g} s with a median "
+                               f"step of {median:.3g} s: a uniform clock would need "
+                               f"{samples:.3g} samples for the {len(t)} recorded (gaps or a "
+                               "corrupt clock)")
+        grid = t[0] + np.arange(int(np.floor(samples - 1)) + 1) / rate
+
+    def on_grid(values: np.ndarray) -> np.ndarray:
+        return values if uniform else np.interp(grid, t, values)
+
+    series = {name: {"lambda": on_grid(thrust[:, j]), "psi_roll": on_grid(roll[:, j])}
+              for j, name in enumerate(names)}
+    return FlightSignals(grid, series, rate, not uniform)
 
 
 def default_window(log: FlightLog, t: np.ndarray) -> tuple[float, float]:
@@ -183,18 +208,20 @@ def default_window(log: FlightLog, t: np.ndarray) -> tuple[float, float]:
 
 def analyse_flight(log: FlightLog, window: tuple[float, float] | None = None,
                    band: tuple[float, float] = DEFAULT_BAND_HZ) -> dict:
-    """The paper's FFT peak (and rms, growth) of lambda5 and psi_roll; plain JSON-ready data."""
+    """The paper's FFT peak (and rms, growth) of each tracked thruster's lambda and psi_roll
+    (``signals[thruster][signal]``); plain JSON-ready data."""
     from flexair.analysis.flight import analyse_signal
 
     if not 0 <= band[0] < band[1]:
         raise FlexairError(f"band {band}: expected 0 <= low < high (Hz)")
-    signals = paper_signals(log)
+    signals = flight_signals(log)
     if window is not None and not window[0] < window[1]:
         raise FlexairError(f"window {tuple(window)}: expected start < end (s)")
     # a default window past the end (a short run) is reported by analyse_signal as too short
     window = tuple(window) if window is not None else default_window(log, signals.t)
-    results = {name: analyse_signal(signals.t, values, signals.rate_hz, window, band)
-               for name, values in signals.series().items()}
+    results = {thruster: {name: analyse_signal(signals.t, values, signals.rate_hz, window, band)
+                          for name, values in series.items()}
+               for thruster, series in signals.series.items()}
     return {
         "robot": log.meta.get("robot"),
         "source": log.meta.get("source"),
@@ -209,10 +236,10 @@ def analyse_flight(log: FlightLog, window: tuple[float, float] | None = None,
 
 __all__ = [
     "DEFAULT_BAND_HZ",
-    "PaperSignals",
+    "FlightSignals",
     "analyse_flight",
     "default_window",
-    "flexible_thruster",
+    "flight_signals",
     "load_flight",
-    "paper_signals",
+    "tracked_thrusters",
 ]

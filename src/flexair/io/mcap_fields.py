@@ -2,7 +2,12 @@
 
 ``CHANNELS`` maps each topic to its schema title and fields, derived from the log schema: the
 field kinds are ``scalar``; ``xyz`` / ``wrench`` (objects with fixed keys); ``named`` (an object
-keyed by the names in ``meta[names]``); ``list`` (a flat array). Non-finite numbers are ``null``.
+keyed by the names in ``meta[names]``); ``named_xyz`` (an object keyed by those names, of xyz
+objects); ``list`` (a flat array). Non-finite numbers are ``null``.
+
+Files of the older, one-flexible-thruster layout carry the paper's channel ``/flexair/thrust5``
+(``LEGACY_THRUST5``: ``lambda5``, ``psi_roll``, ``u5_mocap``, ...): they are read into the old
+column names, which ``flexair.log.legacy`` renames.
 """
 
 from __future__ import annotations
@@ -15,7 +20,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from flexair.log import schema
-from flexair.log.schema import THRUST5, WRENCH, XYZ
+from flexair.log.schema import TRACKED, TRACKED_THRUST, WRENCH, XYZ
 
 
 @dataclass(frozen=True)
@@ -31,6 +36,8 @@ class Field:
     def of(cls, column: schema.Column) -> Field:
         if column.shape == ():
             return cls(column.name, column.key, "scalar")
+        if column.names_key and len(column.shape) == 2 and column.labels == XYZ:
+            return cls(column.name, column.key, "named_xyz", column.names_key)
         if column.labels == XYZ:
             return cls(column.name, column.key, "xyz")
         if column.labels == WRENCH:
@@ -44,8 +51,15 @@ CHANNELS: dict[str, tuple[str, tuple[Field, ...]]] = {
     topic: (title, tuple(Field.of(c) for c in schema.channel_columns(topic)))
     for topic, title in schema.TOPIC_SCHEMAS.items()
 }
-LAMBDA5 = Field("lambda5", "lambda5", "scalar")  # thrust_cmd's flexible column, on THRUST5
+# the tracked thrusters' columns of thrust_cmd (lambda_k), on TRACKED
+TRACKED_THRUST_FIELD = Field.of(TRACKED_THRUST)
 KNOWN_COLUMNS = schema.DECLARED
+LEGACY_THRUST5 = "/flexair/thrust5"  # the older layout's one tracked thruster (module doc)
+LEGACY_FIELDS = {"lambda5": Field("lambda5", "lambda5", "scalar"),
+                 "psi_roll": Field("psi_roll_true", "psi_roll", "scalar"),
+                 "psi_roll_mocap": Field("psi_roll_mocap", "psi_roll_mocap", "scalar"),
+                 **{key: Field(key, key, "xyz") for key in ("u5_mocap", "u5_true_base",
+                                                          "p5_true_base")}}
 
 
 # -- JSON schemas ------------------------------------------------------------------------------
@@ -67,6 +81,8 @@ def _field_schema(field: Field) -> dict:
         return _object(WRENCH)
     if field.kind == "list":
         return {"type": "array", "items": NUMBER}
+    if field.kind == "named_xyz":
+        return {"type": "object", "additionalProperties": _object(XYZ)}
     return {"type": "object", "additionalProperties": NUMBER}
 
 
@@ -114,6 +130,11 @@ def encode(field: Field, value: np.ndarray, meta: dict) -> object:
         return dict(zip(WRENCH, map(num, flat), strict=True))
     if field.kind == "list":
         return [num(v) for v in flat]
+    if field.kind == "named_xyz":
+        rows = flat.reshape(-1, 3)
+        names = _names(meta, field.names, len(rows), field.column)
+        return {name: dict(zip(XYZ, map(num, row), strict=True))
+                for name, row in zip(names, rows, strict=True)}
     names = _names(meta, field.names, len(flat), field.column)
     return dict(zip(names, map(num, flat), strict=True))
 
@@ -130,34 +151,28 @@ def decode(field: Field, value: object) -> tuple[np.ndarray, list[str] | None]:
     if field.kind == "list":
         return np.array([number(v) for v in value]), None  # type: ignore[union-attr]
     names = list(value)  # type: ignore[arg-type]
+    if field.kind == "named_xyz":
+        return np.array([[number(value[n].get(k)) for k in XYZ]  # type: ignore[index]
+                         for n in names]).reshape(-1, 3), names
     return np.array([number(value[n]) for n in names]), names  # type: ignore[index]
 
 
 def topic_fields(topic: str) -> dict[str, Field]:
-    """Message key -> field of a declared channel (``lambda5`` included on THRUST5)."""
+    """Message key -> field of a declared channel (``thrust_n`` included on TRACKED), or of the
+    older layout's ``LEGACY_THRUST5``."""
+    if topic == LEGACY_THRUST5:
+        return dict(LEGACY_FIELDS)
     fields = {f.key: f for f in CHANNELS[topic][1]}
-    if topic == THRUST5:
-        fields[LAMBDA5.key] = LAMBDA5
+    if topic == TRACKED:
+        fields[TRACKED_THRUST_FIELD.key] = TRACKED_THRUST_FIELD
     return fields
 
 
-# -- the flexible thruster ---------------------------------------------------------------------
-def flexible_index(meta: dict) -> int | None:
-    """Index of the description's flexible thruster in ``meta["thrusters"]``, or None."""
-    name = meta.get("flexible_thruster") or flexible_from_text(meta.get("description_text"))
+def tracked_indices(meta: dict) -> list[int] | None:
+    """Indices in ``meta["thrusters"]`` of ``meta["tracked_thrusters"]``, or None when a tracked
+    thruster is not among the thrusters (or the meta names no thrusters)."""
     thrusters = list(meta.get("thrusters") or [])
-    return thrusters.index(name) if name in thrusters else None
-
-
-def flexible_from_text(text: str | None) -> str | None:
-    """The description's ``flexible_thruster`` (a TOML look-up: parsing the whole robot would
-    compute its springs' sections, which takes seconds)."""
-    if not text:
+    tracked = list(meta.get("tracked_thrusters") or [])
+    if not all(name in thrusters for name in tracked):
         return None
-    import tomllib
-
-    try:
-        value = tomllib.loads(text).get("flexible_thruster")
-    except tomllib.TOMLDecodeError:
-        return None
-    return value if isinstance(value, str) else None
+    return [thrusters.index(name) for name in tracked]

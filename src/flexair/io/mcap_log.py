@@ -5,7 +5,8 @@ with JSON messages (``message_encoding = "json"``, ``schema encoding = "jsonsche
 per channel per control cycle. ``read_mcap(path)`` turns such a file back into a ``FlightLog``
 (bit-exact columns for a file flexair wrote), and reads an MCAP recorded elsewhere (a real flight)
 as long as it uses the channel names and fields below; missing channels are simply missing
-columns, and channels at other rates are interpolated onto the ``/flexair/thrust5`` clock.
+columns, and channels at other rates are interpolated onto the ``/flexair/tracked`` clock (files
+of the older layout, with ``/flexair/thrust5``, are read too: ``flexair.io.mcap_fields``).
 
 Times: ``log_time``/``publish_time`` are nanoseconds since the start of the run (flexair) or any
 epoch (other sources: the reader counts from the first message). Every message also carries
@@ -18,11 +19,12 @@ reads them back. What they mean in a message:
 
 Channels (``{a, b}`` = an object keyed by name, in the log's order; ``xyz`` = ``{x, y, z}``):
 
-- ``/flexair/thrust5`` (``flexair.Thrust5``): the paper's two signals and thrust5's pose.
-  ``lambda5`` (N, the flexible thruster's thrust command), ``psi_roll`` (rad, thrust5's roll;
-  true roll in simulation), ``psi_roll_mocap`` (rad), ``u5_mocap``, ``u5_true_base`` (unit thrust
-  axis, base frame, xyz), ``p5_true_base`` (m, base frame, xyz). ``flexair analyze`` needs only
-  ``lambda5`` and ``psi_roll`` (and ``t`` or the log time).
+- ``/flexair/tracked`` (``flexair.Tracked``): the tracked thrusters (the robot's
+  ``tracked_thrusters``; the paper's thrust5 is one), every field an object keyed by thruster:
+  ``thrust_n`` {thruster: N} (its thrust command, the paper's lambda_k), ``roll`` (rad, its roll
+  psi_roll_k; true roll in simulation), ``roll_mocap`` (rad), ``axis_mocap``, ``axis_true_base``
+  {thruster: xyz} (unit thrust axis, base frame), ``position_true_base`` {thruster: xyz} (m, base
+  frame). ``flexair analyze`` needs only ``thrust_n`` and ``roll`` (and ``t`` or the log time).
 - ``/flexair/commands`` (``flexair.Commands``): ``thrust_n`` {thruster: N} and ``gimbal_rad``
   {thruster: rad} (0 for fixed thrusters).
 - ``/flexair/allocation`` (``flexair.Allocation``): ``lambda`` {column: N} (the allocator's
@@ -30,8 +32,8 @@ Channels (``{a, b}`` = an object keyed by name, in the log's order; ``xyz`` = ``
   ``status`` (``flexair.log.AllocationCode``: 0 optimal, 1 saturated, 2 solver failure,
   3 invalid input, -1 not flying),
   ``nullspace_norm``, ``divergence`` (the controller's flags: 1 null space growing, 2 a thrust
-  pinned at a bound, 4 thrust5 oscillating above the control band), ``q_updated`` (1 when Q
-  was rebuilt this cycle).
+  pinned at a bound, 4 the first tracked thruster oscillating above the control band),
+  ``q_updated`` (1 when Q was rebuilt this cycle).
 - ``/flexair/joints`` (``flexair.Joints``): ``measured_rad`` and ``target_rad`` {joint: rad} for
   the rigid joints; ``bend_true_rad`` and ``bend_target_rad`` {link: rad}, the tendon links'
   total bend (empty objects for a robot without tendon links).
@@ -48,8 +50,8 @@ Attachments: ``robot.toml`` (the robot description text, ``application/toml``) a
 (the run's whole ``meta``: scenario, settings, result; ``application/json``) without the
 wall-clock facts (``wall_time``, ``realtime_factor``; the run folder's ``run.json`` keeps them),
 so the MCAP of a run is the same file, byte for byte, for the same inputs and seed. Metadata record
-``flexair``: ``robot``, ``flexible_thruster``, ``control_rate_hz``, ``format_version`` and, as
-JSON text, ``thrusters``, ``lambda_columns``, ``rigid_joints`` and ``scenario``.
+``flexair``: ``robot``, ``control_rate_hz``, ``format_version`` and, as JSON text, ``thrusters``,
+``tracked_thrusters``, ``lambda_columns``, ``rigid_joints`` and ``scenario``.
 """
 
 from __future__ import annotations
@@ -63,22 +65,20 @@ from flexair.errors import FlexairError
 from flexair.io.mcap_fields import (
     CHANNELS,
     KNOWN_COLUMNS,
-    LAMBDA5,
-    NUMBER,
     POSE_SCHEMA,
+    TRACKED_THRUST_FIELD,
     Field,
     encode,
-    flexible_from_text,
-    flexible_index,
     message_schema,
     num,
+    tracked_indices,
 )
 from flexair.io.mcap_read import read_mcap
 from flexair.log import FlightLog, json_default, without_wall_clock
-from flexair.log.schema import EXTRA, POSE, THRUST5, TOPICS, XYZ
+from flexair.log.schema import EXTRA, POSE, TOPICS, TRACKED, XYZ
 from flexair.rotations import quaternion_to_rotation, rotation_to_quaternion
 
-FORMAT_VERSION = "1"
+FORMAT_VERSION = "2"  # 2: /flexair/tracked (1: /flexair/thrust5, still read)
 
 
 def write_mcap(log: FlightLog, path: str | Path) -> Path:
@@ -91,7 +91,9 @@ def write_mcap(log: FlightLog, path: str | Path) -> Path:
     if "t" not in arrays or not len(arrays["t"]):
         raise FlexairError("the log has no samples (no 't' column)")
     meta = dict(log.meta)
-    flexible = flexible_index(meta)
+    tracked = tracked_indices(meta) if "thrust_cmd" in arrays else None
+    if tracked is not None:  # the tracked thrusters' commands, from thrust_cmd
+        arrays[TRACKED_THRUST_FIELD.column] = arrays["thrust_cmd"][:, tracked]
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     with path.open("wb") as stream:
@@ -99,12 +101,13 @@ def write_mcap(log: FlightLog, path: str | Path) -> Path:
         writer.start(profile="", library=f"flexair {__version__}")
         channels: dict[str, tuple[int, tuple[Field, ...]]] = {}
         for topic, (title, fields) in CHANNELS.items():
+            if topic == TRACKED:
+                fields = (TRACKED_THRUST_FIELD, *fields)
             present = tuple(f for f in fields if f.column in arrays)
-            extra = {LAMBDA5.key: NUMBER} if topic == THRUST5 else None
-            if not present and not (topic == THRUST5 and flexible is not None):
+            if not present:
                 continue
             schema = writer.register_schema(title, "jsonschema",
-                                            message_schema(title, present, extra))
+                                            message_schema(title, present))
             channels[topic] = (writer.register_channel(topic, "json", schema), present)
         pose = None
         if "position_true" in arrays and "rotation_true" in arrays:
@@ -116,14 +119,14 @@ def write_mcap(log: FlightLog, path: str | Path) -> Path:
             schema = writer.register_schema("flexair.Extra", "jsonschema", json.dumps(
                 {"title": "flexair.Extra", "type": "object"}).encode())
             extra_channel = writer.register_channel(EXTRA, "json", schema)
-        _write_messages(writer, arrays, meta, channels, pose, extra_channel, extras, flexible)
+        _write_messages(writer, arrays, meta, channels, pose, extra_channel, extras)
         _write_context(writer, meta)
         writer.finish()
     return path
 
 
 def _write_messages(writer, arrays: dict, meta: dict, channels: dict, pose: int | None,
-                    extra_channel: int | None, extras: list[str], flexible: int | None) -> None:
+                    extra_channel: int | None, extras: list[str]) -> None:
     times = arrays["t"]
     for k, t in enumerate(times):
         ns = int(round(float(t) * 1e9))
@@ -133,10 +136,8 @@ def _write_messages(writer, arrays: dict, meta: dict, channels: dict, pose: int 
             writer.add_message(channel, log_time=ns, publish_time=ns, sequence=k,
                                data=json.dumps(message, separators=(",", ":")).encode())
 
-        for topic, (channel, fields) in channels.items():
+        for channel, fields in channels.values():
             message: dict = {"timestamp": stamp, "t": float(t)}
-            if topic == THRUST5 and flexible is not None and "thrust_cmd" in arrays:
-                message[LAMBDA5.key] = num(arrays["thrust_cmd"][k, flexible])
             for field in fields:
                 message[field.key] = encode(field, arrays[field.column][k], meta)
             emit(channel, message)
@@ -165,11 +166,9 @@ def _write_context(writer, meta: dict) -> None:
     record = {
         "format_version": FORMAT_VERSION,
         "robot": str(meta.get("robot", "")),
-        "flexible_thruster": str(meta.get("flexible_thruster")
-                                 or flexible_from_text(text) or ""),
         "control_rate_hz": str(meta.get("control_rate_hz", "")),
     }
-    for key in ("thrusters", "lambda_columns", "rigid_joints", "scenario"):
+    for key in ("thrusters", "tracked_thrusters", "lambda_columns", "rigid_joints", "scenario"):
         if key in meta:
             record[key] = json.dumps(meta[key], default=json_default)
     writer.add_metadata("flexair", record)
@@ -179,8 +178,8 @@ __all__ = [
     "CHANNELS",
     "EXTRA",
     "POSE",
-    "THRUST5",
     "TOPICS",
+    "TRACKED",
     "quaternion_to_rotation",
     "read_mcap",
     "rotation_to_quaternion",

@@ -1,7 +1,8 @@
 """Reading an MCAP flight (flexair's or a real flight's) back into a ``FlightLog``.
 
 Channels and fields as documented in ``flexair.io.mcap_log``; missing channels are missing
-columns, and channels at other rates are interpolated onto the ``/flexair/thrust5`` clock.
+columns, and channels at other rates are interpolated onto the ``/flexair/tracked`` clock (of
+the older layout: ``/flexair/thrust5``'s, its columns renamed by ``flexair.log.legacy``).
 """
 
 from __future__ import annotations
@@ -13,10 +14,13 @@ from pathlib import Path
 import numpy as np
 
 from flexair.errors import FlexairError
-from flexair.io.mcap_fields import decode, flexible_index, topic_fields
+from flexair.io.mcap_fields import LEGACY_THRUST5, decode, topic_fields, tracked_indices
 from flexair.log import FlightLog
-from flexair.log.schema import EXTRA, POSE, THRUST5, TOPICS, XYZ
+from flexair.log.legacy import upgrade
+from flexair.log.schema import EXTRA, POSE, TOPICS, TRACKED, XYZ
 from flexair.rotations import quaternion_to_rotation
+
+READ_TOPICS = (*TOPICS, LEGACY_THRUST5)
 
 
 @dataclass
@@ -39,7 +43,7 @@ def read_mcap(path: str | Path) -> FlightLog:
     try:
         with path.open("rb") as stream:
             reader = make_reader(stream)
-            for _, channel, message in reader.iter_messages(topics=list(TOPICS)):
+            for _, channel, message in reader.iter_messages(topics=list(READ_TOPICS)):
                 if channel.message_encoding != "json":
                     raise FlexairError(f"{path}: channel {channel.topic} is "
                                        f"{channel.message_encoding!r}, only 'json' is read")
@@ -71,7 +75,7 @@ def read_mcap(path: str | Path) -> FlightLog:
     for key, value in names.items():
         meta.setdefault(key, value)
     meta.setdefault("source", str(path))
-    return FlightLog(columns, meta)
+    return upgrade(FlightLog(columns, meta))
 
 
 def _meta(attachments: dict[str, bytes], metadata: dict[str, str]) -> dict:
@@ -82,7 +86,8 @@ def _meta(attachments: dict[str, bytes], metadata: dict[str, str]) -> dict:
             raise ValueError("the run.json attachment is not a JSON object")
     else:
         for key, value in metadata.items():
-            if key in ("thrusters", "lambda_columns", "rigid_joints", "scenario"):
+            if key in ("thrusters", "tracked_thrusters", "lambda_columns", "rigid_joints",
+                       "scenario"):
                 meta[key] = json.loads(value)
             elif key == "control_rate_hz" and value:
                 meta[key] = float(value)
@@ -105,7 +110,8 @@ def _columns(series: dict[str, _Series], meta: dict, where: list[str] | None = N
              ) -> tuple[dict[str, np.ndarray], dict]:
     where = where if where is not None else [""]
     origin = min(s.ns[0] for s in series.values() if s.ns)
-    base_topic = THRUST5 if THRUST5 in series else next(iter(series))
+    base_topic = next((topic for topic in (TRACKED, LEGACY_THRUST5) if topic in series),
+                      next(iter(series)))
     t = _clock(series[base_topic], origin)
     columns: dict[str, np.ndarray] = {"t": t}
     names: dict[str, list[str]] = {}
@@ -148,8 +154,8 @@ def _columns(series: dict[str, _Series], meta: dict, where: list[str] | None = N
         columns["rotation_true"] = columns["pose_rotation"]
     columns.pop("pose_position", None)
     columns.pop("pose_rotation", None)
-    if "thrust_cmd" in columns and flexible_index({**meta, **names}) is not None:
-        columns.pop("lambda5", None)  # the same numbers as thrust_cmd's flexible column
+    if "thrust_cmd" in columns and tracked_indices({**meta, **names}) is not None:
+        columns.pop("tracked_thrust_cmd", None)  # the same numbers as thrust_cmd's columns
     return columns, names
 
 

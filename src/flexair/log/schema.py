@@ -7,8 +7,14 @@ A column the table does not declare (a hook's extra signal, e.g. a grasp's conta
 still logged; MCAP carries it on ``/flexair/extra``.
 
 Shapes are per row: ``()`` a number, ``(3,)`` a vector, or a name: the log's ``meta`` key that
-lists the entries' labels (``thrusters``, ``lambda_columns``, ``rigid_joints``, ``tendon_links``),
-so a row has one value per listed name. Every column is stored as float64.
+lists the entries' labels (``thrusters``, ``tracked_thrusters``, ``lambda_columns``,
+``rigid_joints``, ``tendon_links``), so a row has one value per listed name; ``(name, 3)`` is one
+vector per listed name. Every column is stored as float64.
+
+Tracked thrusters (``Description.tracked_thrusters``, whose pose motion capture measures; the
+paper's thrust5 is one) have their columns ``tracked_*`` with a leading axis over
+``meta["tracked_thrusters"]``, so a robot with two flexible links logs both the same way; their
+thrust commands (the paper's lambda_k) are ``thrust_cmd``'s columns of those names.
 
 Statuses are named integers (``AllocationCode``), never bare numbers: the allocator's status of
 each cycle, and ``NOT_FLYING`` before the estimator has its first sample.
@@ -20,15 +26,15 @@ from dataclasses import dataclass
 from enum import IntEnum
 
 # MCAP channels (topics)
-THRUST5 = "/flexair/thrust5"
+TRACKED = "/flexair/tracked"
 COMMANDS = "/flexair/commands"
 ALLOCATION = "/flexair/allocation"
 JOINTS = "/flexair/joints"
 POSE = "/flexair/pose"  # derived from position_true and rotation_true (Foxglove's 3D panel)
 STATE = "/flexair/state"
 EXTRA = "/flexair/extra"  # every column this table does not declare
-TOPICS = (THRUST5, COMMANDS, ALLOCATION, JOINTS, POSE, STATE, EXTRA)
-TOPIC_SCHEMAS = {THRUST5: "flexair.Thrust5", COMMANDS: "flexair.Commands",
+TOPICS = (TRACKED, COMMANDS, ALLOCATION, JOINTS, POSE, STATE, EXTRA)
+TOPIC_SCHEMAS = {TRACKED: "flexair.Tracked", COMMANDS: "flexair.Commands",
                  ALLOCATION: "flexair.Allocation", JOINTS: "flexair.Joints",
                  STATE: "flexair.State"}
 
@@ -60,7 +66,8 @@ _CODES = {"optimal": AllocationCode.OPTIMAL, "saturated": AllocationCode.SATURAT
 @dataclass(frozen=True)
 class Column:
     """One log column. ``labels``: fixed names of a vector's entries (``XYZ``, ``WRENCH``) for
-    the MCAP field's keys; a named shape takes its labels from ``meta[shape[0]]``."""
+    the MCAP field's keys; a named shape takes its labels from ``meta[shape[0]]`` (and a
+    ``(name, 3)`` shape its vectors' from ``labels``)."""
 
     name: str
     unit: str
@@ -84,16 +91,26 @@ def _xyz(name: str, channel: str, doc: str, unit: str = "m") -> Column:
     return Column(name, unit, (3,), channel, name, doc, XYZ)
 
 
+TRACKED_NAMES = "tracked_thrusters"  # the meta key naming the tracked thrusters
+
+
+def _tracked_xyz(name: str, key: str, doc: str, unit: str = "m") -> Column:
+    return Column(name, unit, (TRACKED_NAMES, 3), TRACKED, key, doc, XYZ)
+
+
 TIME = Column("t", "s", (), "", "t", "controller time of the cycle (the plant's clock)")
 COLUMNS: tuple[Column, ...] = (
     TIME,
-    Column("psi_roll_true", "rad", (), THRUST5, "psi_roll",
-           "thrust5's roll relative to level (the paper's psi_roll; truth)"),
-    Column("psi_roll_mocap", "rad", (), THRUST5, "psi_roll_mocap",
-           "thrust5's roll from the delivered motion-capture sample"),
-    _xyz("u5_mocap", THRUST5, "thrust5's thrust axis from motion capture, base frame", "1"),
-    _xyz("u5_true_base", THRUST5, "thrust5's thrust axis, base frame (truth)", "1"),
-    _xyz("p5_true_base", THRUST5, "thrust5's rotor position, base frame (truth)"),
+    Column("tracked_roll_true", "rad", (TRACKED_NAMES,), TRACKED, "roll",
+           "each tracked thruster's roll relative to level (truth; the paper's psi_roll)"),
+    Column("tracked_roll_mocap", "rad", (TRACKED_NAMES,), TRACKED, "roll_mocap",
+           "each tracked thruster's roll from the delivered motion-capture sample"),
+    _tracked_xyz("tracked_axis_mocap", "axis_mocap",
+                 "each tracked thruster's thrust axis from motion capture, base frame", "1"),
+    _tracked_xyz("tracked_axis_true_base", "axis_true_base",
+                 "each tracked thruster's thrust axis, base frame (truth; the paper's u_k)", "1"),
+    _tracked_xyz("tracked_position_true_base", "position_true_base",
+                 "each tracked thruster's rotor position, base frame (truth)"),
     Column("thrust_cmd", "N", ("thrusters",), COMMANDS, "thrust_n",
            "thrust command per thruster (the controller's layout order)"),
     Column("gimbal_cmd", "rad", ("thrusters",), COMMANDS, "gimbal_rad",
@@ -130,10 +147,15 @@ COLUMNS: tuple[Column, ...] = (
     Column("thrust_true", "N", ("thrusters",), STATE, "thrust_true",
            "thrust per thruster after the motors' lag (truth)"),
 )
+TRACKED_THRUST = Column("tracked_thrust_cmd", "N", (TRACKED_NAMES,), TRACKED, "thrust_n",
+                        "each tracked thruster's thrust command (the paper's lambda_k): written "
+                        "to MCAP from thrust_cmd; a log read from a flight without thrust_cmd "
+                        "(only these) has it as a column")
 QPOS = Column("qpos", "MuJoCo", ("qpos",), EXTRA, "qpos",
               "MuJoCo's full qpos (RunSettings.log_qpos: exact replays)")
-BY_NAME: dict[str, Column] = {c.name: c for c in (*COLUMNS, QPOS)}
-DECLARED = frozenset(c.name for c in COLUMNS)  # what MCAP carries on its own channels
+BY_NAME: dict[str, Column] = {c.name: c for c in (*COLUMNS, TRACKED_THRUST, QPOS)}
+# what MCAP carries on its own channels
+DECLARED = frozenset(c.name for c in (*COLUMNS, TRACKED_THRUST))
 
 
 def channel_columns(channel: str) -> tuple[Column, ...]:

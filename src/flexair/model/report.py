@@ -66,12 +66,12 @@ def model_summary(
             "angle": state.closure.angle_error_rad,
         },
         "wrench_margins": margins.to_dict(),
-        "flexible_thruster": description.flexible_thruster,
+        "tracked_thrusters": list(description.tracked_thrusters),
+        "wrench_margins_without": {},  # tracked thruster -> the margins without it
     }
-    if description.flexible_thruster:
+    for name in description.tracked_thrusters:
         keep = np.ones(layout.n_columns, dtype=bool)
-        index = layout.names.index(description.flexible_thruster)
-        keep[list(layout.columns[index])] = False
+        keep[list(layout.columns[layout.names.index(name)])] = False
         without = wrench_margins(
             state.Q[:, keep],
             layout.lower_n[keep],
@@ -79,5 +79,5 @@ def model_summary(
             model.controllable_rows,
             hover,
         )
-        summary["wrench_margins_without_flexible_thruster"] = without.to_dict()
+        summary["wrench_margins_without"][name] = without.to_dict()
     return summary

@@ -2,10 +2,11 @@
 
 The bag is read with rosbags' reader and its type system (the bag's own message definitions,
 else the stores of ``flexair.ros.types`` with the authors' types); a ``Mapping`` says which topic
-and field carry lambda5, thrust5's pose, the base pose and the joints. The result is a
-``FlightLog`` with the columns ``flexair.io.flight`` analyses (``t``, ``lambda5``,
-``psi_roll_true``, and ``position_true``/``rotation_true``/``joints_measured`` when mapped), so
-a real flight is measured exactly as a simulated one.
+and field carry the tracked thruster's command (lambda) and pose, the base pose and the joints.
+The result is a ``FlightLog`` with the columns ``flexair.io.flight`` analyses (``t``,
+``tracked_thrust_cmd``, ``tracked_roll_true`` for the mapping's one tracked thruster, and
+``position_true``/``rotation_true``/``joints_measured`` when mapped), so a real flight is
+measured exactly as a simulated one.
 """
 
 from __future__ import annotations
@@ -85,12 +86,12 @@ def read_bag(path: str | Path, mapping: Mapping) -> FlightLog:
     try:
         with AnyReader([_bag_path(path)], default_typestore=typestore(ros_version)) as reader:
             by_topic = {c.topic: c for c in reader.connections}
-            missing = [t for t in (mapping.thrust.topic, mapping.thrust5_pose) if t not in by_topic]
+            missing = [t for t in (mapping.thrust.topic, mapping.tracked_pose) if t not in by_topic]
             if missing:
                 raise FlexairError(f"{path.name}: mapping {mapping.name!r} needs topic "
                                    f"{missing[0]}, not in the bag (it has: "
                                    f"{', '.join(sorted(by_topic)) or 'no topics'})")
-            for pose_topic in (mapping.thrust5_pose, mapping.pose):
+            for pose_topic in (mapping.tracked_pose, mapping.pose):
                 if pose_topic in by_topic and by_topic[pose_topic].msgtype not in POSE_PATHS:
                     raise FlexairError(f"{path.name}: {pose_topic} is a "
                                        f"{by_topic[pose_topic].msgtype}, expected one of "
@@ -103,7 +104,7 @@ def read_bag(path: str | Path, mapping: Mapping) -> FlightLog:
                 s.t_ns.append(_stamp_ns(message, log_ns, mapping.stamp))
                 if topic == mapping.thrust.topic:
                     s.values.append(_thrust(message, mapping, path.name))
-                if topic in (mapping.thrust5_pose, mapping.pose):
+                if topic in (mapping.tracked_pose, mapping.pose):
                     s.values.append(_pose(message, POSE_PATHS[connection.msgtype]))
                 if topic == mapping.joints:
                     joint_names = joint_names or list(message.name)
@@ -180,17 +181,17 @@ def _on_clock(s: _Series, origin_ns: int, t: np.ndarray, angles: bool = False) -
 def _flight(path: Path, mapping: Mapping, series: dict[str, _Series], joint_names: list[str],
             ros_version: int) -> FlightLog:
     thrust = series[mapping.thrust.topic]
-    t5 = series[mapping.thrust5_pose]
-    if len(thrust.t_ns) < 2 or not t5.t_ns:
+    tracked = series[mapping.tracked_pose]
+    if len(thrust.t_ns) < 2 or not tracked.t_ns:
         raise FlexairError(f"{path.name}: fewer than two {mapping.thrust.topic} messages or no "
-                           f"{mapping.thrust5_pose} message")
+                           f"{mapping.tracked_pose} message")
     order = np.argsort(np.array(thrust.t_ns), kind="stable")
     origin = int(np.array(thrust.t_ns)[order][0])
     t = thrust.times(origin)[order]
-    r5 = rotation_of(np.asarray(t5.values)[:, 3:])
-    psi = _Series(t5.t_ns, list(np.arctan2(r5[:, 2, 1], r5[:, 2, 2])))
-    columns = {"t": t, "lambda5": np.asarray(thrust.values, dtype=float)[order],
-               "psi_roll_true": _on_clock(psi, origin, t, angles=True)}
+    rotation = rotation_of(np.asarray(tracked.values)[:, 3:])
+    psi = _Series(tracked.t_ns, list(np.arctan2(rotation[:, 2, 1], rotation[:, 2, 2])))
+    columns = {"t": t, "tracked_thrust_cmd": np.asarray(thrust.values, dtype=float)[order, None],
+               "tracked_roll_true": _on_clock(psi, origin, t, angles=True)[:, None]}
     if mapping.pose and series[mapping.pose].t_ns:
         base = _on_clock(series[mapping.pose], origin, t)
         columns["position_true"] = base[:, :3]
@@ -201,7 +202,7 @@ def _flight(path: Path, mapping: Mapping, series: dict[str, _Series], joint_name
     return FlightLog(columns, meta={
         "robot": mapping.robot or mapping.name,
         "source": f"ROS {ros_version} bag {path.name} (mapping {mapping.name})",
-        "flexible_thruster": mapping.thrust.name or "thrust5",
+        "tracked_thrusters": [mapping.tracked],
         "rigid_joints": joint_names,
         "control_rate_hz": float(1.0 / np.median(steps)) if np.all(steps > 0) else 0.0,
     })
@@ -233,7 +234,7 @@ def choose_mapping(path: str | Path, requested: str | None = None) -> Mapping:
     topics = bag_topics(path)
     for name in builtin_mapping_names():
         mapping = load_mapping(name)
-        if {mapping.thrust.topic, mapping.thrust5_pose} <= topics:
+        if {mapping.thrust.topic, mapping.tracked_pose} <= topics:
             return mapping
     raise FlexairError(f"{Path(path).name}: no built-in mapping fits its topics "
                        f"({', '.join(sorted(topics)) or 'none'}); write one and pass "

@@ -4,8 +4,8 @@ The flight is the one run loop of ``flexair.sim.runner`` (same scenario, sensors
 failure checks and log as an in-process flight), with two substitutions made through its hooks:
 
 - the controller is a ``RemoteController``: each cycle it publishes the state (odometry from the
-  estimator, joint states, thrust5's measured pose, the setpoint), waits up to one control
-  period (the deadline) for the command with the same stamp, and returns it (clipped to the
+  estimator, joint states, the tracked thrusters' measured poses, the setpoint), waits up to one
+  control period (the deadline) for the command with the same stamp, and returns it (clipped to the
   thrust bounds; a command with NaN or without every thruster is dropped and counted), then
   publishes the raw readings (IMU, motion-capture poses) for recording. A command that misses
   the deadline is not waited for: the last command received is held for that cycle (as motor
@@ -104,9 +104,10 @@ class RemoteController:
         by_name = {t.name: t for t in local.description.thrusters}
         self._low = np.array([by_name[n].thrust_min_n for n in self.thrusters])
         self._high = np.array([by_name[n].thrust_max_n for n in self.thrusters])
+        self.tracked = local.description.tracked_thrusters
         self._publishers = {name: node.publisher(topics[name]) for name in (
-            "joint_states", "thrust5_pose", "setpoint", "mocap_pose", "thrust5_mocap_pose",
-            "imu", "odom")}
+            "joint_states", "setpoint", "mocap_pose", "imu", "odom",
+            *(f"{t}/{kind}" for t in self.tracked for kind in ("pose", "mocap/pose")))}
         self._replies: dict[int, tuple[float, Command]] = {}
         self._status: dict[int, tuple[str, dict]] = {}
         self._arrived = threading.Condition()
@@ -167,9 +168,8 @@ class RemoteController:
         p = self._publishers
         names = list(joint_angles)
         p["joint_states"].put(msg.joint_state(t, names, [joint_angles[n] for n in names]))
-        if measured:
-            pose = next(iter(measured.values()))
-            p["thrust5_pose"].put(msg.pose_stamped(t, pose.position_m,
+        for name, pose in (measured or {}).items():
+            p[f"{name}/pose"].put(msg.pose_stamped(t, pose.position_m,
                                                    msg.axis_rotation(pose.axis), "base_link"))
         yaw = setpoint.yaw_rad
         p["setpoint"].put(msg.pose_stamped(t, setpoint.position_m, np.array(
@@ -186,8 +186,9 @@ class RemoteController:
         if reading is not None and np.all(np.isfinite(reading.base_position_m)):
             p["mocap_pose"].put(msg.pose_stamped(t, reading.base_position_m,
                                                  reading.base_rotation))
-            p["thrust5_mocap_pose"].put(msg.pose_stamped(t, reading.thrust5_position_m,
-                                                         reading.thrust5_rotation))
+            for name, position, rotation in zip(self.tracked, reading.tracked_position_m,
+                                                reading.tracked_rotation, strict=True):
+                p[f"{name}/mocap/pose"].put(msg.pose_stamped(t, position, rotation))
 
     def step(self, t, estimate, joint_angles, setpoint, measured=None) -> Command:
         key = self._key(t)
@@ -231,7 +232,7 @@ def fly_bridged(description: Description, scenario: Scenario, settings: RunSetti
     stats = BridgeStats()
     session = open_session(listen, connect)
     node = RosNode(session, "flexair_plant", namespace, domain_id)
-    topics = msg.interface(namespace)
+    topics = msg.interface(namespace, description.tracked_thrusters)
     holder: dict = {}
     try:
         def wrap(plant):

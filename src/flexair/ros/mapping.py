@@ -1,18 +1,19 @@
-"""Topic mappings: which topic and field of a ROS bag carry the paper's signals.
+"""Topic mappings: which topic and field of a ROS bag carry a tracked thruster's signals.
 
 A mapping is a small TOML file (the built-in ones are in ``flexair/ros/mappings/``)::
 
     name = "my-robot"                 # shown in the analysis
     robot = "loop-link"               # optional: a flexair robot the flight belongs to
+    tracked = "thrust5"               # the tracked thruster (default: thrust.name, else thrust5)
 
-    [thrust]                          # thrust5's command: lambda5 (N)
+    [thrust]                          # the tracked thruster's command: lambda (N)
     topic = "/quad/four_axes/command"
     field = "base_thrust"             # dotted path to a number or an array in the message
-    index = 4                         # the array element that is thrust5 (0-based), or
+    index = 4                         # the array element that is the thruster (0-based), or
     # name = "thrust5"                # ... the element whose entry in `names_field` is this
     # names_field = "name"            # (default "name", for sensor_msgs/JointState)
 
-    [thrust5_pose]                    # thrust5's motion-capture pose, world frame: psi_roll
+    [tracked_pose]                    # its motion-capture pose, world frame: psi_roll
     topic = "/quad/thrust5/mocap/pose"  # geometry_msgs PoseStamped, PoseWithCovarianceStamped,
                                         # TransformStamped or nav_msgs/Odometry (from the bag)
 
@@ -22,8 +23,9 @@ A mapping is a small TOML file (the built-in ones are in ``flexair/ros/mappings/
     [joints]                          # optional: sensor_msgs/JointState of the rigid joints
     topic = "/quad/joint_states"
 
-psi_roll is thrust5's roll angle from its world orientation R, atan2(R[2,1], R[2,2]), exactly as
-flexair's simulator measures it (``Plant.psi_roll_rad``). Times are the messages' header stamps
+psi_roll is the thruster's roll angle from its world orientation R, atan2(R[2,1], R[2,2]),
+exactly as flexair's simulator measures it (``Plant.tracked_roll_rad``). ``[thrust5_pose]`` is
+read as the older name of ``[tracked_pose]``. Times are the messages' header stamps
 when they have one (``stamp = "header"``, the default) or the bag's receive times
 (``stamp = "log"``); every signal is interpolated onto the thrust topic's clock, which starts at 0.
 """
@@ -54,7 +56,8 @@ class ThrustSource:
 class Mapping:
     name: str
     thrust: ThrustSource
-    thrust5_pose: str
+    tracked_pose: str
+    tracked: str = "thrust5"
     pose: str | None = None
     joints: str | None = None
     robot: str | None = None
@@ -63,7 +66,7 @@ class Mapping:
 
     @property
     def topics(self) -> tuple[str, ...]:
-        return tuple(t for t in (self.thrust.topic, self.thrust5_pose, self.pose, self.joints)
+        return tuple(t for t in (self.thrust.topic, self.tracked_pose, self.pose, self.joints)
                      if t)
 
 
@@ -91,7 +94,11 @@ def parse_mapping(text: str, source: str = "<string>") -> Mapping:
     except tomllib.TOMLDecodeError as error:
         raise FlexairError(f"{Path(source).name}: not valid TOML: {error}") from None
     r = TableReader(source)
-    r.table(data, "", {"name", "robot", "stamp", "thrust", "thrust5_pose", "pose", "joints"})
+    r.table(data, "", {"name", "robot", "stamp", "tracked", "thrust", "tracked_pose",
+                       "thrust5_pose", "pose", "joints"})
+    if "tracked_pose" in data and "thrust5_pose" in data:
+        raise r.fail("thrust5_pose", "give tracked_pose only (thrust5_pose is its older name)")
+    pose_key = "thrust5_pose" if "thrust5_pose" in data else "tracked_pose"
     thrust_table = r.table(data.get("thrust"), "thrust",
                            {"topic", "field", "index", "name", "names_field"})
     index = (r.integer(thrust_table, "index", "thrust", low=0, high=10_000)
@@ -116,7 +123,8 @@ def parse_mapping(text: str, source: str = "<string>") -> Mapping:
     return Mapping(
         name=r.string(data, "name", ""),
         thrust=thrust,
-        thrust5_pose=optional_topic("thrust5_pose", required=True),
+        tracked_pose=optional_topic(pose_key, required=True),
+        tracked=r.string(data, "tracked", "", default=element or "thrust5"),
         pose=optional_topic("pose"),
         joints=optional_topic("joints"),
         robot=r.string(data, "robot", "") if "robot" in data else None,

@@ -7,17 +7,19 @@ message package (names under the namespace, default ``/flexair``):
   its twist in the base frame (ROS convention: the ``child_frame_id`` frame).
 - ``joint_states`` (sensor_msgs/JointState, in): measured rigid joints (and commanded virtual
   ones), rad.
-- ``thrust5/pose`` (geometry_msgs/PoseStamped, in, optional): thrust5's pose in the base frame
-  from motion capture (position = p5, z axis = u5); used for the cycle with the same stamp,
-  else the model's p5, u5 are used.
+- ``<thruster>/pose`` (geometry_msgs/PoseStamped, in, optional), per tracked thruster (the
+  robot's ``tracked_thrusters``, e.g. ``thrust5/pose``): its pose in the base frame from motion
+  capture (position = p_k, z axis = u_k); used for the cycle with the same stamp, else the
+  model's p_k, u_k are used.
 - ``setpoint`` (geometry_msgs/PoseStamped, in): the CoG's target position (world) and yaw.
 - ``thrust_command`` (sensor_msgs/JointState, out, every cycle; stamp = the odometry's):
   ``name`` = thrusters, ``effort`` = thrust (N), ``position`` = gimbal angle (rad, 0 if fixed).
 - ``controller_status`` (diagnostic_msgs/DiagnosticArray, out, every cycle, before the
   command): allocation status (level 0 optimal, 1 saturated, 2 otherwise), Q updated, model and
   estimate ok, the settings, and the loop timing (period jitter, compute time, deadline misses).
-- ``mocap/pose``, ``thrust5/mocap/pose`` (geometry_msgs/PoseStamped, published by the bridge):
-  world poses of the base and thrust5 for recording (bag mapping ``flexair``); ``imu``
+- ``mocap/pose``, ``<thruster>/mocap/pose`` (geometry_msgs/PoseStamped, published by the
+  bridge): world poses of the base and each tracked thruster for recording (bag mapping
+  ``flexair``); ``imu``
   (sensor_msgs/Imu, bridge): the gyro and accelerometer readings (no orientation: covariance
   -1), for an estimator of one's own.
 
@@ -37,19 +39,21 @@ from flexair.rotations import axis_rotation, quaternion_to_rotation, rotation_to
 STATUS_LEVEL = {"optimal": 0, "saturated": 1}  # DiagnosticStatus: 0 OK, 1 WARN, 2 ERROR
 
 
-def interface(namespace: str = "/flexair") -> dict[str, Topic]:
+def interface(namespace: str = "/flexair", tracked: tuple[str, ...] = ()) -> dict[str, Topic]:
+    """The topics by key; a tracked thruster ``name``'s are keyed ``name/pose`` (base frame,
+    to the controller) and ``name/mocap/pose`` (world, recorded)."""
     ns = "/" + namespace.strip("/") if namespace.strip("/") else ""
     pose, joints = "geometry_msgs/msg/PoseStamped", "sensor_msgs/msg/JointState"
     return {
         "odom": Topic(f"{ns}/odom", "nav_msgs/msg/Odometry"),
         "joint_states": Topic(f"{ns}/joint_states", joints),
-        "thrust5_pose": Topic(f"{ns}/thrust5/pose", pose),
+        **{f"{name}/pose": Topic(f"{ns}/{name}/pose", pose) for name in tracked},
         "setpoint": Topic(f"{ns}/setpoint", pose),
         "thrust_command": Topic(f"{ns}/thrust_command", joints),
         "controller_status": Topic(f"{ns}/controller_status",
                                    "diagnostic_msgs/msg/DiagnosticArray"),
         "mocap_pose": Topic(f"{ns}/mocap/pose", pose),
-        "thrust5_mocap_pose": Topic(f"{ns}/thrust5/mocap/pose", pose),
+        **{f"{name}/mocap/pose": Topic(f"{ns}/{name}/mocap/pose", pose) for name in tracked},
         "imu": Topic(f"{ns}/imu", "sensor_msgs/msg/Imu"),
     }
 

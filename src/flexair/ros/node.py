@@ -5,7 +5,7 @@ the loop's rate, which must be the controller's ``rate_hz``). Trigger ``timer``:
 ``1/rate_hz`` on the wall clock with the latest Odometry, skipped (counted as a stale tick) when
 none arrived in the last three periods. Each cycle: the latest
 joint states and setpoint (until one arrives: the CoG held where the first state puts it), and
-thrust5's motion-capture pose if it carries the same stamp, go to
+each tracked thruster's motion-capture pose if it carries the same stamp, go to
 ``Controller.step``; the status (with the loop's timing) and then the command are published.
 With the state trigger the cycle runs on Zenoh's receiving thread, so nothing queues between a
 state and its command.
@@ -97,15 +97,16 @@ class ControllerNode:
         self.trigger = trigger
         self.controller = Controller(description, settings)
         self.settings = settings
-        self.topics = msg.interface(namespace)
+        self.tracked = description.tracked_thrusters
+        self.topics = msg.interface(namespace, self.tracked)
         self.node = RosNode(session, "flexair_controller", namespace, domain_id)
         self.timing = LoopTiming(1.0 / settings.rate_hz)
         self.thrusters = list(self.controller.model.layout.names)
-        self.flexible = description.flexible_thruster
         self._lock = threading.Lock()
         self._joints: dict[str, float] = dict(description.initial_joint_angles())
         self._setpoint: Setpoint | None = None
-        self._thrust5: tuple[float, MeasuredThrusterPose] | None = None
+        # the latest measured pose (stamp, pose) of each tracked thruster
+        self._tracked_pose: dict[str, tuple[float, MeasuredThrusterPose]] = {}
         self.last_state_wall: float | None = None
         self.error: str | None = None
         self.done = threading.Event()
@@ -114,7 +115,10 @@ class ControllerNode:
         self._command_pub = self.node.publisher(self.topics["thrust_command"])
         self.node.subscribe(self.topics["joint_states"], self._on_joints)
         self.node.subscribe(self.topics["setpoint"], self._on_setpoint)
-        self.node.subscribe(self.topics["thrust5_pose"], self._on_thrust5)
+        for name in self.tracked:
+            self.node.subscribe(self.topics[f"{name}/pose"],
+                                lambda message, _payload, name=name: self._on_tracked(name,
+                                                                                      message))
         self._latest: tuple[float, object] | None = None  # (arrival, Odometry), timer trigger
         self.stale_ticks = 0
         self.node.subscribe(self.topics["odom"], self._on_odometry)
@@ -136,11 +140,11 @@ class ControllerNode:
             self._setpoint = Setpoint(position_m=msg.xyz(message.pose.position),
                                       yaw_rad=float(np.arctan2(rotation[1, 0], rotation[0, 0])))
 
-    def _on_thrust5(self, message, _payload) -> None:
+    def _on_tracked(self, name: str, message) -> None:
         pose = MeasuredThrusterPose(msg.xyz(message.pose.position),
                                     msg.rotation_of(message.pose.orientation)[:, 2])
         with self._lock:
-            self._thrust5 = (msg.seconds(message.header.stamp), pose)
+            self._tracked_pose[name] = (msg.seconds(message.header.stamp), pose)
 
     # -- one cycle -------------------------------------------------------------------------
     def _on_odometry(self, message, _payload) -> None:
@@ -178,10 +182,8 @@ class ControllerNode:
                     cog_base = ModelState(self.controller.model).update(joints).cog_base_m
                     self._setpoint = Setpoint(position_m=position + rotation @ cog_base)
                 setpoint = self._setpoint
-                measured = None
-                if (self.flexible and self._thrust5 is not None
-                        and abs(self._thrust5[0] - t) < 1e-6):
-                    measured = {self.flexible: self._thrust5[1]}
+                measured = {name: pose for name, (stamp, pose) in self._tracked_pose.items()
+                            if abs(stamp - t) < 1e-6} or None
             command = self.controller.step(t, StateEstimate(position, rotation, velocity, omega),
                                            joints, setpoint, measured)
             values = {

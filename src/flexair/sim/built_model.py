@@ -65,7 +65,7 @@ class BuiltModel:
     anchor_eq: int  # inactive weld base -> the mocap body ``base_stand``
     anchor_mocap: int
     link_body: dict[str, int]  # rigid link -> body id
-    flexible_thruster: int  # index into thrusters, -1 if none
+    tracked: tuple[int, ...]  # indices into thrusters of the description's tracked thrusters
     ground_geom: int
     robot_geom: np.ndarray  # bool mask over geoms
     leg_geom: np.ndarray  # bool mask over geoms
@@ -145,8 +145,7 @@ def index_model(m: mujoco.MjModel, parts) -> BuiltModel:
         anchor_mocap=int(m.body_mocapid[m.body("base_stand").id]),
         loop_sites=loop_sites,
         link_body={n: m.body(n).id for n in parts.bodies},
-        flexible_thruster=(thrusters.index(parts.d.flexible_thruster)
-                           if parts.d.flexible_thruster else -1),
+        tracked=tuple(thrusters.index(name) for name in parts.d.tracked_thrusters),
         ground_geom=m.geom("ground").id,
         robot_geom=robot_mask,
         leg_geom=leg_mask,

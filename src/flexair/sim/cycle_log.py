@@ -30,6 +30,7 @@ def flight_meta(description, scenario, settings, model: RobotModel, plant: Plant
         "settings": {"controller": asdict(settings.controller), "seed": settings.seed,
                      "thrust5_pose_source": settings.thrust5_pose_source},
         "thrusters": list(model.layout.names),
+        "tracked_thrusters": list(description.tracked_thrusters),
         "lambda_columns": model.layout.column_labels(),
         "rigid_joints": list(built.rigid_joints),
         "tendon_links": list(built.tendon_links),
@@ -48,7 +49,8 @@ class CycleLog:
     def __init__(self, log: FlightLog, plant: Plant, cycles: int, log_qpos: bool) -> None:
         self.log = log
         meta = log.meta
-        sizes = {key: len(meta[key]) for key in ("thrusters", "lambda_columns", "rigid_joints",
+        sizes = {key: len(meta[key]) for key in ("thrusters", "tracked_thrusters",
+                                                 "lambda_columns", "rigid_joints",
                                                  "tendon_links")}
         sizes["qpos"] = int(plant.model.nq)
         columns = (*COLUMNS, QPOS) if log_qpos else COLUMNS
@@ -65,12 +67,12 @@ class CycleLog:
         """Row ``k`` (rows are written in order, one per cycle)."""
         c = self._c
         c["t"][k] = t
-        c["psi_roll_true"][k] = truth.psi_roll_rad
-        r5 = reading.thrust5_rotation
-        c["psi_roll_mocap"][k] = np.arctan2(r5[2, 1], r5[2, 2])
-        c["u5_mocap"][k] = reading.u5_base
-        c["u5_true_base"][k] = truth.u5_base
-        c["p5_true_base"][k] = truth.thrust5_position_base_m
+        c["tracked_roll_true"][k] = truth.tracked_roll_rad
+        rotations = reading.tracked_rotation
+        c["tracked_roll_mocap"][k] = np.arctan2(rotations[:, 2, 1], rotations[:, 2, 2])
+        c["tracked_axis_mocap"][k] = reading.tracked_axis_base
+        c["tracked_axis_true_base"][k] = truth.tracked_axis_base
+        c["tracked_position_true_base"][k] = truth.tracked_position_base_m
         if command is None:
             thrust, gimbal, lam, wrench = self._idle
             status, null, q_updated, divergence = AllocationCode.NOT_FLYING, 0.0, 0, 0

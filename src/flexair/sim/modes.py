@@ -210,7 +210,7 @@ def noiseless_sensors(description: Description) -> SensorOptions:
     """The robot's sensor rates and latency, without noise, glitches or encoder quantisation."""
     return SensorOptions.from_settings(
         description.sensors, mocap_position_noise_m=0.0, mocap_angle_noise_rad=0.0,
-        thrust5_angle_noise_rad=0.0, mocap_glitch_rate_hz=0.0, gyro_noise_rad_s=0.0,
+        tracked_angle_noise_rad=0.0, mocap_glitch_rate_hz=0.0, gyro_noise_rad_s=0.0,
         accel_noise_m_s2=0.0, encoder_counts_per_rev=1 << 24)
 
 

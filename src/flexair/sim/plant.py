@@ -1,6 +1,6 @@
 """The plant: owns MjModel/MjData, takes commands, gives sensors to the controller.
 
-The controller may use only ``sensors()``; ``true_state()``, ``psi_roll_rad()``,
+The controller may use only ``sensors()``; ``true_state()``, ``tracked_roll_rad()``,
 ``loop_closure_error()``, ``contact_forces()`` and ``failure()`` are for logging, scoring and
 tests. A run is deterministic for a seed: the only randomness is sensor noise, drawn per sample
 from generators seeded by (seed, sensor, step) (see ``flexair.sim.sensors``).
@@ -74,7 +74,7 @@ class Plant:
     """The simulated robot, at rest in its hover shape on the ground once constructed.
 
     Loop: ``apply(command)`` then ``step(n)``; read ``sensors()`` (controller) and
-    ``true_state()`` / ``psi_roll_rad()`` / ``loop_closure_error()`` / ``contact_forces()`` /
+    ``true_state()`` / ``tracked_roll_rad()`` / ``loop_closure_error()`` / ``contact_forces()`` /
     ``failure()`` (logging and scoring). ``reset(...)`` starts again (same noise for the same
     seed); ``hold_base()`` puts the base on a stand. ``model``/``data``/``built`` expose MuJoCo
     and the name -> index maps for anything else.
@@ -103,9 +103,9 @@ class Plant:
         self._gimbal_target = np.zeros(len(b.vectoring))
         self._bend_target = np.zeros(len(b.tendon_links))
         self._thrust = np.zeros(len(b.thrusters))
-        self._t5_site = b.thruster_site[b.flexible_thruster] if b.flexible_thruster >= 0 else -1
-        self._t5_body = int(self.model.site_bodyid[self._t5_site]) if self._t5_site >= 0 else -1
-        self._nan3, self._nan33 = np.full(3, np.nan), np.full((3, 3), np.nan)
+        # the tracked thrusters' rotor sites and the bodies (rigid units) carrying them
+        self._tracked_sites = np.array([b.thruster_site[i] for i in b.tracked], dtype=int)
+        self._tracked_bodies = [int(self.model.site_bodyid[s]) for s in self._tracked_sites]
         # what true_state and failure read every cycle, indexed once
         self._robot_bodies = np.flatnonzero(self.model.body_rootid == b.base_body)
         self._bend_index = [(b.chains[n].horizontal_sign, b.chains[n].qpos["horizontal"])
@@ -115,7 +115,7 @@ class Plant:
         sensor_options = self.options.sensors or SensorOptions.from_settings(description.sensors)
         self._sensor_options = sensor_options
         self._settle_cache: dict = {}
-        self._suite = SensorSuite(sensor_options, self.dt, seed)
+        self._suite = SensorSuite(sensor_options, self.dt, seed, len(b.tracked))
         self._lower = np.array([j.lower_rad for j in self._rigid])
         self._upper = np.array([j.upper_rad for j in self._rigid])
         self._step = 0
@@ -158,7 +158,8 @@ class Plant:
         self._write_servo_ctrl(angles, np.zeros(len(b.vectoring)), bend)
         self.data.ctrl[b.thruster_act] = 0.0
         mujoco.mj_forward(self.model, self.data)
-        self._suite = SensorSuite(self._sensor_options, self.dt, self.seed)
+        self._suite = SensorSuite(self._sensor_options, self.dt, self.seed,
+                                  len(self.built.tracked))
         self._step = 0
         self._diverged = False
         self._record()
@@ -267,11 +268,9 @@ class Plant:
 
     def _record(self) -> None:
         d, b = self.data, self.built
-        if self._t5_site >= 0:
-            t5p, t5r = d.site_xpos[self._t5_site], d.site_xmat[self._t5_site].reshape(3, 3)
-        else:
-            t5p, t5r = np.zeros(3), np.eye(3)
-        poses = (d.xpos[b.base_body], d.xmat[b.base_body].reshape(3, 3), t5p, t5r)
+        sites = self._tracked_sites
+        poses = (d.xpos[b.base_body], d.xmat[b.base_body].reshape(3, 3), d.site_xpos[sites],
+                 d.site_xmat[sites].reshape(len(sites), 3, 3))
         self._suite.record(self._step, self._imu_now(), poses)
         self._next_record = self._suite.next_record_step(self._step)
 
@@ -309,20 +308,19 @@ class Plant:
         """The belt drives (``flexair.sim.belt.BeltDrives``) or None."""
         return self._belts
 
-    def psi_roll_rad(self) -> float:
-        """thrust5's roll relative to level, the paper's psi_roll (rad).
+    def tracked_roll_rad(self) -> np.ndarray:
+        """Each tracked thruster's roll relative to level (rad; the paper's psi_roll for thrust5).
 
-        R is the world rotation of thrust5's body (the rigid unit carrying it: x along the unit,
-        the continuation of the flexible link; z up when level). Writing R = Rz(yaw) Ry(pitch)
-        Rx(roll), psi_roll = roll = atan2(R[2,1], R[2,2]): the rotation about the unit's own x
+        R is the world rotation of the thruster's body (the rigid unit carrying it: x along the
+        unit, the continuation of the flexible link; z up when level). Writing R = Rz(yaw)
+        Ry(pitch) Rx(roll), roll = atan2(R[2,1], R[2,2]): the rotation about the unit's own x
         axis that tilts its y axis out of the horizontal plane. It combines the link's twist with
         the out-of-plane bending seen about x and the base's own roll, as a motion-capture marker
-        on thrust5 would measure it. Zero yaw/pitch dependence; NaN if there is no thrust5.
+        on the unit would measure it. Zero yaw/pitch dependence.
         """
-        if self._t5_body < 0:
-            return float("nan")
-        r = self.data.xmat[self._t5_body].reshape(3, 3)
-        return float(math.atan2(r[2, 1], r[2, 2]))
+        xmat = self.data.xmat
+        return np.array([math.atan2(xmat[body][7], xmat[body][8])
+                         for body in self._tracked_bodies])
 
     def loop_closure_error(self) -> tuple[float, float]:
         """(position m, angle rad) between the two frames the loop weld joins; zeros if no loop."""
@@ -367,11 +365,12 @@ class Plant:
         base_rot = d.xmat[b.base_body].reshape(3, 3)
         base_pos = d.xpos[b.base_body]
         com = (d.xipos[self._robot_bodies] * masses[:, None]).sum(axis=0) / masses.sum()
-        if self._t5_site >= 0:
-            p5 = d.site_xpos[self._t5_site]
-            r5 = d.site_xmat[self._t5_site].reshape(3, 3)
-        else:
-            p5, r5 = self._nan3, self._nan33
+        sites = self._tracked_sites
+        positions = d.site_xpos[sites]
+        rotations = d.site_xmat[sites].reshape(len(sites), 3, 3)
+        # row by row, each as the one-thruster expression (the same numbers to the last bit)
+        positions_base = np.array([base_rot.T @ (p - base_pos) for p in positions]).reshape(-1, 3)
+        axes_base = np.array([base_rot.T @ r[:, 2] for r in rotations]).reshape(-1, 3)
         if b.loop_eq >= 0:
             s1, s2 = b.loop_sites
             loop_error_m = norm(d.site_xpos[s1] - d.site_xpos[s2])
@@ -382,11 +381,11 @@ class Plant:
             base_rotation=base_rot,
             com_position_m=com,
             bend_rad=np.array([sign * d.qpos[index].sum() for sign, index in self._bend_index]),
-            thrust5_position_m=p5,
-            thrust5_rotation=r5,
-            thrust5_position_base_m=base_rot.T @ (p5 - base_pos),
-            u5_base=base_rot.T @ r5[:, 2],
-            psi_roll_rad=self.psi_roll_rad(),
+            tracked_position_m=positions,
+            tracked_rotation=rotations,
+            tracked_position_base_m=positions_base,
+            tracked_axis_base=axes_base,
+            tracked_roll_rad=self.tracked_roll_rad(),
             thrust_n=d.actuator_force[b.thruster_act],
             loop_error_m=loop_error_m,
         )
@@ -407,11 +406,11 @@ class Plant:
             gimbal_angles_rad=d.qpos[b.gimbal_qpos].copy(),
             thrust_n=logged.thrust_n.copy(),
             bend_rad=logged.bend_rad,
-            thrust5_position_m=logged.thrust5_position_m.copy(),
-            thrust5_rotation=logged.thrust5_rotation.copy(),
-            thrust5_position_base_m=logged.thrust5_position_base_m,
-            u5_base=logged.u5_base,
-            psi_roll_rad=logged.psi_roll_rad,
+            tracked_position_m=logged.tracked_position_m,
+            tracked_rotation=logged.tracked_rotation,
+            tracked_position_base_m=logged.tracked_position_base_m,
+            tracked_axis_base=logged.tracked_axis_base,
+            tracked_roll_rad=logged.tracked_roll_rad,
             loop_error_m=err_m,
             loop_error_rad=err_rad,
             qpos=d.qpos.copy(),

@@ -190,8 +190,8 @@ class _Flight:
                                      dtype=int)
         self.rigid_names = list(built.rigid_joints)
         self.use_mocap_pose = (settings.thrust5_pose_source == "mocap"
-                               and bool(description.flexible_thruster))
-        self.flexible_thruster = description.flexible_thruster
+                               and bool(description.tracked_thrusters))
+        self.tracked_thrusters = description.tracked_thrusters
         self.slack_schedule = settings.controller.model_update == "slack"
 
         joints = {**description.initial_joint_angles(), **scenario.initial_joints}
@@ -280,9 +280,11 @@ class _Flight:
         measured_angles = dict(zip(self.rigid_names, reading.joint_angles_rad, strict=True))
         measured_angles.update(timeline.commanded_virtual)
         measured = None
-        if self.use_mocap_pose and np.isfinite(reading.u5_base).all():
-            measured = {self.flexible_thruster: MeasuredThrusterPose(
-                reading.thrust5_position_base_m, reading.u5_base)}
+        if self.use_mocap_pose:
+            measured = {name: MeasuredThrusterPose(position, axis) for name, position, axis
+                        in zip(self.tracked_thrusters, reading.tracked_position_base_m,
+                               reading.tracked_axis_base, strict=True)
+                        if np.isfinite(axis).all()} or None
         command = self.controller.step(t, estimate, measured_angles, setpoint, measured)
         plant.apply(PlantCommand(
             thrust_n=command.thrust_n[self.thrust_order],

@@ -6,11 +6,15 @@ reproducible for a seed whatever the reader does, and noise costs nothing betwee
 
 - IMU (site ``imu``, base frame): gyro (rad/s) and accelerometer (specific force, m/s^2; under the
   ``discrete`` integrator MuJoCo reports the step's finite-difference acceleration), white noise.
-- Motion capture: world poses of the base and of thrust5 (its rotor site: position at the rotor,
-  z along the thrust axis). A sample captured at t is delivered at t + latency. Position noise is
-  isotropic Gaussian; orientation noise is a body-frame rotation vector with Gaussian components.
+- Motion capture: world poses of the base and of each tracked thruster
+  (``Description.tracked_thrusters``; its rotor site: position at the rotor, z along the thrust
+  axis). A sample captured at t is delivered at t + latency. Position noise is isotropic
+  Gaussian; orientation noise is a body-frame rotation vector with Gaussian components.
   ``mocap_glitch_rate_hz`` adds, on a random sample, a rotation of ``mocap_glitch_angle_rad`` about
-  a random axis to thrust5's orientation (marker swaps and occlusions of a small rigid body).
+  a random axis to a tracked thruster's orientation (marker swaps and occlusions of a small rigid
+  body). The base and the first tracked thruster draw from one noise stream (15 normals and a
+  uniform per sample, whether or not a thruster is tracked), each further tracked thruster from
+  a stream of its own, so adding a tracked thruster leaves the others' noise as it was.
 - Encoders: rigid joint and gimbal angles quantised to ``encoder_counts_per_rev``, read now.
 
 Defaults come from the description's ``[sensors]`` table (loop-link / serial-link: mocap 100 Hz,
@@ -34,7 +38,7 @@ class SensorOptions:
     mocap_latency_s: float = 0.01
     mocap_position_noise_m: float = 0.0005
     mocap_angle_noise_rad: float = 0.002
-    thrust5_angle_noise_rad: float | None = None  # None: mocap_angle_noise_rad
+    tracked_angle_noise_rad: float | None = None  # None: mocap_angle_noise_rad
     mocap_glitch_rate_hz: float = 0.0
     mocap_glitch_angle_rad: float = 0.05
     imu_rate_hz: float = 1000.0
@@ -62,8 +66,9 @@ class SensorOptions:
 class SensorReading:
     """One read of all sensors at time ``t_s``. Poses are world frame unless named ``_base``.
 
-    ``thrust5_position_base_m`` and ``u5_base`` are thrust5's rotor position and thrust axis in
-    the base frame (the CoG frame's orientation), both from the same mocap sample.
+    ``tracked_*`` have one row per tracked thruster: ``tracked_position_base_m`` and
+    ``tracked_axis_base`` are its rotor position and thrust axis in the base frame (the CoG
+    frame's orientation), from the same mocap sample as the base's pose; NaN before the first.
     """
 
     t_s: float
@@ -73,10 +78,10 @@ class SensorReading:
     mocap_time_s: float  # capture time of the delivered sample (NaN before the first)
     base_position_m: np.ndarray
     base_rotation: np.ndarray
-    thrust5_position_m: np.ndarray
-    thrust5_rotation: np.ndarray
-    thrust5_position_base_m: np.ndarray
-    u5_base: np.ndarray
+    tracked_position_m: np.ndarray  # (tracked, 3)
+    tracked_rotation: np.ndarray  # (tracked, 3, 3)
+    tracked_position_base_m: np.ndarray  # (tracked, 3)
+    tracked_axis_base: np.ndarray  # (tracked, 3)
     joint_angles_rad: np.ndarray
     gimbal_angles_rad: np.ndarray
 
@@ -166,7 +171,7 @@ class SensorSuite:
 
     _IMU, _MOCAP = 1, 2
 
-    def __init__(self, options: SensorOptions, dt: float, seed: int) -> None:
+    def __init__(self, options: SensorOptions, dt: float, seed: int, tracked: int) -> None:
         self.o = options
         self.dt = dt
         self.seed = int(seed)
@@ -177,8 +182,13 @@ class SensorSuite:
         self.imu_recorded = self.imu_every > 1 or self.imu_delay > 0
         self._imu_noise = _CounterNoise(self.seed, self._IMU)
         self._mocap_noise = _CounterNoise(self.seed, self._MOCAP)
-        self.angle5 = (options.mocap_angle_noise_rad if options.thrust5_angle_noise_rad is None
-                       else options.thrust5_angle_noise_rad)
+        # the second tracked thruster on: streams 3, 4, ... (module docstring)
+        self._tracked_noise = [_CounterNoise(self.seed, self._MOCAP + i)
+                               for i in range(1, tracked)]
+        self.tracked = tracked
+        self.tracked_angle = (options.mocap_angle_noise_rad
+                              if options.tracked_angle_noise_rad is None
+                              else options.tracked_angle_noise_rad)
         self.glitch_p = min(1.0, options.mocap_glitch_rate_hz / options.mocap_rate_hz)
         self.imu: deque = deque(maxlen=self.imu_delay // self.imu_every + 2)
         self.mocap: deque = deque(maxlen=self.mocap_delay // self.mocap_every + 2)
@@ -188,7 +198,8 @@ class SensorSuite:
         self._imu_scale = np.array([options.gyro_noise_rad_s] * 3 + [options.accel_noise_m_s2] * 3)
         self._quantum = 2.0 * np.pi / options.encoder_counts_per_rev
         self._nan3 = _read_only(np.full(3, np.nan))
-        self._nan33 = _read_only(np.full((3, 3), np.nan))
+        self._nan_tracked = (_read_only(np.full((tracked, 3), np.nan)),
+                             _read_only(np.full((tracked, 3, 3), np.nan)))
 
     def next_record_step(self, step: int) -> int:
         """The first step after ``step`` at which ``record`` must be called."""
@@ -198,7 +209,8 @@ class SensorSuite:
         return nxt
 
     def record(self, step: int, imu_data: np.ndarray, poses: tuple[np.ndarray, ...]) -> None:
-        """Store the raw samples due at ``step``: IMU data, (base pos, rot, t5 pos, rot)."""
+        """Store the raw samples due at ``step``: IMU data, (base position, rotation, tracked
+        thrusters' positions (tracked, 3), rotations (tracked, 3, 3))."""
         if self.imu_recorded and step % self.imu_every == 0:
             self.imu.append((step, imu_data.copy()))
         if step % self.mocap_every == 0:
@@ -219,15 +231,23 @@ class SensorSuite:
     def _noisy_mocap(self, sample_step: int, poses: tuple[np.ndarray, ...]):
         o = self.o
         noise, uniform = self._mocap_noise.draw(sample_step, 15, 1)
-        base_pos, base_rot, t5_pos, t5_rot = poses
+        base_pos, base_rot, positions, rotations = poses
         pb = base_pos + o.mocap_position_noise_m * noise[0:3]
         rb = base_rot @ _rotvec_matrix(o.mocap_angle_noise_rad * noise[3:6])
-        p5 = t5_pos + o.mocap_position_noise_m * noise[6:9]
-        r5 = t5_rot @ _rotvec_matrix(self.angle5 * noise[9:12])
-        if self.glitch_p > 0.0 and uniform[0] < self.glitch_p:
-            axis = noise[12:15]
-            r5 = r5 @ _rotvec_matrix(o.mocap_glitch_angle_rad * axis / math.sqrt(axis @ axis))
-        return pb, rb, p5, r5
+        p = np.empty((self.tracked, 3))
+        r = np.empty((self.tracked, 3, 3))
+        for i in range(self.tracked):
+            if i:
+                own, own_uniform = self._tracked_noise[i - 1].draw(sample_step, 9, 1)
+            else:  # the base's stream: its draws 6-15
+                own, own_uniform = noise[6:15], uniform
+            p[i] = positions[i] + o.mocap_position_noise_m * own[0:3]
+            ri = rotations[i] @ _rotvec_matrix(self.tracked_angle * own[3:6])
+            if self.glitch_p > 0.0 and own_uniform[0] < self.glitch_p:
+                axis = own[6:9]
+                ri = ri @ _rotvec_matrix(o.mocap_glitch_angle_rad * axis / math.sqrt(axis @ axis))
+            r[i] = ri
+        return pb, rb, p, r
 
     def read(self, step: int, imu_now: np.ndarray, joints: np.ndarray,
              gimbals: np.ndarray) -> SensorReading:
@@ -243,15 +263,18 @@ class SensorSuite:
             gyro, accel = self._noisy_imu(item[0], item[1])
         mocap = self._latest(self.mocap, step, self.mocap_delay)
         if mocap is None:
-            mt, pb, rb, p5, r5 = np.nan, nan3, self._nan33, nan3, self._nan33
-            p5_base, u5_base = nan3, nan3
+            nan_p, nan_r = self._nan_tracked
+            mt, pb, rb, p, r = np.nan, nan3, _NAN33, nan_p, nan_r
+            p_base, u_base = nan_p, nan_p
         else:
             mt = mocap[0] * self.dt
             if self._mocap_cache[0] != mocap[0]:  # a new sample: noise and base frame once
-                pb, rb, p5, r5 = self._noisy_mocap(mocap[0], mocap[1])
-                self._mocap_cache = (mocap[0], (pb, rb, p5, r5, rb.T @ (p5 - pb),
-                                                rb.T @ r5[:, 2]))
-            pb, rb, p5, r5, p5_base, u5_base = self._mocap_cache[1]
+                pb, rb, p, r = self._noisy_mocap(mocap[0], mocap[1])
+                # row by row, as the one-thruster expression (the same numbers to the last bit)
+                p_base = np.array([rb.T @ (pi - pb) for pi in p]).reshape(-1, 3)
+                u_base = np.array([rb.T @ ri[:, 2] for ri in r]).reshape(-1, 3)
+                self._mocap_cache = (mocap[0], (pb, rb, p, r, p_base, u_base))
+            pb, rb, p, r, p_base, u_base = self._mocap_cache[1]
         quantum = self._quantum
         return SensorReading(
             t_s=step * self.dt,
@@ -261,10 +284,10 @@ class SensorSuite:
             mocap_time_s=mt,
             base_position_m=pb,
             base_rotation=rb,
-            thrust5_position_m=p5,
-            thrust5_rotation=r5,
-            thrust5_position_base_m=p5_base,
-            u5_base=u5_base,
+            tracked_position_m=p,
+            tracked_rotation=r,
+            tracked_position_base_m=p_base,
+            tracked_axis_base=u_base,
             # rint: np.round's half-to-even at 0 decimals, without its Python wrapper
             joint_angles_rad=np.rint(joints / quantum) * quantum,
             gimbal_angles_rad=np.rint(gimbals / quantum) * quantum if len(gimbals) else gimbals,
@@ -274,3 +297,6 @@ class SensorSuite:
 def _read_only(array: np.ndarray) -> np.ndarray:
     array.setflags(write=False)
     return array
+
+
+_NAN33 = _read_only(np.full((3, 3), np.nan))

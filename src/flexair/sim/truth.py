@@ -10,7 +10,13 @@ import numpy as np
 
 @dataclass(frozen=True)
 class TrueState:
-    """Ground truth (world frame unless ``_base``; base angular velocity in the base frame)."""
+    """Ground truth (world frame unless ``_base``; base angular velocity in the base frame).
+
+    ``tracked_*``: one row per tracked thruster (``Description.tracked_thrusters``, in order): its
+    rotor site's position and rotation (z along the thrust axis), both also in the base frame
+    (``tracked_axis_base`` is the thrust axis u_k), and its roll relative to level
+    (``Plant.tracked_roll_rad``; the paper's psi_roll for thrust5).
+    """
 
     t_s: float
     base_position_m: np.ndarray
@@ -23,11 +29,11 @@ class TrueState:
     gimbal_angles_rad: np.ndarray
     thrust_n: np.ndarray  # after the motor lag
     bend_rad: np.ndarray  # total horizontal bend of each tendon link
-    thrust5_position_m: np.ndarray
-    thrust5_rotation: np.ndarray
-    thrust5_position_base_m: np.ndarray
-    u5_base: np.ndarray
-    psi_roll_rad: float
+    tracked_position_m: np.ndarray  # (tracked, 3)
+    tracked_rotation: np.ndarray  # (tracked, 3, 3)
+    tracked_position_base_m: np.ndarray  # (tracked, 3)
+    tracked_axis_base: np.ndarray  # (tracked, 3)
+    tracked_roll_rad: np.ndarray  # (tracked,)
     loop_error_m: float
     loop_error_rad: float
     qpos: np.ndarray
@@ -41,11 +47,11 @@ class LoggedTruth(NamedTuple):
     base_rotation: np.ndarray
     com_position_m: np.ndarray
     bend_rad: np.ndarray
-    thrust5_position_m: np.ndarray
-    thrust5_rotation: np.ndarray
-    thrust5_position_base_m: np.ndarray
-    u5_base: np.ndarray
-    psi_roll_rad: float
+    tracked_position_m: np.ndarray  # (tracked, 3)
+    tracked_rotation: np.ndarray  # (tracked, 3, 3)
+    tracked_position_base_m: np.ndarray  # (tracked, 3)
+    tracked_axis_base: np.ndarray  # (tracked, 3)
+    tracked_roll_rad: np.ndarray  # (tracked,)
     thrust_n: np.ndarray
     loop_error_m: float
 

@@ -43,9 +43,9 @@ def evaluate_point(point: Point) -> dict[str, Any]:
     try:
         description, scenario, settings = build(point.recipe)
         result = run(description, scenario, settings)
-        thrusters = list(result.log.meta["thrusters"])
-        metrics = collect(result, scenario, thrusters, description.flexible_thruster,
-                          settings.controller.rate_hz, point.recipe.band_hz)
+        tracked = next(iter(description.tracked_thrusters), None)
+        metrics = collect(result, scenario, tracked, settings.controller.rate_hz,
+                          point.recipe.band_hz)
         if point.log_dir:
             result.log.meta["sweep"] = {"key": point.key, "values": dict(point.values),
                                         "robot_summary": description.summary}

@@ -3,7 +3,9 @@
 Every flight metric comes from ``flexair.analysis.flight`` (the one metrics module the
 experiments use too), so a sweep point and an experiment arm with the same settings give the
 same peak. Spectral metrics are empty when the window is shorter than the 4 s the analysis
-needs; ``<signal>.std`` is there for short runs (tests, quick looks).
+needs; ``<signal>.std`` is there for short runs (tests, quick looks). The signals are the first
+tracked thruster's (``Description.tracked_thrusters``), named as the paper names thrust5's:
+``lambda5`` (its thrust command) and ``psi_roll`` (its roll).
 """
 
 from __future__ import annotations
@@ -21,6 +23,7 @@ from flexair.analysis.summary import jsonable
 from flexair.sim.runner import RunResult
 from flexair.sim.scenario import Scenario
 
+LABELS = {"lambda": "lambda5", "psi_roll": "psi_roll"}  # analysis.flight.SIGNALS -> metric names
 SPECTRAL = ("peak_amplitude", "peak_frequency_hz", "rms", "growth_ratio", "half_peak_to_peak",
             "high_percentile_amplitude")
 _SPECTRAL_TEXT = {
@@ -32,14 +35,15 @@ _SPECTRAL_TEXT = {
     "high_percentile_amplitude": "99th percentile of |value - mean| over the window",
 }
 
+_NAMES = tuple(LABELS[signal] for signal in SIGNALS)
 METRICS: dict[str, str] = {
     **{f"{signal}.{name}": f"{signal}: {_SPECTRAL_TEXT[name]}"
-       for signal in SIGNALS for name in SPECTRAL},
+       for signal in _NAMES for name in SPECTRAL},
     **{f"{signal}.std": f"{signal}: standard deviation over the analysis window (any length)"
-       for signal in SIGNALS},
+       for signal in _NAMES},
     **{f"{signal}.max_abs_dev": f"{signal}: largest |value - mean| over the analysis window"
-       for signal in SIGNALS},
-    "lambda5_mean": "thrust5's mean command over the analysis window (N)",
+       for signal in _NAMES},
+    "lambda5_mean": "the tracked thruster's mean command over the analysis window (N)",
     "mean_total_thrust": "mean of the summed thrust commands over the analysis window (N)",
     "nullspace_norm_mean": "mean null-space norm of the allocation over the window",
     "saturated_fraction": "fraction of control cycles with a saturated allocation",
@@ -60,26 +64,26 @@ def analysis_window(scenario: Scenario, t: np.ndarray, failed: bool) -> tuple[fl
                         or (scenario.settle_time_s, scenario.duration_s), t, failed)
 
 
-def collect(result: RunResult, scenario: Scenario, thrusters: list[str],
-            flexible_thruster: str | None, rate_hz: float, band_hz: tuple[float, float]
-            ) -> dict[str, float | str | None]:
+def collect(result: RunResult, scenario: Scenario, tracked: str | None, rate_hz: float,
+            band_hz: tuple[float, float]) -> dict[str, float | str | None]:
     """Every metric of ``METRICS`` from one run (None where a metric has no value)."""
     arrays = result.log.arrays()
     t = arrays.get("t", np.zeros(0))
     window = analysis_window(scenario, t, result.status != "ok")
     inside = window_mask(t, window)
     out: dict[str, float | str | None] = {name: None for name in METRICS}
-    flight = flight_metrics(arrays, thrusters, flexible_thruster, rate_hz, window, band_hz)
-    series = (signal_series(arrays, thrusters, flexible_thruster)
-              if len(t) and flexible_thruster else {})
-    for signal, metrics in flight.signals.items():
+    meta = result.log.meta
+    flight = flight_metrics(arrays, meta, tracked, rate_hz, window, band_hz)
+    series = signal_series(arrays, meta, tracked) if len(t) and tracked else {}
+    for key, metrics in flight.signals.items():
+        signal = LABELS[key]
         for name in SPECTRAL:
             out[f"{signal}.{name}"] = getattr(metrics, name)
         if inside.any():
-            part = series[signal][inside]
+            part = series[key][inside]
             out[f"{signal}.std"] = float(np.std(part))
             out[f"{signal}.max_abs_dev"] = float(np.max(np.abs(part - np.mean(part))))
-    out["lambda5_mean"] = flight.lambda5_mean_n
+    out["lambda5_mean"] = flight.lambda_mean_n
     out["mean_total_thrust"] = flight.mean_total_thrust_n
     out["nullspace_norm_mean"] = flight.nullspace_norm_mean
     out["saturated_fraction"] = flight.saturated_fraction

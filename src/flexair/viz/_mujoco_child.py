@@ -13,7 +13,7 @@ import sys
 import numpy as np
 
 ARROW_RGBA = np.array([0.9, 0.1, 0.1, 0.9], dtype=np.float32)
-THRUST5_RGBA = np.array([0.1, 0.7, 0.2, 0.9], dtype=np.float32)
+TRACKED_RGBA = np.array([0.1, 0.7, 0.2, 0.9], dtype=np.float32)
 
 
 def _add_arrow(scene, start: np.ndarray, end: np.ndarray, rgba: np.ndarray, width: float) -> None:
@@ -46,7 +46,7 @@ def render(job: dict) -> np.ndarray:
     camera.azimuth = float(job["azimuth"])
     camera.elevation = float(job["elevation"])
     sites = np.asarray(job["site_ids"], dtype=int)
-    flexible = int(job["flexible_index"])
+    tracked = set(job["tracked_indices"])
     scale = float(job["thrust_scale"])
     images = np.zeros((len(job["qpos"]), height, width, 3), dtype=np.uint8)
     try:
@@ -58,7 +58,7 @@ def render(job: dict) -> np.ndarray:
             for n, site in enumerate(sites):
                 start = data.site_xpos[site].copy()
                 axis = data.site_xmat[site].reshape(3, 3)[:, 2]
-                rgba = THRUST5_RGBA if n == flexible else ARROW_RGBA
+                rgba = TRACKED_RGBA if n in tracked else ARROW_RGBA
                 _add_arrow(renderer.scene, start, start + axis * job["thrust"][i, n] * scale,
                            rgba, 0.015)
             images[i] = renderer.render()

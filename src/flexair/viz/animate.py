@@ -131,7 +131,7 @@ def animate_flight(log: FlightLog, out: str | Path, *, fps: float = 10.0, max_fr
                                    fps, written, note, shape)
     from flexair.viz.mpl_render import MatplotlibScene
 
-    view = MatplotlibScene(frames, width, height, DPI, title, description.flexible_thruster)
+    view = MatplotlibScene(frames, width, height, DPI, title, description.tracked_thrusters)
     written = _encode(view.figure, lambda i: view.draw(frames[i]), len(frames), path, fps,
                       stills)
     return AnimationResult(path, "matplotlib", len(frames), (width, height), fps, written, note,

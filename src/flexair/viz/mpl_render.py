@@ -2,8 +2,8 @@
 
 It draws what ``flexair.viz.scene`` computes: rigid links as thick bars, flexible links as the
 model's chain of pieces (dots at the virtual joints), their shadows on the ground, and thrust
-vectors along each rotor axis with a length proportional to the commanded thrust (thrust5 in
-green), plus a cross where the simulator says thrust5 truly is.
+vectors along each rotor axis with a length proportional to the commanded thrust (the tracked
+thrusters, e.g. thrust5, in green), plus a cross where the simulator says each truly is.
 """
 
 from __future__ import annotations
@@ -16,7 +16,7 @@ from flexair.viz.scene import THRUST_SCALE_M_PER_N, Frame
 RIGID_COLOR = "#3a5a9a"
 FLEXIBLE_COLOR = "#e08a1a"
 THRUST_COLOR = "#d62020"
-THRUST5_COLOR = "#1f9e3a"
+TRACKED_COLOR = "#1f9e3a"
 
 
 def _bounds(frames: list[Frame]) -> tuple[np.ndarray, float]:
@@ -38,14 +38,14 @@ class MatplotlibScene:
     """One figure, redrawn per frame (``draw(frame)``); fixed view and limits for the flight."""
 
     def __init__(self, frames: list[Frame], width_px: int, height_px: int, dpi: float,
-                 title: str, flexible_thruster: str | None) -> None:
+                 title: str, tracked_thrusters: tuple[str, ...]) -> None:
         self.figure = Figure(figsize=(width_px / dpi, height_px / dpi), dpi=dpi)
         from matplotlib.backends.backend_agg import FigureCanvasAgg
 
         FigureCanvasAgg(self.figure)
         self.axes = self.figure.add_axes((0.0, 0.0, 1.0, 0.92), projection="3d")
         self.title = title
-        self.flexible_thruster = flexible_thruster
+        self.tracked_thrusters = tracked_thrusters
         center, half = _bounds(frames)
         ax = self.axes
         ax.set_xlim(center[0] - half, center[0] + half)
@@ -79,11 +79,11 @@ class MatplotlibScene:
             frame.thrust_n[:, None] * THRUST_SCALE_M_PER_N)
         for name, start, end in zip(frame.thruster_names, frame.thruster_position, tips,
                                     strict=True):
-            color = THRUST5_COLOR if name == self.flexible_thruster else THRUST_COLOR
+            color = TRACKED_COLOR if name in self.tracked_thrusters else THRUST_COLOR
             artists += ax.plot(*np.column_stack([start, end]), color=color, lw=1.6)
             artists += ax.plot(*end[:, None], color=color, marker="^", ms=3)
-        if frame.thrust5_true is not None:
-            artists += ax.plot(*frame.thrust5_true[:, None], color="k", marker="x", ms=4)
+        for position in frame.tracked_true:
+            artists += ax.plot(*position[:, None], color="k", marker="x", ms=4)
         self.artists = artists
         thrust = " ".join(f"{v:4.1f}" for v in frame.thrust_n)
         self.label.set_text(f"{self.title}  t = {frame.t:6.2f} s\nthrust (N): {thrust}")

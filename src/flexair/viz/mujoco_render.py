@@ -98,7 +98,7 @@ def _job(description: Description, log: FlightLog, scene: SceneBuilder, frames: 
         "lookat": np.array([f.center for f in frames]),
         "thrust": thrust,
         "site_ids": np.asarray(built.thruster_site, dtype=int),
-        "flexible_index": int(built.flexible_thruster),
+        "tracked_indices": [int(i) for i in built.tracked],
         "thrust_scale": THRUST_SCALE_M_PER_N,
         "distance": 2.2 * extent + 0.5,
         "azimuth": 135.0,

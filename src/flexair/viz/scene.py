@@ -5,7 +5,8 @@ vectors from this module, so the two draw the same flight. The links' shape is t
 model (``flexair.model``) at the logged rigid-joint angles (``joints_measured``), the loop closed
 by the model's closure, tendon bends from the scenario's commands; it is placed at the logged true
 base pose (``position_true``, ``rotation_true``). The flexible links' true bent shape is not
-logged; where thrust5's true position is (``p5_true_base``), it is marked, so the model's error
+logged; where each tracked thruster truly is (``tracked_position_true_base``), it is marked, so
+the model's error
 shows.
 """
 
@@ -41,7 +42,7 @@ class Frame:
     thruster_position: np.ndarray  # (n, 3) world
     thruster_direction: np.ndarray  # (n, 3) unit, world (gimbal applied)
     thrust_n: np.ndarray  # (n,) commanded thrust
-    thrust5_true: np.ndarray | None  # world position of thrust5 from the simulator's truth
+    tracked_true: np.ndarray  # (n, 3) world positions of the tracked thrusters (truth; finite)
     base_position: np.ndarray
     center: np.ndarray  # what the camera looks at (the CoG when logged)
 
@@ -89,7 +90,6 @@ class SceneBuilder:
         logged = list(log.meta.get("thrusters") or [])
         self.thrusters = self.model.layout.names
         self.thrust_columns = [logged.index(n) if n in logged else -1 for n in self.thrusters]
-        self.flexible = self.description.flexible_thruster
 
     def __len__(self) -> int:
         return len(self.arrays["t"])
@@ -147,7 +147,7 @@ class SceneBuilder:
                 + np.sin(gimbal)[:, None] * self.state.axes_y)
         axes /= np.linalg.norm(axes, axis=1, keepdims=True)
         mounts = self.state.positions_m + self.state.cog_base_m
-        p5 = _column(self.arrays, "p5_true_base", k, np.full(3, np.nan))
+        tracked = _column(self.arrays, "tracked_position_true_base", k, np.zeros((0, 3)))
         center = _column(self.arrays, "cog_true", k, world(self.state.cog_base_m[None])[0])
         return Frame(
             index=int(k),
@@ -157,7 +157,7 @@ class SceneBuilder:
             thruster_position=world(mounts),
             thruster_direction=axes @ rotation.T,
             thrust_n=np.maximum(self._per_thruster("thrust_cmd", k), 0.0),
-            thrust5_true=world(p5[None])[0] if np.all(np.isfinite(p5)) else None,
+            tracked_true=world(tracked.reshape(-1, 3)),
             base_position=position,
             center=center,
         )

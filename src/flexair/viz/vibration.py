@@ -93,7 +93,8 @@ def _clip(path: Path, window: tuple[float, float]) -> dict:
 
 def _camera_job(description: Description, clip: dict, width: int, height: int,
                 model_path: Path) -> dict:
-    """A render job whose camera sits beside thrust5's link, aimed at thrust5."""
+    """A render job whose camera sits beside the first tracked thruster's link (the paper's
+    thrust5), aimed at it."""
     import mujoco
 
     from flexair.sim.builder import SimSettings, build_model
@@ -106,8 +107,7 @@ def _camera_job(description: Description, clip: dict, width: int, height: int,
         raise FlexairError("the kept qpos does not match this robot's simulator model")
     mujoco.mj_saveModel(model, str(model_path), None)
     data = mujoco.MjData(model)
-    site = int(built.thruster_site[built.flexible_thruster]) if built.flexible_thruster >= 0 \
-        else int(built.thruster_site[0])
+    site = int(built.thruster_site[built.tracked[0] if built.tracked else 0])
     positions, axes = [], []
     for qpos in clip["qpos"]:
         data.qpos[:] = qpos
@@ -126,7 +126,7 @@ def _camera_job(description: Description, clip: dict, width: int, height: int,
         "lookat": np.tile(lookat, (len(clip["qpos"]), 1)),
         "thrust": thrust,
         "site_ids": np.asarray(built.thruster_site, dtype=int),
-        "flexible_index": int(built.flexible_thruster),
+        "tracked_indices": [int(i) for i in built.tracked],
         "thrust_scale": THRUST_SCALE_M_PER_N,
         "distance": CAMERA_DISTANCE_M,
         "azimuth": azimuth,
@@ -190,9 +190,9 @@ def render_vibration(description: Description, arms: list[tuple[str, Path]],
             draw(i)
             writer.grab_frame()
     lam = clips[0][1]["thrust_cmd"][:n]
-    flexible = description.flexible_thruster
+    tracked = next(iter(description.tracked_thrusters), None)
     names = clips[0][1]["thrusters"]
-    series = lam[:, names.index(flexible)] if flexible in names else lam[:, 0]
+    series = lam[:, names.index(tracked)] if tracked in names else lam[:, 0]
     draw(int(np.argmax(np.abs(series - np.mean(series)))))
     still = out.with_suffix(".png")
     figure.savefig(still, dpi=dpi)

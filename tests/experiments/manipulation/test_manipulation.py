@@ -109,7 +109,7 @@ def test_description_edits_keep_mass():
     robot = load_robot("loop-link")
     reduced = without_thruster(robot, "thrust5")
     assert [t.name for t in reduced.thrusters] == ["rotor1", "rotor2", "rotor3", "rotor4"]
-    assert reduced.flexible_thruster is None
+    assert reduced.tracked_thrusters == ()
     assert reduced.total_mass_kg == pytest.approx(robot.total_mass_kg)
     assert with_payload(robot, "link1", (0, 0, 0), 0.5).total_mass_kg == pytest.approx(
         robot.total_mass_kg + 0.5)

@@ -139,8 +139,8 @@ def without_thruster(description: Description, name: str) -> Description:
     thrusters = tuple(t for t in description.thrusters if t.name != name)
     if len(thrusters) == len(description.thrusters):
         raise FlexairError(f"{description.name} has no thruster {name!r}")
-    flexible = None if description.flexible_thruster == name else description.flexible_thruster
-    return replace(description, thrusters=thrusters, flexible_thruster=flexible,
+    tracked = tuple(t for t in description.tracked_thrusters if t != name)
+    return replace(description, thrusters=thrusters, tracked_thrusters=tracked,
                    name=f"{description.name}-without-{name}",
                    summary=f"{description.summary} [without {name}]")
 
