@@ -12,6 +12,7 @@ from flexair.description import load_robot, parse_robot
 from flexair.description.loader import resolve_robot_path
 from flexair.errors import DescriptionError
 
+
 def robot_text(name: str) -> str:
     return resolve_robot_path(name).read_text()
 
