@@ -116,7 +116,7 @@ def _kicked_psi_roll(description: Description, scenario: Scenario, settings: Run
 
     def after(context: CycleContext) -> None:
         if state["kicked"]:
-            state["psi"].append(context.plant.psi_roll_rad())
+            state["psi"].append(context.plant.tracked_roll_rad()[0])  # the first: thrust5
 
     result = run(description, scenario, settings,
                  hooks=RunHooks(before_cycle=before, after_cycle=after))
