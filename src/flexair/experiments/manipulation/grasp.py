@@ -5,11 +5,15 @@ The robot rests on the ground around the object(s); it takes off to a low hover 
 object and the flexible link conforms to it, then lifts and holds. The object's mass is added to
 the controller's model beforehand (a point mass at the object's expected position in the base
 frame), as in the paper; the plant carries the real object as a free body held by contact only.
-One deviation, for a reason: the mass enters the model once the grasp is closed,
-``MASS_KNOWN_BEFORE_LIFT_S`` before the lift, not at takeoff. With it from takeoff the robot
+One deviation, for a reason: the mass enters the model once the grasp is closed, when the lift
+is commanded (``MASS_KNOWN_BEFORE_LIFT_S`` = 0), not at takeoff. With it from takeoff the robot
 hovers with the object's weight as surplus thrust until the height integrator has absorbed it,
 which lifts the link plane over the top of the object before the grasp closes (seen with
-0.68 kg); the paper's robot hovered higher above its objects.
+0.68 kg); the paper's robot hovered higher above its objects. Entered any time before the lift
+the same surplus acts while the object still rests on the ground: with 1 s (the former lead)
+and 1.8 kg it raised the robot 0.11 m and tilted it up the box's side before the lift, so the
+heavier boxes were lifted from a grip near their top edge (one seed of three dropped 1.8 kg as
+the lift ended; with the switch at the lift all three held it).
 
 Measured: success (every object's bottom above ``LIFT_OK_M`` at the end of the hold and the
 robot still flying), contacts between robot and object (count of contact points and of distinct
@@ -73,7 +77,7 @@ TAKEOFF_S = (0.5, 2.0)
 CLOSE_AT_S = 3.0
 LIFT_M = 0.5
 LIFT_DURATION_S = 3.0
-MASS_KNOWN_BEFORE_LIFT_S = 1.0  # the object's mass enters the model this long before the lift
+MASS_KNOWN_BEFORE_LIFT_S = 0.0  # the object's mass enters the model this long before the lift
 # The grasp is a *stall* grasp (``flight.Grip`` without a force): q1 = q3 are commanded toward
 # ``close_joints`` and stop where the object pushes back with the servos' torque limit (the
 # robot file's max_torque_n_m, 31.8 N m CHOSEN there), as the paper's position-controlled
