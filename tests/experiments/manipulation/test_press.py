@@ -1,6 +1,7 @@
 """The force-controlled (admittance) press: it holds its force, and the wrench space's margin
 left while in contact is reported."""
 
+import numpy as np
 import pytest
 
 from flexair.experiments.manipulation.flight import Press
@@ -33,3 +34,17 @@ def test_press_settings_are_checked():
         Press(1.0, 0.5, (1.0, 0.0, 0.0), 10.0, "wall")
     with pytest.raises(ValueError):
         Press(1.0, 2.0, (1.0, 1.0, 0.0), 10.0, "wall")
+
+
+def test_press_curve_finds_the_force_for_the_papers_deformation():
+    """A slow push on the section's middle with the base held: stiff at small forces, then the
+    arch softens; the force that reaches the paper's 0.2 m is found (or None)."""
+    from flexair.description import load_robot
+    from flexair.experiments.manipulation.painting import press_curve
+
+    curve = press_curve(load_robot("loop-link"), 80.0)
+    f01, f02 = curve["force_at_0_1_m_n"], curve["force_at_paper_deformation_n"]
+    assert f01 is not None and f02 is not None and 0.0 < f01 <= f02 <= 80.0
+    force, moved = np.array(curve["force_n"]), np.array(curve["displacement_m"])
+    assert moved[force <= 10.0].max() < 0.03  # ~1000 N/m at small force
+    assert f02 - f01 < f01  # the second 0.1 m takes less than the first

@@ -46,7 +46,7 @@ from flexair.experiments.manipulation.common import (
 from flexair.experiments.manipulation.flight import FlightPlan, Press, fly, smooth_step
 from flexair.report import Report
 from flexair.report.figures import new_figure
-from flexair.sim.plant import PlantOptions
+from flexair.sim.plant import Command, Plant, PlantOptions
 from flexair.sim.world import WorldObject
 
 RADIUS_M = 0.125
@@ -88,7 +88,68 @@ def run_painting(out_dir: str | Path, quick: bool = False, friction: float = 0.3
     if not quick:
         harder = _run_painting(quick, friction, seeds[0], force_share=COMPARE_FORCE_SHARE)
         result["force_comparison"] = {**harder["measurements"], "verdict": harder["verdict"]}
+        robot = load_robot("loop-link")
+        curve = press_curve(robot, 2.0 * margins(robot)["margins"]["fx-"])
+        result["press_curve"] = curve
+        result["reason"] = result["simulation_outcome"] = (
+            result["reason"] + "; " + press_curve_text(curve,
+                                                       margins(robot)["margins"]["fx-"]))
     return result
+
+
+def press_curve(robot, force_max_n: float, duration_s: float = 8.0) -> dict:
+    """The force that deforms the section as the paper's press did, without flight: the base
+    held in the hover shape (thrust off), a horizontal force on the flexible thruster's unit
+    (the section's middle, where the cylinder touches it) along the press (toward the loop's
+    inside), ramped slowly from 0 to ``force_max_n``; returns the force at which the unit first
+    moved 0.1 m and ``PAPER_DEFORMATION_M`` inward (None: not within the ramp), and the curve.
+
+    A clamped arch like the O's flexible side stiffens nowhere: it softens and snaps through
+    past a limit load, so the linear stiffness at small force says little about 0.2 m."""
+    plant = Plant(robot)
+    plant.reset(on_ground=False, position_m=(0.0, 0.0, 1.0))
+    plant.hold_base()
+    m, d, b = plant.model, plant.data, plant.built
+    site = b.thruster_site[b.flexible_thruster]
+    body = int(m.site_bodyid[site])
+    inward = np.array([1.0, 0.0, 0.0])  # the cylinder pushes the link along +x (Press: -x)
+    start = d.site_xpos[site].copy()
+    off = Command(thrust_n=np.zeros(len(b.thrusters)))
+    chunk = 10
+    forces, moved = [], []
+    for k in range(int(duration_s / plant.dt / chunk)):
+        force = force_max_n * min((k + 1) * chunk * plant.dt / duration_s, 1.0)
+        d.xfrc_applied[body, :3] = force * inward
+        plant.apply(off)
+        plant.step(chunk)
+        forces.append(force)
+        moved.append(float((d.site_xpos[site] - start) @ inward))
+        if plant.failure() or moved[-1] > 1.5 * PAPER_DEFORMATION_M:
+            break
+    forces_a, moved_a = np.array(forces), np.array(moved)
+
+    def first(level: float) -> float | None:
+        hit = np.flatnonzero(moved_a >= level)
+        return float(forces_a[hit[0]]) if len(hit) else None
+
+    return {"force_at_0_1_m_n": first(0.1), "force_at_paper_deformation_n":
+            first(PAPER_DEFORMATION_M), "force_max_n": force_max_n,
+            "force_n": forces_a[::10].tolist(), "displacement_m": moved_a[::10].tolist()}
+
+
+def press_curve_text(curve: dict, margin_n: float) -> str:
+    paper = curve["force_at_paper_deformation_n"]
+    if paper is None:
+        return (f"a slow push on the section's middle (base held) up to {curve['force_max_n']:.0f}"
+                f" N did not move it {PAPER_DEFORMATION_M} m")
+    first = curve["force_at_0_1_m_n"]
+    text = (f"a slow push on the section's middle (base held, hover shape) moves it 0.1 m at "
+            f"{first:.0f} N and {PAPER_DEFORMATION_M} m at {paper:.0f} N (the second 0.1 m took "
+            f"{paper - first:.0f} N more: the arch softens), {paper / margin_n:.1f} x the "
+            f"{margin_n:.0f} N horizontal margin at hover")
+    if paper > margin_n:
+        text += ": the paper's 0.2 m needs a press beyond what this robot's wrench space holds"
+    return text
 
 
 def _run_painting(quick: bool, friction: float, seed: int,
