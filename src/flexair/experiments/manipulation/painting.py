@@ -99,7 +99,7 @@ def run_painting(out_dir: str | Path, quick: bool = False, friction: float = 0.3
 
 def press_curve(robot, force_max_n: float, duration_s: float = 8.0) -> dict:
     """The force that deforms the section as the paper's press did, without flight: the base
-    held in the hover shape (thrust off), a horizontal force on the flexible thruster's unit
+    held in the hover shape (thrust off), a horizontal force on the first tracked thruster's unit
     (the section's middle, where the cylinder touches it) along the press (toward the loop's
     inside), ramped slowly from 0 to ``force_max_n``; returns the force at which the unit first
     moved 0.1 m and ``PAPER_DEFORMATION_M`` inward (None: not within the ramp), and the curve.
@@ -110,7 +110,7 @@ def press_curve(robot, force_max_n: float, duration_s: float = 8.0) -> dict:
     plant.reset(on_ground=False, position_m=(0.0, 0.0, 1.0))
     plant.hold_base()
     m, d, b = plant.model, plant.data, plant.built
-    site = b.thruster_site[b.flexible_thruster]
+    site = b.thruster_site[b.tracked[0]]  # the first tracked thruster: thrust5
     body = int(m.site_bodyid[site])
     inward = np.array([1.0, 0.0, 0.0])  # the cylinder pushes the link along +x (Press: -x)
     start = d.site_xpos[site].copy()
