@@ -31,7 +31,13 @@ from flexair.sim.built_model import BuiltModel
 from flexair.sim.physics import PhysicsOptions
 from flexair.sim.sensors import SensorOptions, SensorReading, SensorSuite
 from flexair.sim.settle import settle
-from flexair.sim.truth import ContactForce, LoggedTruth, TrueState
+from flexair.sim.truth import (
+    ContactForce,
+    LoggedTruth,
+    TrueState,
+    axes_in_base_frame,
+    in_base_frame,
+)
 from flexair.sim.world import WorldObject
 
 
@@ -107,7 +113,13 @@ class Plant:
         self._tracked_sites = np.array([b.thruster_site[i] for i in b.tracked], dtype=int)
         self._tracked_bodies = [int(self.model.site_bodyid[s]) for s in self._tracked_sites]
         # what true_state and failure read every cycle, indexed once
-        self._robot_bodies = np.flatnonzero(self.model.body_rootid == b.base_body)
+        bodies = np.flatnonzero(self.model.body_rootid == b.base_body)
+        # a slice when they are consecutive (they are, as the builder adds the robot's tree in
+        # one go): the per-cycle reads are then views, not gathered copies
+        self._robot_bodies = (slice(int(bodies[0]), int(bodies[-1]) + 1)
+                              if len(bodies) and np.array_equal(bodies, np.arange(bodies[0],
+                                                                                  bodies[-1] + 1))
+                              else bodies)
         self._bend_index = [(b.chains[n].horizontal_sign, b.chains[n].qpos["horizontal"])
                             for n in b.tendon_links]
         self._robot_not_leg_list = (np.asarray(b.robot_geom, dtype=bool)
@@ -364,13 +376,15 @@ class Plant:
         masses = self.model.body_mass[self._robot_bodies]  # read now: a fault may add a payload
         base_rot = d.xmat[b.base_body].reshape(3, 3)
         base_pos = d.xpos[b.base_body]
-        com = (d.xipos[self._robot_bodies] * masses[:, None]).sum(axis=0) / masses.sum()
+        # (np.add.reduce: what .sum calls, without its Python wrapper)
+        com = (np.add.reduce(d.xipos[self._robot_bodies] * masses[:, None], axis=0)
+               / np.add.reduce(masses))
         sites = self._tracked_sites
         positions = d.site_xpos[sites]
         rotations = d.site_xmat[sites].reshape(len(sites), 3, 3)
         # row by row, each as the one-thruster expression (the same numbers to the last bit)
-        positions_base = np.array([base_rot.T @ (p - base_pos) for p in positions]).reshape(-1, 3)
-        axes_base = np.array([base_rot.T @ r[:, 2] for r in rotations]).reshape(-1, 3)
+        positions_base = in_base_frame(base_rot, base_pos, positions)
+        axes_base = axes_in_base_frame(base_rot, rotations)
         if b.loop_eq >= 0:
             s1, s2 = b.loop_sites
             loop_error_m = norm(d.site_xpos[s1] - d.site_xpos[s2])

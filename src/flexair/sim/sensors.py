@@ -30,6 +30,7 @@ from dataclasses import dataclass, fields, replace
 import numpy as np
 
 from flexair.description import SensorSettings
+from flexair.sim.truth import axes_in_base_frame, in_base_frame
 
 
 @dataclass(frozen=True)
@@ -271,8 +272,8 @@ class SensorSuite:
             if self._mocap_cache[0] != mocap[0]:  # a new sample: noise and base frame once
                 pb, rb, p, r = self._noisy_mocap(mocap[0], mocap[1])
                 # row by row, as the one-thruster expression (the same numbers to the last bit)
-                p_base = np.array([rb.T @ (pi - pb) for pi in p]).reshape(-1, 3)
-                u_base = np.array([rb.T @ ri[:, 2] for ri in r]).reshape(-1, 3)
+                p_base = in_base_frame(rb, pb, p)
+                u_base = axes_in_base_frame(rb, r)
                 self._mocap_cache = (mocap[0], (pb, rb, p, r, p_base, u_base))
             pb, rb, p, r, p_base, u_base = self._mocap_cache[1]
         quantum = self._quantum
