@@ -277,7 +277,8 @@ class _Flight:
         if not self.estimator.initialised:
             plant.apply(PlantCommand(np.zeros(len(plant.built.thrusters))))
             return None
-        measured_angles = dict(zip(self.rigid_names, reading.joint_angles_rad, strict=True))
+        measured_angles = dict(zip(self.rigid_names, reading.joint_angles_rad.tolist(),
+                                   strict=True))
         measured_angles.update(timeline.commanded_virtual)
         measured = None
         if self.use_mocap_pose:
