@@ -7,6 +7,7 @@ of the first fit. Run from the repository root:
     nice -n 10 .venv/bin/python benchmarks/identify_link.py [--out DIR]
     nice -n 10 .venv/bin/python benchmarks/identify_link.py --evaluate H_S W [--attitude-scale K]
     nice -n 10 .venv/bin/python benchmarks/identify_link.py --v1 [--stiff-joints 40]
+    nice -n 10 .venv/bin/python benchmarks/identify_link.py --v5 [--out DIR]
 
 The v2 search (default) prints every point (section stiffness, buckling loads, T1 and T2 with
 their mode's motion) of stage A (strip height, loop width from the no-buckling constraint) and
@@ -454,6 +455,55 @@ def search_v3(pool: ProcessPoolExecutor, points: list[dict], takeoffs: list[dict
     return result
 
 
+V4_STRIP_HEIGHT_MM = 17.5  # the v4 freeze
+V5_C5_POINTS = 4
+
+
+def search_v5(pool: ProcessPoolExecutor, points: list[dict], takeoffs: list[dict]) -> dict:
+    """Amendment v5 (the serial-link with the authors' tilted rotors): C5 at the v4 section,
+    then a bisection on 0.5 mm steps toward the softest strip height meeting C5 (down to the C1
+    edge when v4's passes, up toward 24 mm when it fails), at most V5_C5_POINTS C5 points; T1
+    and T2 with the full settings at the softest passing point and at v4's; the lower J, C2."""
+    def check(hs: float) -> bool:
+        takeoffs.append(takeoff_check(pool, hs, loop_width_for(hs)))
+        return takeoffs[-1]["takeoff_ok"]
+
+    edge = math.ceil(smallest_admissible_strip_height_mm() * 2.0) / 2.0
+    if check(V4_STRIP_HEIGHT_MM):
+        failing, passing = edge - 0.5, V4_STRIP_HEIGHT_MM
+    else:
+        failing, passing = V4_STRIP_HEIGHT_MM, V3_STIFF_STRIP_HEIGHT_MM
+        if not check(passing):
+            print("C5 fails at 24 mm too: no point of the box meets it", flush=True)
+            return measure(passing, loop_width_for(passing), None, pool=pool)
+    while len(takeoffs) < V5_C5_POINTS and passing - failing > 0.5:
+        middle = round((failing + passing) / 2.0 * 2.0) / 2.0
+        if middle in (failing, passing):
+            middle = passing - 0.5
+        if middle < edge:
+            break
+        if check(middle):
+            passing = middle
+        else:
+            failing = middle
+    print(f"C5: softest passing strip height {passing} mm (fails at {failing} mm)", flush=True)
+    for hs in sorted({passing, V4_STRIP_HEIGHT_MM}):
+        if any(t["strip_height_mm"] == hs and t["takeoff_ok"] for t in takeoffs):
+            point = measure(hs, loop_width_for(hs), None, pool=pool)
+            point["stage"] = "v5"
+            points.append(point)
+            print_point(point)
+    best = min(points, key=lambda p: p["cost"])
+    args = (best["strip_height_mm"], best["loop_width_mm"], None)
+    hover = measure(*args, fast=True, pool=pool, hover=True)
+    best["hover_check"] = {n: hover[n] for n in TARGETS}
+    best["hover_ok"] = all(hover[n]["shape_reached"]
+                           and not hover[n]["motion"].startswith("failed") for n in TARGETS)
+    print(f"result h_s {args[0]} mm, w {args[1]} mm; C2 hover shapes: "
+          f"{'reached' if best['hover_ok'] else 'NOT reached'}", flush=True)
+    return best
+
+
 def stage_b_v3(pool: ProcessPoolExecutor, base: dict) -> list[dict]:
     """Amendment v3's stage B at ``base`` (T2 missed there): k in the box's two ends, each
     re-checked for C5 on the serial-link; T1 does not depend on k."""
@@ -497,6 +547,8 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--v1", action="store_true", help="protocol v1's search (the record)")
     parser.add_argument("--v2", action="store_true", help="protocol v2's search (the record)")
+    parser.add_argument("--v5", action="store_true",
+                        help="amendment v5's search (the serial-link with tilted rotors)")
     parser.add_argument("--stage-b", default=None, metavar="JSON",
                         help="v3: run stage B only, at the result of an identify.json")
     parser.add_argument("--stiff-joints", type=float, default=None, metavar="N_M",
@@ -543,14 +595,15 @@ def main() -> None:
                          key=lambda p: p["cost"])
         else:
             takeoffs: list[dict] = []
-            result = search_v3(pool, points, takeoffs)
+            result = (search_v5 if args.v5 else search_v3)(pool, points, takeoffs)
             result["takeoff_checks"] = takeoffs
     within = within_tolerance(result)
     residuals = {n: result[n]["frequency_hz"] - t["hz"] for n, t in TARGETS.items()}
     print(f"residuals (Hz): {residuals}; within tolerance: {within}; "
           f"{time.perf_counter() - start:.0f} s", flush=True)
     (out / "identify.json").write_text(json.dumps(
-        {"protocol": "v1" if args.v1 else "v2" if args.v2 else "v3", "points": points,
+        {"protocol": "v1" if args.v1 else "v2" if args.v2 else "v5" if args.v5 else "v3",
+         "points": points,
          "result": result, "residuals_hz": residuals, "within": within,
          "stiff_joints_n_m": args.stiff_joints},
         indent=2))

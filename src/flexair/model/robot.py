@@ -98,13 +98,16 @@ class RobotModel:
         return self.kinematics.joint_names[: self.kinematics.n_rigid]
 
     def _controllable_rows(self) -> tuple[int, ...]:
-        """All six rows, or (fz, tx, ty, tz) when every thrust axis is parallel (no vectoring)."""
+        """All six rows, or (fz, tx, ty, tz) when fixed rotors cannot command the whole wrench:
+        their axes all parallel (no lateral force), or tilted but too few for six independent
+        rows (a Hydrus with 20 deg tilted rotors: the tilt gives yaw authority, and the lateral
+        forces that come with it are left to the attitude and position loops)."""
         if any(self.layout.vectoring):
             return (0, 1, 2, 3, 4, 5)
         state = ModelState(self)
         state.update(self.description.initial_joint_angles())
-        force_rank = np.linalg.matrix_rank(state.Q[:3], tol=1e-6)
-        return (2, 3, 4, 5) if force_rank < 3 else (0, 1, 2, 3, 4, 5)
+        full = np.linalg.matrix_rank(state.Q, tol=1e-6) == 6
+        return (0, 1, 2, 3, 4, 5) if full else (2, 3, 4, 5)
 
     def bend_shares(self, link: str, total_rad: float) -> dict[str, float]:
         """Share a tendon command (the sum of a flexible link's virtual joints) by compliance."""
