@@ -7,7 +7,7 @@ of the first fit. Run from the repository root:
     nice -n 10 .venv/bin/python benchmarks/identify_link.py [--out DIR]
     nice -n 10 .venv/bin/python benchmarks/identify_link.py --evaluate H_S W [--attitude-scale K]
     nice -n 10 .venv/bin/python benchmarks/identify_link.py --v1 [--stiff-joints 40]
-    nice -n 10 .venv/bin/python benchmarks/identify_link.py --v5 [--out DIR]
+    nice -n 10 .venv/bin/python benchmarks/identify_link.py --v5 [--out DIR]  (serial-link-tilted)
 
 The v2 search (default) prints every point (section stiffness, buckling loads, T1 and T2 with
 their mode's motion) of stage A (strip height, loop width from the no-buckling constraint) and
@@ -128,13 +128,14 @@ HOVER_SHAPES = {"loop-link": ({"q1": 1.0, "q2": 1.3, "q3": 1.0}, {}),  # protoco
 def measure_target(name: str, strip_height_mm: float, loop_width_mm: float,
                    stiff_joints: float | None, damping_ratio: float | None, fast: bool,
                    youngs_gpa: float | None = None, attitude_scale: float = 1.0,
-                   hover: bool = False) -> dict:
+                   hover: bool = False, serial_robot: str = "serial-link") -> dict:
     """T1 or T2 at one point: the least-damped structural closed-loop mode of the paper's
     baseline arm (thrust minimisation, Q at 20 Hz, thrust5 from motion capture); with
     ``hover``, the same robot trimmed in its hover shape instead (protocol v2's C2)."""
     target = TARGETS[name]
     stiffness = section_stiffness(composite(strip_height_mm, loop_width_mm, youngs_gpa))
-    robot = with_section(load_robot(target["robot"]), stiffness, stiff_joints, damping_ratio)
+    robot_name = serial_robot if target["robot"] == "serial-link" else target["robot"]
+    robot = with_section(load_robot(robot_name), stiffness, stiff_joints, damping_ratio)
     if target["robot"] == "serial-link":
         robot = with_attitude_scale(robot, attitude_scale)
     joints, bends = HOVER_SHAPES[target["robot"]] if hover else (target["joints"], target["bends"])
@@ -188,7 +189,8 @@ def measure(strip_height_mm: float, loop_width_mm: float, stiff_joints: float | 
             damping_ratio: float | None = None, fast: bool = False,
             pool: ProcessPoolExecutor | None = None, youngs_gpa: float | None = None,
             attitude_scale: float = 1.0, targets: tuple[str, ...] = tuple(TARGETS),
-            known: dict | None = None, hover: bool = False) -> dict:
+            known: dict | None = None, hover: bool = False,
+            serial_robot: str = "serial-link") -> dict:
     """Both targets at one point (or those in ``targets``, the others copied from ``known``)."""
     stiffness = section_stiffness(composite(strip_height_mm, loop_width_mm, youngs_gpa))
     point = {"strip_height_mm": strip_height_mm, "loop_width_mm": loop_width_mm,
@@ -199,7 +201,7 @@ def measure(strip_height_mm: float, loop_width_mm: float, stiff_joints: float | 
              "damping_ratio": damping_ratio, "fast": fast, "youngs_gpa": youngs_gpa,
              "hover": hover, **buckling_loads(strip_height_mm, loop_width_mm)}
     args = [(n, strip_height_mm, loop_width_mm, stiff_joints, damping_ratio, fast, youngs_gpa,
-             attitude_scale, hover) for n in targets]
+             attitude_scale, hover, serial_robot) for n in targets]
     results = (pool.map(measure_target, *zip(*args, strict=True)) if pool
                else [measure_target(*a) for a in args])
     point.update(zip(targets, results, strict=True))
@@ -379,6 +381,7 @@ def search_v2(pool: ProcessPoolExecutor, points: list[dict]) -> dict:
 
 
 TAKEOFF_OBJECTIVES = ("thrust", "thrust-difference", "regulated-difference")  # v3, C5
+SERIAL_ROBOTS = ("serial-link", "serial-link-tilted")  # with the attitude scale k (v2)
 V3_STIFF_STRIP_HEIGHT_MM = 24.0
 V3_C5_POINTS = 4
 
@@ -388,7 +391,7 @@ def takeoff_flight(robot_name: str, strip_height_mm: float, loop_width_mm: float
     """v3's C5, one flight: the built-in take off, hover and land (seed 0, Q at 20 Hz)."""
     stiffness = section_stiffness(composite(strip_height_mm, loop_width_mm))
     robot = with_section(load_robot(robot_name), stiffness, None)
-    if robot_name == "serial-link":
+    if robot_name in SERIAL_ROBOTS:
         robot = with_attitude_scale(robot, attitude_scale)
     settings = ControllerSettings.from_description(robot, objective=objective, q_rate_hz=20.0)
     result = run(robot, builtin_scenarios(robot_name)["land"], RunSettings(settings, seed=0))
@@ -457,6 +460,7 @@ def search_v3(pool: ProcessPoolExecutor, points: list[dict], takeoffs: list[dict
 
 V4_STRIP_HEIGHT_MM = 17.5  # the v4 freeze
 V5_C5_POINTS = 4
+V5_SERIAL_ROBOT = "serial-link-tilted"  # the serial-link with the authors' rotor geometry
 
 
 def search_v5(pool: ProcessPoolExecutor, points: list[dict], takeoffs: list[dict]) -> dict:
@@ -465,7 +469,8 @@ def search_v5(pool: ProcessPoolExecutor, points: list[dict], takeoffs: list[dict
     edge when v4's passes, up toward 24 mm when it fails), at most V5_C5_POINTS C5 points; T1
     and T2 with the full settings at the softest passing point and at v4's; the lower J, C2."""
     def check(hs: float) -> bool:
-        takeoffs.append(takeoff_check(pool, hs, loop_width_for(hs)))
+        takeoffs.append(takeoff_check(pool, hs, loop_width_for(hs),
+                                      robots=("loop-link", V5_SERIAL_ROBOT)))
         return takeoffs[-1]["takeoff_ok"]
 
     edge = math.ceil(smallest_admissible_strip_height_mm() * 2.0) / 2.0
@@ -475,7 +480,8 @@ def search_v5(pool: ProcessPoolExecutor, points: list[dict], takeoffs: list[dict
         failing, passing = V4_STRIP_HEIGHT_MM, V3_STIFF_STRIP_HEIGHT_MM
         if not check(passing):
             print("C5 fails at 24 mm too: no point of the box meets it", flush=True)
-            return measure(passing, loop_width_for(passing), None, pool=pool)
+            return measure(passing, loop_width_for(passing), None, pool=pool,
+                           serial_robot=V5_SERIAL_ROBOT)
     while len(takeoffs) < V5_C5_POINTS and passing - failing > 0.5:
         middle = round((failing + passing) / 2.0 * 2.0) / 2.0
         if middle in (failing, passing):
@@ -489,13 +495,14 @@ def search_v5(pool: ProcessPoolExecutor, points: list[dict], takeoffs: list[dict
     print(f"C5: softest passing strip height {passing} mm (fails at {failing} mm)", flush=True)
     for hs in sorted({passing, V4_STRIP_HEIGHT_MM}):
         if any(t["strip_height_mm"] == hs and t["takeoff_ok"] for t in takeoffs):
-            point = measure(hs, loop_width_for(hs), None, pool=pool)
+            point = measure(hs, loop_width_for(hs), None, pool=pool,
+                            serial_robot=V5_SERIAL_ROBOT)
             point["stage"] = "v5"
             points.append(point)
             print_point(point)
     best = min(points, key=lambda p: p["cost"])
     args = (best["strip_height_mm"], best["loop_width_mm"], None)
-    hover = measure(*args, fast=True, pool=pool, hover=True)
+    hover = measure(*args, fast=True, pool=pool, hover=True, serial_robot=V5_SERIAL_ROBOT)
     best["hover_check"] = {n: hover[n] for n in TARGETS}
     best["hover_ok"] = all(hover[n]["shape_reached"]
                            and not hover[n]["motion"].startswith("failed") for n in TARGETS)

@@ -118,6 +118,26 @@ def test_serial_link_controls_fz_and_the_torques_only(serial_model, loop_model):
     assert loop_model.controllable_rows == (0, 1, 2, 3, 4, 5)
 
 
+def test_tilted_fixed_rotors_too_few_for_six_rows_keep_fz_and_the_torques():
+    """The serial-link with the authors' 20 deg tilted rotors (amendment v5): its force rows have
+    rank 3, but five rotors cannot command six rows; the tilts give it yaw authority."""
+    from flexair.description import load_robot
+    from flexair.model.report import model_summary
+
+    tilted = load_robot("serial-link-tilted")
+    axes = {t.name: t.axis for t in tilted.thrusters}
+    for name, sign in (("rotor1", 1), ("rotor2", -1), ("rotor3", 1), ("rotor4", -1)):
+        np.testing.assert_allclose(axes[name], (sign * np.sin(np.radians(20)), 0.0,
+                                                np.cos(np.radians(20))), atol=1e-6)
+    model = RobotModel(tilted)
+    state = ModelState(model).update(tilted.initial_joint_angles())
+    assert np.linalg.matrix_rank(state.Q[:3], tol=1e-6) == 3
+    assert model.controllable_rows == (2, 3, 4, 5)
+    yaw = model_summary("serial-link-tilted")["wrench_margins"]["margins"]
+    flat = model_summary("serial-link")["wrench_margins"]["margins"]
+    assert min(yaw["tz+"], yaw["tz-"]) > 3.0 * max(flat["tz+"], flat["tz-"])
+
+
 def test_the_general_3d_path_agrees_with_the_planar_fast_path(loop_model, loop_description):
     general = RobotModel(loop_description, planar_fast_path=False)
     assert general.kinematics.planar is None and not general.loop.planar
