@@ -15,7 +15,8 @@ import sys
 from pathlib import Path
 
 IGNORED = {"elapsed_s", "wall_time_s", "realtime_factor", "job_wall_time_s", "paths", "log_dir",
-           "qpos_file", "still", "gif", "key", "experiment", "job", "jobs"}
+           "qpos_file", "still", "gif", "key", "experiment", "job", "jobs",
+           "flexair", "source_sha256"}  # which code ran: differs by design
 
 
 def experiments(results: dict) -> dict:

@@ -23,6 +23,7 @@ from tqdm import tqdm
 from flexair.analysis.summary import jsonable
 from flexair.errors import FlexairError
 from flexair.experiments.protocol import Job, Row
+from flexair.provenance import claim
 from flexair.sweep.backends import Backend, make_backend
 from flexair.sweep.evaluate import one_line
 
@@ -108,6 +109,7 @@ def fly(jobs: Sequence[Job], out_dir: Path, *, backend: str = "local",
         raise FlexairError("two jobs of this run have the same key")  # a bug in an experiment
     store = JobStore(out_dir / STORE_NAME)
     rows = store.done()
+    claim(out_dir, has_results=bool(rows), what="jobs")  # never two versions in one run
     # an absolute folder: a Ray worker's working directory is not this process's
     todo = [replace(job, out_dir=str(out_dir.resolve())) for job in jobs if job.key not in rows]
     counts = {"jobs": len(jobs), "skipped": len(jobs) - len(todo), "ran": 0, "errors": 0}

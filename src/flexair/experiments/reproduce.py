@@ -24,6 +24,7 @@ from flexair.experiments.jobs import fly
 from flexair.experiments.protocol import Experiment, Plan, Result, verdict_status
 from flexair.experiments.registry import select
 from flexair.experiments.vibration import DEFAULT_SEEDS, QUICK_SEEDS
+from flexair.provenance import source
 from flexair.report import Report
 
 RESULTS_NAME = "results.json"
@@ -92,7 +93,7 @@ def reproduce(
 
 def results_json(results: dict[str, Result], plan: Plan, elapsed_s: float,
                  counts: dict[str, int], paths: dict[str, str]) -> dict[str, Any]:
-    return {"quick": plan.quick, "seeds": list(plan.seeds), "elapsed_s": elapsed_s,
+    return {**source(), "quick": plan.quick, "seeds": list(plan.seeds), "elapsed_s": elapsed_s,
             "jobs": counts,
             "experiments": {name: result.to_json() for name, result in results.items()},
             "paths": paths}

@@ -13,6 +13,7 @@ from pathlib import Path
 
 from tqdm import tqdm
 
+from flexair.provenance import claim
 from flexair.sweep.backends import Backend, make_backend
 from flexair.sweep.grid import expand
 from flexair.sweep.results import ResultsTable, columns, row_for
@@ -69,6 +70,7 @@ def run_sweep(
     header = columns(spec)
     table = ResultsTable(out / RESULTS_NAME, header)
     done = table.done()
+    claim(out, has_results=bool(done), what="points")  # never two versions in one table
     wanted = {p.key for p in points}
     if retry_failed:
         again = [k for k, row in done.items() if k in wanted and row["status"] != "ok"]
