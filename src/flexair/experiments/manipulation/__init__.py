@@ -1,8 +1,9 @@
 """The paper's manipulation experiments (Sec. VI-C to VI-F) in simulation.
 
-``MANIPULATION`` maps a name to ``(run, report)``: ``run(out_dir, quick) -> dict`` returns plain
-data (status, measurements, paper outcome, simulation outcome, verdict with a reason) and
-``report(report, result)`` adds a section. ``ManipulationScenario`` makes each one an experiment
+``MANIPULATION`` maps a name to ``(run, report)``: ``run(out_dir, quick) -> dict`` returns the
+job's row, plain data (status, measurements, paper outcome, simulation outcome, verdict with a
+reason), which the experiment types as a ``ScenarioOutcome`` (``outcome``), and
+``report(report, outcome)`` adds a section. ``ManipulationScenario`` makes each one an experiment
 of ``flexair reproduce`` (``flexair.experiments.protocol``); ``reproduce_manipulation`` runs a
 selection and also writes ``manipulation.json``.
 """
@@ -11,12 +12,9 @@ from __future__ import annotations
 
 import json
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
 
 from flexair.analysis.summary import jsonable
-from flexair.analysis.verdict import Verdict
 from flexair.errors import FlexairError
 from flexair.experiments.manipulation.grasp import (
     report_grasp,
@@ -26,14 +24,15 @@ from flexair.experiments.manipulation.grasp import (
 )
 from flexair.experiments.manipulation.grasp_bag import report_grasp_bag, run_grasp_bag
 from flexair.experiments.manipulation.impact import report_impact, run_impact
+from flexair.experiments.manipulation.outcome import ScenarioOutcome
 from flexair.experiments.manipulation.painting import report_painting, run_painting
 from flexair.experiments.manipulation.payload import report_payload, run_payload
 from flexair.experiments.manipulation.thrust5 import report_without_thrust5, run_without_thrust5
-from flexair.experiments.protocol import JOB_FIELDS, Experiment, Job, Plan
+from flexair.experiments.protocol import Experiment, Job, Plan
 from flexair.report import Report
 
 Runner = Callable[..., dict]
-Reporter = Callable[[Report, dict], None]
+Reporter = Callable[[Report, ScenarioOutcome], None]
 
 MANIPULATION: dict[str, tuple[Runner, Reporter]] = {
     "without-thrust5": (run_without_thrust5, report_without_thrust5),
@@ -47,38 +46,10 @@ MANIPULATION: dict[str, tuple[Runner, Reporter]] = {
 }
 
 
-def _strip_series(value):
-    """results.json keeps the numbers, not the per-cycle series (those go into the figures)."""
-    if isinstance(value, dict):
-        return {k: _strip_series(v) for k, v in value.items() if k != "series"}
-    if isinstance(value, list):
-        return [_strip_series(v) for v in value]
-    return value
-
-
 def fly_scenario(out_dir: str, name: str, quick: bool) -> dict:
     """One scenario, all its seeds (a job of ``flexair reproduce``), in out_dir/manipulation."""
     run, _ = MANIPULATION[name]
     return run(Path(out_dir) / "manipulation", quick=quick)
-
-
-@dataclass(frozen=True)
-class ManipulationResult:
-    """A scenario's verdict and reason, and its own data (``data``: the runner's dict)."""
-
-    name: str
-    data: dict[str, Any]
-
-    @property
-    def verdict(self) -> Verdict:
-        return Verdict(self.data.get("verdict", Verdict.NOT_RUN))
-
-    @property
-    def explanation(self) -> str:
-        return self.data.get("reason", "")
-
-    def to_json(self) -> dict[str, Any]:
-        return _strip_series({k: v for k, v in self.data.items() if k not in JOB_FIELDS})
 
 
 class ManipulationScenario(Experiment):
@@ -91,24 +62,20 @@ class ManipulationScenario(Experiment):
     def jobs(self, plan: Plan) -> list[Job]:
         return [Job(self.name, "all-seeds", fly_scenario, (self.name, plan.quick))]
 
-    def summarise(self, rows: list[dict], plan: Plan) -> ManipulationResult:
-        (row,) = rows
-        if row.get("status") == "error":  # the job raised or its worker died: recorded
-            row = {**row, "verdict": Verdict.NOT_RUN.value,
-                   "reason": f"error: {row.get('reason', '')}"}
-        return ManipulationResult(self.name, row)
+    def summarise(self, rows: list[dict], plan: Plan) -> ScenarioOutcome:
+        (row,) = rows  # an error row (the job raised or its worker died) is typed as well
+        return ScenarioOutcome.from_row(self.name, row)
 
-    def report_section(self, report: Report, result: ManipulationResult, plan: Plan) -> None:
-        data = result.data
-        if data.get("status") == "error":
+    def report_section(self, report: Report, result: ScenarioOutcome, plan: Plan) -> None:
+        if result.status == "error":
             report.heading(self.name, 2)
-            report.status("failed", "error", data["reason"])
+            report.status("failed", "error", result.reason)
             return
         _, add_section = MANIPULATION[self.name]
-        add_section(report, data)
-        if len(data.get("seeds", [])) > 1:
+        add_section(report, result)
+        if len(result.seeds) > 1:
             report.table(["seed", "verdict", "outcome"],
-                         [[r["seed"], r["verdict"], r["reason"]] for r in data["seeds"]],
+                         [[r["seed"], r["verdict"], r["reason"]] for r in result.seeds],
                          caption=f"{self.name}: every seed (verdict = the worst)")
 
 

@@ -1,4 +1,7 @@
-"""Shared pieces of the manipulation experiments: margins, verdicts, plain-data helpers."""
+"""Shared pieces of the manipulation experiments: margins, verdicts over seeds, formatting.
+
+A verdict's badge in the report is ``flexair.experiments.protocol.verdict_status`` (the one
+verdict-to-status map of every experiment)."""
 
 from __future__ import annotations
 
@@ -6,13 +9,13 @@ from pathlib import Path
 
 import numpy as np
 
+from flexair.analysis.verdict import Verdict
 from flexair.description import Description
 from flexair.model.report import model_summary
-from flexair.report import Status
 
-REPRODUCED = "reproduced"
-PARTIAL = "partial"
-NOT_REPRODUCED = "not-reproduced"
+# the scenarios' verdicts (a scenario has no shape to miss: never INVALID)
+REPRODUCED, PARTIAL, NOT_REPRODUCED = (Verdict.REPRODUCED, Verdict.PARTIAL,
+                                       Verdict.NOT_REPRODUCED)
 
 
 def margins(description: Description, joints: dict | None = None) -> dict:
@@ -22,11 +25,6 @@ def margins(description: Description, joints: dict | None = None) -> dict:
     fz = (m["margins"] or {}).get("fz+")
     return {**m, "mass_kg": summary["mass"],
             "upward_acceleration_reserve_m_s2": fz / summary["mass"] if fz else None}
-
-
-def status_cell(verdict: str) -> Status:
-    return Status({REPRODUCED: "ok", PARTIAL: "partial", NOT_REPRODUCED: "not-reproduced"}
-                  .get(verdict, "failed"), verdict)
 
 
 def out_path(out_dir: str | Path, name: str) -> Path:

@@ -29,9 +29,10 @@ are the parts that stand alone.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import replace
 from pathlib import Path
+from typing import Any
 
 import mujoco
 import numpy as np
@@ -44,7 +45,6 @@ from flexair.experiments.manipulation.common import (
     REPRODUCED,
     out_path,
     seeds_for,
-    status_cell,
     worst_over_seeds,
 )
 from flexair.experiments.manipulation.flight import (
@@ -62,6 +62,7 @@ from flexair.experiments.manipulation.grasp_cases import (
     l_case,
     multi_case,
 )
+from flexair.experiments.manipulation.outcome import ScenarioOutcome, report_verdict
 from flexair.log import AllocationCode
 from flexair.report import Report
 from flexair.report.figures import new_figure
@@ -380,22 +381,22 @@ def run_grasp_l_shape(out_dir: str | Path, quick: bool = False) -> dict:
     return run_over_seeds(l_case(), out_dir, quick)
 
 
-def report_grasp(report: Report, result: dict) -> None:
-    m = result["measurements"]
-    report.heading(f"{result['title']} (paper Sec. VI-D/E)", 2)
-    report.paragraph(f"Paper: {result['paper_outcome']}. Criterion: {result['criterion']}.")
-    report.status(status_cell(result["verdict"]).state, result["verdict"], result["reason"])
+def report_grasp(report: Report, result: ScenarioOutcome) -> None:
+    m = result.details["measurements"]
+    report.heading(f"{result.details['title']} (paper Sec. VI-D/E)", 2)
+    report.paragraph(f"Paper: {result.paper_outcome}. Criterion: {result.criterion}.")
+    report_verdict(report, result)
     rows = [[k.replace("_", " "), v if not isinstance(v, list) else
              ", ".join(x if isinstance(x, str) else f"{x:.3g}" for x in v)]
             for k, v in m.items()]
     report.table(["measurement", "value"], [[k, "-" if v is None else v] for k, v in rows],
-                 caption=f"{result['title']}: measurements")
-    report.figure(_figure(result), result["name"],
+                 caption=f"{result.details['title']}: measurements")
+    report.figure(_figure(result.details), result.name,
                   "Object bottom height and CoG height, contact count and force, slip")
 
 
-def _figure(result: dict):
-    s = result["series"]
+def _figure(details: Mapping[str, Any]):
+    s = details["series"]
     t = np.array(s["t"])
     figure, axes = new_figure(3, 1, figsize=(9.0, 7.0))
     axes[0, 0].plot(t, s["cog_z"], label="robot CoG z")
@@ -413,6 +414,6 @@ def _figure(result: dict):
     axes[2, 0].set_xlabel("time (s)")
     for ax in axes[:, 0]:
         ax.axvline(CLOSE_AT_S, color="0.5", ls="--", lw=0.8)
-        ax.axvline(result["lift_at_s"], color="0.5", ls=":", lw=0.8)
+        ax.axvline(details["lift_at_s"], color="0.5", ls=":", lw=0.8)
         ax.grid(alpha=0.3)
     return figure

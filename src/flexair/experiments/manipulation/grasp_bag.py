@@ -9,6 +9,7 @@ from pathlib import Path
 from flexair.experiments.manipulation.common import RANK, seeds_for
 from flexair.experiments.manipulation.grasp import report_grasp, run_grasp
 from flexair.experiments.manipulation.grasp_cases import bag_case
+from flexair.experiments.manipulation.outcome import ScenarioOutcome
 from flexair.report import Report
 
 
@@ -55,10 +56,10 @@ def run_grasp_bag(out_dir: str | Path, quick: bool = False,
                                               "the worst)"}
 
 
-def report_grasp_bag(report: Report, result: dict) -> None:
+def report_grasp_bag(report: Report, result: ScenarioOutcome) -> None:
     report_grasp(report, result)
-    report.paragraph(f"Approximation: {result['approximation']}. The table and figure above are "
-                     f"the first placement's flight.")
+    report.paragraph(f"Approximation: {result.details['approximation']}. The table and figure "
+                     f"above are the first placement's flight.")
     keys = ("seed", "bottle_xy_m", "bottle_yaw_rad", "verdict", "slip_bag_m", "slip_bottle_m",
             "bottle_motion_in_bag_m", "bottle_inside_bag_end", "max_tilt_rad")
 
@@ -70,5 +71,5 @@ def report_grasp_bag(report: Report, result: dict) -> None:
         return f"{v:.3g}" if isinstance(v, float) else v
 
     report.table([k.replace("_", " ") for k in keys],
-                 [[cell(r[k]) for k in keys] for r in result["placements"]],
+                 [[cell(r[k]) for k in keys] for r in result.details["placements"]],
                  caption="Grasping the bag: every bottle placement flown")

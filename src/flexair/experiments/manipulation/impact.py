@@ -37,10 +37,10 @@ from flexair.experiments.manipulation.common import (
     PARTIAL,
     REPRODUCED,
     seeds_for,
-    status_cell,
     worst_over_seeds,
 )
 from flexair.experiments.manipulation.flight import FlightPlan, fly, vertical_profile
+from flexair.experiments.manipulation.outcome import ScenarioOutcome, report_verdict
 from flexair.report import Report
 from flexair.report.figures import BASELINE_COLOR, PROPOSED_COLOR, new_figure
 from flexair.sim.builder import SimSettings
@@ -203,27 +203,27 @@ def run_impact_seed(out_dir: str | Path, quick: bool = False, seed: int = 0) -> 
             "quick": quick}
 
 
-def report_impact(report: Report, result: dict) -> None:
+def report_impact(report: Report, result: ScenarioOutcome) -> None:
     report.heading("Impact absorption (paper Sec. VI-F)", 2)
-    report.paragraph(f"Paper: {result['paper_outcome']}. Criterion: "
-                     + " ".join(result["criterion"].split()))
-    report.status(status_cell(result["verdict"]).state, result["verdict"], result["reason"])
+    report.paragraph(f"Paper: {result.paper_outcome}. Criterion: "
+                     + " ".join(result.criterion.split()))
+    report_verdict(report, result)
     rows = [[label, c["status"] + (f" ({c['reason']})" if c["reason"] else ""),
              c["peak_impact_force_n"], c["peak_joint_torque_demand_n_m"],
              c["peak_joint_torque_delivered_n_m"], "yes" if c["belt_slips"] else "no",
              c["peak_joint_deflection_deg"], c["max_tilt_rad"], c["max_deviation_m"]]
-            for label, c in result["cases"].items()]
+            for label, c in result.details["cases"].items()]
     report.table(["struck", "flight", "peak contact force (N)", "peak joint torque demand (N m)",
                   "peak delivered (N m)", "belt slips", "peak joint deflection (deg)",
                   "max tilt (rad)", "max CoG deviation (m)"], rows,
                  caption="2.5 kg at 1.71 m/s; joint values: the most loaded rigid joint")
     figure, axes = new_figure(2, 1, figsize=(9.0, 5.5))
-    for (label, c), color in zip(result["cases"].items(), (BASELINE_COLOR, PROPOSED_COLOR),
+    for (label, c), color in zip(result.details["cases"].items(), (BASELINE_COLOR, PROPOSED_COLOR),
                                  strict=True):
         s = c["series"]
         axes[0, 0].plot(s["t"], s["demand"], color=color, label=label)
         axes[1, 0].plot(s["t"], s["tilt"], color=color, label=label)
-    limit = next(iter(result["cases"].values()))["slip_limit_n_m"]
+    limit = next(iter(result.details["cases"].values()))["slip_limit_n_m"]
     axes[0, 0].axhline(limit, color="k", ls="--", lw=0.8, label="belt slip limit")
     axes[0, 0].set_ylabel("joint torque demand (N m)")
     axes[1, 0].set_ylabel("base tilt (rad)")

@@ -40,10 +40,10 @@ from flexair.experiments.manipulation.common import (
     REPRODUCED,
     margins,
     seeds_for,
-    status_cell,
     worst_over_seeds,
 )
 from flexair.experiments.manipulation.flight import FlightPlan, Press, fly, smooth_step
+from flexair.experiments.manipulation.outcome import ScenarioOutcome, report_verdict
 from flexair.report import Report
 from flexair.report.figures import new_figure
 from flexair.sim.plant import Command, Plant, PlantOptions
@@ -273,24 +273,24 @@ def painting_verdict(m: dict) -> tuple[str, str]:
     return REPRODUCED, text
 
 
-def report_painting(report: Report, result: dict) -> None:
+def report_painting(report: Report, result: ScenarioOutcome) -> None:
     report.heading("Painting on a curved surface (paper Sec. VI-C)", 2)
-    report.paragraph(f"Paper: {result['paper_outcome']}. Criterion: "
-                     + " ".join(result["criterion"].split()))
-    report.status(status_cell(result["verdict"]).state, result["verdict"], result["reason"])
-    other = result.get("friction_comparison") or {}
-    harder = result.get("force_comparison") or {}
+    report.paragraph(f"Paper: {result.paper_outcome}. Criterion: "
+                     + " ".join(result.criterion.split()))
+    report_verdict(report, result)
+    other = result.details.get("friction_comparison") or {}
+    harder = result.details.get("force_comparison") or {}
     rows = [[k.replace("_", " "), v, other.get(k), harder.get(k)]
-            for k, v in result["measurements"].items()]
+            for k, v in result.details["measurements"].items()]
     report.table(["measurement", "run", "friction comparison run",
                   f"press at {COMPARE_FORCE_SHARE:g} x the fx margin"], rows,
                  caption="Pressing the flexible section on a 250 mm cylinder (comparison runs: "
                          "first seed)")
-    s = result["series"]
+    s = result.details["series"]
     figure, axes = new_figure(3, 1, figsize=(9.0, 6.5))
     axes[0, 0].plot(s["t"], s["force"], color="tab:red", label="contact force (all)")
     axes[0, 0].plot(s["t"], s["press_force"], color="k", lw=0.8, label="press force")
-    target = result["measurements"]["press_force_target_n"]
+    target = result.details["measurements"]["press_force_target_n"]
     axes[0, 0].axhspan(target * (1 - PRESS_BAND), target * (1 + PRESS_BAND), color="0.85",
                        label="target band")
     axes[0, 0].set_ylabel("force (N)")
@@ -304,6 +304,6 @@ def report_painting(report: Report, result: dict) -> None:
     axes[2, 0].set_ylabel("tilt (rad)")
     axes[2, 0].set_xlabel("time (s)")
     for ax in axes[:, 0]:
-        ax.axvspan(*result["window_s"], color="0.9")
+        ax.axvspan(*result.details["window_s"], color="0.9")
         ax.grid(alpha=0.3)
     report.figure(figure, "painting", "Contact force, contact length, deformation and tilt")

@@ -22,11 +22,12 @@ from flexair.experiments.manipulation.common import (
     PARTIAL,
     REPRODUCED,
     seeds_for,
-    status_cell,
     worst_over_seeds,
 )
 from flexair.experiments.manipulation.grasp import run_grasp
 from flexair.experiments.manipulation.grasp_cases import box_case
+from flexair.experiments.manipulation.outcome import ScenarioOutcome, report_verdict
+from flexair.experiments.protocol import verdict_status
 from flexair.report import Report
 from flexair.report.figures import BASELINE_COLOR, PROPOSED_COLOR, new_figure
 
@@ -84,15 +85,15 @@ def run_payload(out_dir: str | Path, quick: bool = False) -> dict:
             "quick": quick}
 
 
-def report_payload(report: Report, result: dict) -> None:
+def report_payload(report: Report, result: ScenarioOutcome) -> None:
     report.heading("Payload (paper Sec. VI-D: up to 683 g)", 2)
-    report.paragraph(f"Paper: {result['paper_outcome']}. Criterion: "
-                     + " ".join(result["criterion"].split()))
-    report.status(status_cell(result["verdict"]).state, result["verdict"], result["reason"])
+    report.paragraph(f"Paper: {result.paper_outcome}. Criterion: "
+                     + " ".join(result.criterion.split()))
+    report_verdict(report, result)
     rows = []
-    for label, runs in result["arms"].items():
+    for label, runs in result.details["arms"].items():
         for r in runs:
-            rows.append([label, r["mass_kg"], status_cell(r["verdict"]), r["object_rise_m"],
+            rows.append([label, r["mass_kg"], verdict_status(r["verdict"]), r["object_rise_m"],
                          r["slip_m"], r["max_tilt_rad"], r["saturated_fraction"],
                          r["contact_force_hold_n"]])
     report.table(["robot", "box mass (kg)", "grasp", "object rise (m)", "slip (m)",
@@ -100,8 +101,8 @@ def report_payload(report: Report, result: dict) -> None:
                  caption="The grasp-box manoeuvre with heavier boxes (2 s hold)")
     figure, axes = new_figure(1, 1, figsize=(7.0, 3.5))
     ax = axes[0, 0]
-    for (label, runs), color in zip(result["arms"].items(), (PROPOSED_COLOR, BASELINE_COLOR),
-                                    strict=True):
+    for (label, runs), color in zip(result.details["arms"].items(),
+                                    (PROPOSED_COLOR, BASELINE_COLOR), strict=True):
         ax.plot([r["mass_kg"] for r in runs],
                 [np.nan if r["object_rise_m"] is None else r["object_rise_m"] for r in runs],
                 "o-", color=color, label=label)

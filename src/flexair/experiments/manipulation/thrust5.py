@@ -25,7 +25,9 @@ recovers) while the other does not; *not-reproduced* otherwise.
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -39,7 +41,6 @@ from flexair.experiments.manipulation.common import (
     margins,
     out_path,
     seeds_for,
-    status_cell,
     worst_over_seeds,
 )
 from flexair.experiments.manipulation.flight import (
@@ -48,6 +49,7 @@ from flexair.experiments.manipulation.flight import (
     vertical_profile,
     without_thruster,
 )
+from flexair.experiments.manipulation.outcome import ScenarioOutcome, report_verdict
 from flexair.log import AllocationCode
 from flexair.report import Report
 from flexair.report.figures import BASELINE_COLOR, PROPOSED_COLOR, new_figure
@@ -233,13 +235,13 @@ def run_without_thrust5_seed(out_dir: str | Path, quick: bool = False, seed: int
     }
 
 
-def report_without_thrust5(report: Report, result: dict) -> None:
+def report_without_thrust5(report: Report, result: ScenarioOutcome) -> None:
     report.heading("Flight without thrust5 (paper Sec. VI-D)", 2)
-    report.paragraph(f"Paper: {result['paper_outcome']}.")
-    report.paragraph("Criterion: " + " ".join(result["criterion"].split()))
-    report.status(status_cell(result["verdict"]).state, result["verdict"], result["reason"])
+    report.paragraph(f"Paper: {result.paper_outcome}.")
+    report.paragraph("Criterion: " + " ".join(result.criterion.split()))
+    report_verdict(report, result)
     rows = []
-    for label, m in result["margins"].items():
+    for label, m in result.details["margins"].items():
         mm = m["margins"] or {}
         rows.append([label, m["mass_kg"], mm.get("fz+"), m["upward_acceleration_reserve_m_s2"],
                      m["min_torque_n_m"], mm.get("ty+"), m["hover_max_thrust_ratio"]])
@@ -247,13 +249,13 @@ def report_without_thrust5(report: Report, result: dict) -> None:
                   "min torque margin (N m)", "ty+ margin (N m)", "hover max thrust ratio"], rows,
                  caption="Wrench-space margins at hover (model, hover shape)")
     rows = []
-    for label, c in result["cases"].items():
+    for label, c in result.details["cases"].items():
         rows.append([f"{label}, {c['rise']}",
                      c["status"] + (f" ({c['reason']})" if c["reason"] else ""),
                      c["peak_feedforward_m_s2"], c["saturated_fraction_rise"],
                      c["max_height_error_m"], c["max_horizontal_error_m"], c["max_tilt_rad"],
                      " / ".join(fmt(v, 3) for v in c["max_thrust_n"])])
-    for s in result["sweep"]:
+    for s in result.details["sweep"]:
         rows.append([f"{s['arm']}, rise {s['rise_s']:g} s",
                      s["status"] + (f" ({s['reason']})" if s["reason"] else ""),
                      s["peak_feedforward_m_s2"], s["saturated_fraction_rise"],
@@ -264,13 +266,13 @@ def report_without_thrust5(report: Report, result: dict) -> None:
                   "max thrust per rotor (N)"], rows,
                  caption="Hover, then +1 m: main rows the teleop climb at 0.5 m/s, then "
                          "smoothstep rises (beyond the stated manoeuvre)")
-    report.figure(_figure(result), "without-thrust5",
+    report.figure(_figure(result.details), "without-thrust5",
                   "Tracking error, tilt and allocator saturation (shaded) after the 1 m step")
 
 
-def _figure(result: dict):
+def _figure(details: Mapping[str, Any]):
     figure, axes = new_figure(3, 1, figsize=(9.0, 7.0))
-    for (label, case), color in zip(result["cases"].items(), (PROPOSED_COLOR, BASELINE_COLOR),
+    for (label, case), color in zip(details["cases"].items(), (PROPOSED_COLOR, BASELINE_COLOR),
                                     strict=True):
         s = case["series"]
         t = np.array(s["t"])
