@@ -32,3 +32,22 @@ def test_help_lists_every_command_without_importing_them(capsys):
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stderr.strip() == "[]"
     assert all(name in out.stdout for name in COMMANDS)
+
+
+def test_sim_takes_tracked_pose_and_still_the_older_thrust5_pose_unlisted():
+    for argv, expected in ((["sim", "loop-link"], "mocap"),
+                           (["sim", "loop-link", "--tracked-pose", "model"], "model"),
+                           (["sim", "loop-link", "--thrust5-pose", "model"], "model"),
+                           (["modes", "loop-link", "--thrust5-pose", "model"], "model")):
+        assert build_parser(argv).parse_args(argv).tracked_pose == expected, argv
+    sim_help = build_parser(["sim"])._subparsers._group_actions[0].choices["sim"].format_help()
+    assert "--tracked-pose" in sim_help and "--thrust5-pose" not in sim_help
+
+
+def test_the_robot_argument_lists_every_built_in_robot():
+    from flexair.description.loader import builtin_robot_names
+
+    sim = build_parser(["sim"])._subparsers._group_actions[0].choices["sim"]
+    robot_help = " ".join(sim.format_help().split())
+    assert len(builtin_robot_names()) >= 5
+    assert all(name in robot_help for name in builtin_robot_names())

@@ -10,7 +10,7 @@ import numpy as np
 from flexair.allocation import AllocationStructure, Allocator, Objective
 from flexair.allocation.allocator import SOLVERS
 from flexair.analysis.summary import jsonable
-from flexair.commands.common import parse_assignments
+from flexair.commands.common import parse_assignments, robot_help
 from flexair.description import load_robot
 from flexair.errors import FlexairError
 from flexair.model import ModelState, RobotModel, thrust_commands
@@ -22,7 +22,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         description="Solve the paper's allocation QP for ROBOT at the given joint angles: the "
         "thrusts lambda_full that produce the wrench [f; tau] (CoG frame, N and N m) within the "
         "thrust bounds, minimising thrust or the change from --prev.")
-    parser.add_argument("robot", help="built-in robot (loop-link, serial-link) or a TOML path")
+    parser.add_argument("robot", help=robot_help())
     parser.add_argument("--wrench", nargs=6, type=float, required=True,
                         metavar=("FX", "FY", "FZ", "TX", "TY", "TZ"))
     parser.add_argument("--joint", action="append", default=[], metavar="NAME=VALUE")

@@ -2,15 +2,33 @@
 
 from __future__ import annotations
 
+import argparse
 import math
 from collections.abc import Callable, Iterable
 from pathlib import Path
 from typing import Any, TypeVar
 
 from flexair import checked
+from flexair.description.loader import builtin_robot_names
 from flexair.errors import FlexairError
 
 T = TypeVar("T")
+POSE_SOURCES = ("mocap", "model")  # where the controller takes the tracked thrusters' poses from
+
+
+def robot_help(also: str = "") -> str:
+    """The robot argument's help: every built-in robot (read from the built-in folder)."""
+    return f"built-in robot ({', '.join(builtin_robot_names())}){also} or a TOML path"
+
+
+def add_tracked_pose_argument(parser: argparse.ArgumentParser) -> None:
+    """``--tracked-pose {mocap,model}`` (dest ``tracked_pose``); the older name
+    ``--thrust5-pose`` is still accepted but not listed in the help."""
+    parser.add_argument("--tracked-pose", choices=POSE_SOURCES, default="mocap",
+                        help="where the controller takes the tracked thrusters' poses (the "
+                        "paper's thrust5: p5, u5) from: motion capture or the model")
+    parser.add_argument("--thrust5-pose", dest="tracked_pose", choices=POSE_SOURCES,
+                        default=argparse.SUPPRESS, help=argparse.SUPPRESS)
 
 
 def parse_assignments(items: list[str], option: str) -> dict[str, float]:

@@ -9,6 +9,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from flexair.commands.common import robot_help
 from flexair.description import Description, load_robot, parse_robot
 from flexair.errors import FlexairError
 
@@ -21,7 +22,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "and is noted in a comment). --mcap writes a run folder's log as MCAP with JSON "
         "channels /flexair/... (see flexair.io.mcap_log) and the robot and run as attachments.")
     parser.add_argument("source", metavar="SOURCE",
-                        help="built-in robot (loop-link, serial-link), a TOML path or a run folder")
+                        help=robot_help(", a run folder"))
     parser.add_argument("--urdf", metavar="FILE", default=None, help="write URDF to FILE")
     parser.add_argument("--mcap", metavar="FILE", default=None,
                         help="write the run's log as MCAP to FILE (SOURCE must be a run folder)")

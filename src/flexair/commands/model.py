@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 import json
 
-from flexair.commands.common import parse_assignments
+from flexair.commands.common import parse_assignments, robot_help
 from flexair.model.report import model_summary
 
 
@@ -16,7 +16,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         description="Build the controller's model of ROBOT (a built-in name or a robot file) at "
         "the given joint angles (default: the hover shape) and print it.",
     )
-    parser.add_argument("robot", help="built-in robot (loop-link, serial-link) or a TOML path")
+    parser.add_argument("robot", help=robot_help())
     parser.add_argument(
         "--joint",
         action="append",

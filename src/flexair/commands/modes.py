@@ -6,7 +6,7 @@ import argparse
 import json
 from pathlib import Path
 
-from flexair.commands.common import parse_assignments
+from flexair.commands.common import add_tracked_pose_argument, parse_assignments, robot_help
 from flexair.description import load_robot
 from flexair.errors import FlexairError
 from flexair.sim.modes import ModesResult, modes_settings, robot_modes
@@ -21,7 +21,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "structure alone (MuJoCo's one-step Jacobian, commands held) and with the controller "
         "closed around it (a kicked flight fitted by ERA): frequency, damping ratio and the "
         "dominant motion (twist, vertical / in-plane bending of which link, servo, rigid-body).")
-    parser.add_argument("robot", help="built-in robot (loop-link, serial-link) or a TOML path")
+    parser.add_argument("robot", help=robot_help())
     parser.add_argument("--joint", action="append", default=[], metavar="NAME=RAD",
                         help="a rigid joint's target (repeatable), e.g. --joint q1=1.5")
     parser.add_argument("--bend", action="append", default=[], metavar="LINK=RAD",
@@ -31,7 +31,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--objective", choices=("thrust", "thrust-difference"), default=None)
     parser.add_argument("--q-rate", type=float, default=None, metavar="HZ",
                         help="Q update rate (default: the robot's; 0 = every control cycle)")
-    parser.add_argument("--thrust5-pose", choices=("mocap", "model"), default="mocap")
+    add_tracked_pose_argument(parser)
     parser.add_argument("--plot", default=None, metavar="FILE.png",
                         help="write the mode shapes of the least-damped modes as a picture")
     parser.add_argument("--all", action="store_true",
@@ -68,7 +68,7 @@ def main(args: argparse.Namespace) -> int:
         joints, bends = scenario_shape(description, args.scenario)
     joints.update(parse_assignments(args.joint, "--joint"))
     bends.update(parse_assignments(args.bend, "--bend"))
-    overrides: dict = {"thrust5_pose_source": args.thrust5_pose}
+    overrides: dict = {"thrust5_pose_source": args.tracked_pose}
     if args.objective:
         overrides["objective"] = args.objective
     if args.q_rate is not None:

@@ -7,7 +7,7 @@ import json
 from dataclasses import replace
 
 from flexair.allocation import Objective
-from flexair.commands.common import controller_settings
+from flexair.commands.common import controller_settings, robot_help
 from flexair.description import load_robot
 from flexair.errors import FlexairError
 
@@ -45,7 +45,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "gimbal rad) and diagnostic_msgs/DiagnosticArray on NS/controller_status (status and "
         "loop timing). Topics: flexair.ros.messages. Zenoh: no scouting; by default it connects "
         "to tcp/127.0.0.1:PORT (where flexair sim --bridge or a zenoh router listens).")
-    parser.add_argument("robot", help="built-in robot (loop-link, serial-link) or a TOML path")
+    parser.add_argument("robot", help=robot_help())
     parser.add_argument("--objective", choices=tuple(o.value for o in Objective), default=None)
     parser.add_argument("--q-rate", type=float, default=None, metavar="HZ",
                         help="Q update rate (default: the robot's; 0 = every control cycle)")

@@ -10,7 +10,13 @@ from tqdm import tqdm
 
 from flexair import checked
 from flexair.allocation import Objective
-from flexair.commands.common import checked_flag, controller_settings, output_dir
+from flexair.commands.common import (
+    add_tracked_pose_argument,
+    checked_flag,
+    controller_settings,
+    output_dir,
+    robot_help,
+)
 from flexair.commands.serve import add_zenoh_arguments, zenoh_endpoints
 from flexair.description import load_robot
 from flexair.errors import FlexairError
@@ -25,7 +31,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "sim", help="fly a scenario in the MuJoCo simulator",
         description="Fly SCENARIO with ROBOT in MuJoCo (physics 1 kHz, control 200 Hz), save the "
         "log (log.npz + run.json) and print a summary.")
-    parser.add_argument("robot", help="built-in robot (loop-link, serial-link) or a TOML path")
+    parser.add_argument("robot", help=robot_help())
     parser.add_argument("--scenario", default="hover",
                         help="hover, takeoff, land, morph (loop-link), bend (serial-link), or "
                         "a scenario TOML file (see flexair.sim.scenario_file)")
@@ -34,8 +40,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                         help="Q update rate (default: the robot's; 0 = every control cycle)")
     parser.add_argument("--duration", type=float, default=None, metavar="S")
     parser.add_argument("--seed", type=int, default=0)
-    parser.add_argument("--thrust5-pose", choices=("mocap", "model"), default="mocap",
-                        help="where the controller takes thrust5's p5, u5 from")
+    add_tracked_pose_argument(parser)
     parser.add_argument("--out", default=None, metavar="DIR",
                         help="output folder (default flexair-out/sim/ROBOT-SCENARIO)")
     parser.add_argument("--overwrite", action="store_true",
@@ -75,7 +80,7 @@ def main(args: argparse.Namespace) -> int:
                    source=None if args.scenario in scenarios else args.scenario)
     controller = controller_settings(description, args)
     settings = RunSettings(controller=controller, seed=seed,
-                           thrust5_pose_source=args.thrust5_pose, log_qpos=True,
+                           thrust5_pose_source=args.tracked_pose, log_qpos=True,
                            checkpoint_s=2.0)
     out = output_dir(args.out, Path("flexair-out") / "sim" / f"{description.name}-{scenario.name}",
                      args.overwrite, inputs=inputs)
