@@ -17,7 +17,7 @@ import pytest
 from flexair.cli import main as cli
 from flexair.sim.cantilever import build_cantilever
 from flexair.sim.flexchain import FlexChainSpec
-from flexair.sim.modes import stable_era, transition_eigen
+from flexair.sim.modal_fit import stable_era, transition_eigen
 from flexair.sim.physics import PhysicsOptions
 
 STRIP = FlexChainSpec(length_m=0.35, ei_horizontal_n_m2=0.05, ei_vertical_n_m2=0.4, gj_n_m2=0.07,
