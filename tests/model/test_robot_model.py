@@ -47,6 +47,15 @@ def test_each_column_of_Q_is_eq5_of_its_thruster(loop_model):
             np.testing.assert_allclose(state.Q[:3, cols[1]], u_y)
 
 
+def test_a_thrusters_columns_are_found_by_its_name(loop_model):
+    layout = loop_model.layout
+    for i, name in enumerate(layout.names):
+        assert layout.columns_of(name) == layout.columns[i]
+    assert len(layout.columns_of("thrust5")) == 1  # fixed: one column; vectoring: two
+    with pytest.raises(ValueError):
+        layout.columns_of("no-such-thruster")
+
+
 def test_thrust_positions_are_relative_to_the_cog(loop_model):
     state = ModelState(loop_model).update({"q1": 1.0, "q2": 1.3, "q3": 1.0})
     # With equal vertical thrusts the torque about the CoG is sum p_i x f; a uniform offset

@@ -71,7 +71,7 @@ def tracked_columns(description: Description, layout: ThrustLayout) -> tuple[int
     """The lambda columns of the description's tracked (flexible-link) thrusters."""
     names = description.tracked_thrusters
     return tuple(column for name in names if name in layout.names
-                 for column in layout.columns[layout.names.index(name)])
+                 for column in layout.columns_of(name))
 
 
 def bank_centres_hz(description: Description, rate_hz: float) -> tuple[float, ...]:

@@ -71,7 +71,7 @@ def model_summary(
     }
     for name in description.tracked_thrusters:
         keep = np.ones(layout.n_columns, dtype=bool)
-        keep[list(layout.columns[layout.names.index(name)])] = False
+        keep[list(layout.columns_of(name))] = False
         without = wrench_margins(
             state.Q[:, keep],
             layout.lower_n[keep],

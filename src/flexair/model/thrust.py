@@ -67,6 +67,10 @@ class ThrustLayout:
     def n_thrusters(self) -> int:
         return len(self.names)
 
+    def columns_of(self, name: str) -> tuple[int, ...]:
+        """The columns of Q (and of lambda_full) that thruster ``name`` owns."""
+        return self.columns[self.names.index(name)]
+
     def column_labels(self) -> list[str]:
         labels = []
         for name, cols in zip(self.names, self.columns, strict=True):
