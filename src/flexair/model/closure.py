@@ -258,6 +258,14 @@ def _lapack_solve() -> Callable[[np.ndarray, np.ndarray], np.ndarray] | None:
     def solve(matrix: np.ndarray, rhs: np.ndarray) -> np.ndarray:
         return kernel(matrix, rhs, signature="dd->d")
 
+    # a private kernel: probed once, so a numpy that changed its call falls back here, not
+    # in the middle of a flight
+    probe = np.array([[2.0, 1.0], [1.0, 3.0]]), np.array([3.0, 5.0])
+    try:
+        if not np.array_equal(solve(*probe), np.linalg.solve(*probe)):
+            return None
+    except (TypeError, ValueError):
+        return None
     return solve
 
 
