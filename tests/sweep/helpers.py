@@ -9,14 +9,14 @@ name = "tiny"
 experiment = "loop-objective"
 arm = "thrust-min"
 duration_s = {duration}
-metrics = ["psi_roll.std", "lambda5.std", "mean_total_thrust", "max_tilt", "status"]
+metrics = ["psi_roll.std", "lambda.std", "mean_total_thrust", "max_tilt", "status"]
 
 [axes]
 controller.objective = ["thrust", "thrust-difference"]
 seed = [0, 1]
 """
 
-COMPARED = ("index", "key", "controller.objective", "seed", "psi_roll.std", "lambda5.std",
+COMPARED = ("index", "key", "controller.objective", "seed", "psi_roll.std", "lambda.std",
             "mean_total_thrust", "max_tilt", "status", "reason")
 
 

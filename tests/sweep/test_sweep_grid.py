@@ -19,7 +19,7 @@ robot.spring_scale.vertical = [1.0, 2.0]
 [fixed]
 controller.weight_y = 3
 controller.restoring_eps = 0.01
-run.thrust5_pose_source = "model"
+run.tracked_pose_source = "model"
 robot.spring_scale.torsion = 0.5
 robot.thrusters.thrust5.time_constant_s = 0.05
 robot.thrusters."*".thrust_max_n = 20.0
@@ -36,7 +36,7 @@ seed = 7
     assert build(points[0].recipe)[2].controller.q_rate_hz is None  # 0: every cycle
     assert settings.controller.objective == "thrust"  # from the experiment's arm
     assert settings.controller.weight_y == 3.0 and settings.controller.restoring_eps == 0.01
-    assert settings.thrust5_pose_source == "model" and settings.seed == 7
+    assert settings.tracked_pose_source == "model" and settings.seed == 7
     assert scenario.duration_s == 3.0
     flex, flex_base = description.flexible_links[0], base.flexible_links[0]
     assert flex.spring.ei_vertical_n_m2 == pytest.approx(2 * flex_base.spring.ei_vertical_n_m2)

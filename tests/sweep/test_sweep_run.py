@@ -46,7 +46,7 @@ def test_the_local_pool_flies_every_point_into_one_csv(tiny):
         (o, s) for o in ("thrust", "thrust-difference") for s in (0, 1)}
     for row in rows:
         assert row["status"] == "ok" and row["reason"] == ""
-        assert row["psi_roll.std"] > 0 and row["lambda5.std"] > 0
+        assert row["psi_roll.std"] > 0 and row["lambda.std"] > 0
         assert 20 < row["mean_total_thrust"] < 100  # ~ the robot's weight
         assert 0 <= row["max_tilt"] < 0.2 and row["wall_time_s"] > 0
     assert len({r["key"] for r in rows}) == 4

@@ -11,6 +11,7 @@ from typing import Any, TypeVar
 from flexair import checked
 from flexair.description.loader import builtin_robot_names
 from flexair.errors import FlexairError
+from flexair.legacy_names import older
 
 T = TypeVar("T")
 POSE_SOURCES = ("mocap", "model")  # where the controller takes the tracked thrusters' poses from
@@ -22,13 +23,14 @@ def robot_help(also: str = "") -> str:
 
 
 def add_tracked_pose_argument(parser: argparse.ArgumentParser) -> None:
-    """``--tracked-pose {mocap,model}`` (dest ``tracked_pose``); the older name
-    ``--thrust5-pose`` is still accepted but not listed in the help."""
+    """``--tracked-pose {mocap,model}`` (dest ``tracked_pose``); its older names
+    (``flexair.legacy_names``) are still accepted but not listed in the help."""
     parser.add_argument("--tracked-pose", choices=POSE_SOURCES, default="mocap",
                         help="where the controller takes the tracked thrusters' poses (the "
                         "paper's thrust5: p5, u5) from: motion capture or the model")
-    parser.add_argument("--thrust5-pose", dest="tracked_pose", choices=POSE_SOURCES,
-                        default=argparse.SUPPRESS, help=argparse.SUPPRESS)
+    for old in older("option", "--tracked-pose"):
+        parser.add_argument(old, dest="tracked_pose", choices=POSE_SOURCES,
+                            default=argparse.SUPPRESS, help=argparse.SUPPRESS)
 
 
 def parse_assignments(items: list[str], option: str) -> dict[str, float]:

@@ -68,7 +68,7 @@ def main(args: argparse.Namespace) -> int:
         joints, bends = scenario_shape(description, args.scenario)
     joints.update(parse_assignments(args.joint, "--joint"))
     bends.update(parse_assignments(args.bend, "--bend"))
-    overrides: dict = {"thrust5_pose_source": args.tracked_pose}
+    overrides: dict = {"tracked_pose_source": args.tracked_pose}
     if args.objective:
         overrides["objective"] = args.objective
     if args.q_rate is not None:
@@ -97,8 +97,8 @@ def format_result(result: ModesResult, show_all: bool = False) -> str:
     controller = s["controller"]
     lines = [
         f"{result.robot} in flight, trimmed with noise off; controller: {controller['objective']}"
-        f" objective, Q at {controller['q_rate_hz'] or 'every cycle'} Hz, thrust5 pose from "
-        f"{controller['thrust5_pose_source']}",
+        f" objective, Q at {controller['q_rate_hz'] or 'every cycle'} Hz, tracked thrusters' "
+        f"poses from {controller['tracked_pose_source']}",
         "  joints (target -> reached): " + ", ".join(
             f"{k} {v:.3f} -> {shape['joint_angles'][k]:.3f}"
             for k, v in shape["joint_targets"].items()),

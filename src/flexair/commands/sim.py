@@ -80,7 +80,7 @@ def main(args: argparse.Namespace) -> int:
                    source=None if args.scenario in scenarios else args.scenario)
     controller = controller_settings(description, args)
     settings = RunSettings(controller=controller, seed=seed,
-                           thrust5_pose_source=args.tracked_pose, log_qpos=True,
+                           tracked_pose_source=args.tracked_pose, log_qpos=True,
                            checkpoint_s=2.0)
     out = output_dir(args.out, Path("flexair-out") / "sim" / f"{description.name}-{scenario.name}",
                      args.overwrite, inputs=inputs)

@@ -18,7 +18,7 @@ class Arm:
     label: str
     role: str  # "baseline" | "proposed" | "control" | "mechanism"
     controller: dict  # ControllerSettings overrides
-    run: dict = field(default_factory=dict)  # RunSettings overrides (e.g. thrust5_pose_source)
+    run: dict = field(default_factory=dict)  # RunSettings overrides (e.g. tracked_pose_source)
     attitude_gain_scale: float = 1.0  # roll/pitch/yaw PID gains scaled (a detuned pose loop)
 
 
@@ -63,7 +63,7 @@ class Experiment:
         if it vibrates as much, the vibration does not come through the measured u5 and Q."""
         base = self.arms[0]
         return Arm(f"{base.label} (p5,u5 from model)", "control", base.controller,
-                   {**base.run, "thrust5_pose_source": "model"})
+                   {**base.run, "tracked_pose_source": "model"})
 
     @property
     def mechanism_arms(self) -> dict[str, Arm]:

@@ -11,12 +11,11 @@ from __future__ import annotations
 
 import tomllib
 
+from flexair.legacy_names import ALIASES
 from flexair.log.flight_log import FlightLog
 from flexair.log.schema import TRACKED_NAMES
 
-RENAMED = {"psi_roll_true": "tracked_roll_true", "psi_roll_mocap": "tracked_roll_mocap",
-           "u5_mocap": "tracked_axis_mocap", "u5_true_base": "tracked_axis_true_base",
-           "p5_true_base": "tracked_position_true_base", "lambda5": "tracked_thrust_cmd"}
+RENAMED = ALIASES["log column"]  # old column -> today's (the one table of older names)
 
 
 def flexible_thruster(meta: dict) -> str | None:

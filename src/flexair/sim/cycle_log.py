@@ -28,7 +28,7 @@ def flight_meta(description, scenario, settings, model: RobotModel, plant: Plant
         "description_text": description.text,
         "scenario": scenario.to_dict(),
         "settings": {"controller": asdict(settings.controller), "seed": settings.seed,
-                     "thrust5_pose_source": settings.thrust5_pose_source},
+                     "tracked_pose_source": settings.tracked_pose_source},
         "thrusters": list(model.layout.names),
         "tracked_thrusters": list(description.tracked_thrusters),
         "lambda_columns": model.layout.column_labels(),

@@ -66,7 +66,7 @@ class ModeSettings:
     """What the linearisation does; the controller arm comes from ``controller``."""
 
     controller: ControllerSettings
-    thrust5_pose_source: str = "mocap"
+    tracked_pose_source: str = "mocap"
     # The trim: once the shape is reached, ``free_trim_s`` of plain flight (the loop settles at
     # the operating point a flight reaches), then ``trim_s`` with extra damping that polishes
     # the convergence to that point, removed at the kick.
@@ -166,7 +166,7 @@ class ModesResult:
             "robot": self.robot,
             "controller": {"objective": self.settings.controller.objective,
                            "q_rate_hz": self.settings.controller.q_rate_hz,
-                           "thrust5_pose_source": self.settings.thrust5_pose_source},
+                           "tracked_pose_source": self.settings.tracked_pose_source},
             "shape": {"joint_targets": t.joint_targets, "joint_angles": t.joint_angles,
                       "bend_targets": t.bend_targets, "bends": t.bends,
                       "shape_error_rad": t.shape_error_rad, "shape_reached": t.shape_reached,
@@ -226,7 +226,7 @@ def robot_modes(description: Description, settings: ModeSettings,
                         joint_moves=(JointMove(0.0, joints),) if joints else (),
                         bend_moves=tuple(BendMove(0.0, n, v) for n, v in bends.items()))
     run_settings = RunSettings(settings.controller, seed=0,
-                               thrust5_pose_source=settings.thrust5_pose_source,
+                               tracked_pose_source=settings.tracked_pose_source,
                                plant=PlantOptions(sensors=noiseless_sensors(description),
                                                   spec_hook=_without_joint_stops(description)))
     signs = (1.0, -1.0, 0.0) if settings.check_linearity else (1.0, -1.0)

@@ -45,7 +45,7 @@ AIRBORNE_M = 0.15  # CoG this far above its resting height: the robot has taken 
 class RunSettings:
     controller: ControllerSettings
     seed: int = 0
-    thrust5_pose_source: str = "mocap"  # "mocap" (the paper's evaluation) | "model"
+    tracked_pose_source: str = "mocap"  # tracked thrusters' poses: "mocap" (the paper's) | "model"
     plant: PlantOptions = field(default_factory=PlantOptions)
     estimator: EstimatorSettings = field(default_factory=EstimatorSettings)
     log_qpos: bool = False  # log MuJoCo's full state each cycle (exact replays; large logs)
@@ -128,8 +128,8 @@ def run(
     differently (a grasped object's mass entered into the model beforehand).
     """
     check_scenario(scenario, description)
-    if settings.thrust5_pose_source not in ("mocap", "model"):
-        raise FlexairError("thrust5_pose_source must be 'mocap' or 'model'")
+    if settings.tracked_pose_source not in ("mocap", "model"):
+        raise FlexairError("tracked_pose_source must be 'mocap' or 'model'")
     flight = _Flight(description, scenario, settings, hooks or RunHooks(),
                      controller_description or description)
     wall_start, cpu_start = time.perf_counter(), time.thread_time()
@@ -189,7 +189,7 @@ class _Flight:
         self.gimbal_order = np.array([model.layout.names.index(n) for n in built.vectoring],
                                      dtype=int)
         self.rigid_names = list(built.rigid_joints)
-        self.use_mocap_pose = (settings.thrust5_pose_source == "mocap"
+        self.use_mocap_pose = (settings.tracked_pose_source == "mocap"
                                and bool(description.tracked_thrusters))
         self.tracked_thrusters = description.tracked_thrusters
         self.slack_schedule = settings.controller.model_update == "slack"

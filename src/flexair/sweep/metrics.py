@@ -4,8 +4,9 @@ Every flight metric comes from ``flexair.analysis.flight`` (the one metrics modu
 experiments use too), so a sweep point and an experiment arm with the same settings give the
 same peak. Spectral metrics are empty when the window is shorter than the 4 s the analysis
 needs; ``<signal>.std`` is there for short runs (tests, quick looks). The signals are the first
-tracked thruster's (``Description.tracked_thrusters``), named as the paper names thrust5's:
-``lambda5`` (its thrust command) and ``psi_roll`` (its roll).
+tracked thruster's (``Description.tracked_thrusters``), named as ``flexair.analysis.flight``
+names them: ``lambda`` (its thrust command, N) and ``psi_roll`` (its roll, rad); sweep files
+written with the paper's ``lambda5`` still read (``flexair.legacy_names``).
 """
 
 from __future__ import annotations
@@ -23,7 +24,6 @@ from flexair.analysis.summary import jsonable
 from flexair.sim.runner import RunResult
 from flexair.sim.scenario import Scenario
 
-LABELS = {"lambda": "lambda5", "psi_roll": "psi_roll"}  # analysis.flight.SIGNALS -> metric names
 SPECTRAL = ("peak_amplitude", "peak_frequency_hz", "rms", "growth_ratio", "half_peak_to_peak",
             "high_percentile_amplitude")
 _SPECTRAL_TEXT = {
@@ -35,15 +35,14 @@ _SPECTRAL_TEXT = {
     "high_percentile_amplitude": "99th percentile of |value - mean| over the window",
 }
 
-_NAMES = tuple(LABELS[signal] for signal in SIGNALS)
 METRICS: dict[str, str] = {
     **{f"{signal}.{name}": f"{signal}: {_SPECTRAL_TEXT[name]}"
-       for signal in _NAMES for name in SPECTRAL},
+       for signal in SIGNALS for name in SPECTRAL},
     **{f"{signal}.std": f"{signal}: standard deviation over the analysis window (any length)"
-       for signal in _NAMES},
+       for signal in SIGNALS},
     **{f"{signal}.max_abs_dev": f"{signal}: largest |value - mean| over the analysis window"
-       for signal in _NAMES},
-    "lambda5_mean": "the tracked thruster's mean command over the analysis window (N)",
+       for signal in SIGNALS},
+    "lambda_mean": "the tracked thruster's mean command over the analysis window (N)",
     "mean_total_thrust": "mean of the summed thrust commands over the analysis window (N)",
     "nullspace_norm_mean": "mean null-space norm of the allocation over the window",
     "saturated_fraction": "fraction of control cycles with a saturated allocation",
@@ -55,7 +54,7 @@ METRICS: dict[str, str] = {
     "status": "ok, failed (the flight failed: tilt, ground_hit, ...) or error",
     "reason": "why a point failed or errored (empty when ok)",
 }
-DEFAULT_METRICS = ("psi_roll.peak_amplitude", "lambda5.peak_amplitude", "max_tilt", "status")
+DEFAULT_METRICS = ("psi_roll.peak_amplitude", "lambda.peak_amplitude", "max_tilt", "status")
 
 
 def analysis_window(scenario: Scenario, t: np.ndarray, failed: bool) -> tuple[float, float]:
@@ -75,15 +74,14 @@ def collect(result: RunResult, scenario: Scenario, tracked: str | None, rate_hz:
     meta = result.log.meta
     flight = flight_metrics(arrays, meta, tracked, rate_hz, window, band_hz)
     series = signal_series(arrays, meta, tracked) if len(t) and tracked else {}
-    for key, metrics in flight.signals.items():
-        signal = LABELS[key]
+    for signal, metrics in flight.signals.items():
         for name in SPECTRAL:
             out[f"{signal}.{name}"] = getattr(metrics, name)
         if inside.any():
-            part = series[key][inside]
+            part = series[signal][inside]
             out[f"{signal}.std"] = float(np.std(part))
             out[f"{signal}.max_abs_dev"] = float(np.max(np.abs(part - np.mean(part))))
-    out["lambda5_mean"] = flight.lambda_mean_n
+    out["lambda_mean"] = flight.lambda_mean_n
     out["mean_total_thrust"] = flight.mean_total_thrust_n
     out["nullspace_norm_mean"] = flight.nullspace_norm_mean
     out["saturated_fraction"] = flight.saturated_fraction

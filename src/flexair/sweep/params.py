@@ -13,11 +13,13 @@ Paths::
     controller.weight_y, .weight_z       > 0
     controller.restoring_eps             >= 0
     controller.null_time_constant_s      > 0 (regulated-difference's reference, s)
-    run.thrust5_pose_source              "mocap" | "model"
+    run.tracked_pose_source              "mocap" | "model"
     robot.spring_scale.horizontal|vertical|torsion     > 0 (via with_spring_scale)
     robot.thrusters.<name|*>.<field>     time_constant_s, thrust_max_n, thrust_min_n, ...
     robot.sensors.<field>                mocap_latency_s, mocap_rate_hz, gyro_noise_rad_s, ...
     seed                                 integer >= 0
+
+Older paths (``run.thrust5_pose_source``) are read as today's (``flexair.legacy_names``).
 """
 
 from __future__ import annotations
@@ -29,6 +31,7 @@ from typing import Any
 from flexair import checked
 from flexair.allocation import SOLVERS
 from flexair.description import Description
+from flexair.legacy_names import current
 
 EVERY_CYCLE = "every-cycle"
 
@@ -94,7 +97,7 @@ CONTROLLER: dict[str, Check] = {
     "restoring_eps": quantity("restoring_eps", non_negative=True),
     "null_time_constant_s": quantity("null_time_constant_s", positive=True),
 }
-RUN: dict[str, Check] = {"thrust5_pose_source": choice("mocap", "model")}
+RUN: dict[str, Check] = {"tracked_pose_source": choice("mocap", "model")}
 SPRING: dict[str, Check] = {axis: quantity(axis, positive=True)
                             for axis in ("horizontal", "vertical", "torsion")}
 THRUSTER: dict[str, Check] = {
@@ -143,6 +146,7 @@ def parameter(path: str, description: Description) -> Parameter:
     """The handler of ``path`` for this robot (thruster names are checked against it)."""
     if not isinstance(path, str) or not path:
         raise ParameterError("a parameter path must be a non-empty string")
+    path = current("sweep parameter", path)  # an older spelling reads as today's
     parts = path.split(".")
     head = parts[0]
     if path == "seed":
@@ -166,6 +170,6 @@ def parameter(path: str, description: Description) -> Parameter:
             return Parameter(path, "thruster", field, _pick(THRUSTER, field, "thruster field"),
                              thruster=name)
     raise ParameterError(
-        "unknown parameter (use controller.<setting>, run.thrust5_pose_source, "
+        "unknown parameter (use controller.<setting>, run.tracked_pose_source, "
         "robot.spring_scale.<horizontal|vertical|torsion>, robot.thrusters.<name>.<field>, "
         "robot.sensors.<field> or seed)")

@@ -19,7 +19,7 @@ and varies parameters given by dotted path (see ``flexair.sweep.params``)::
     seed = { start = 0, count = 3 }       # 0, 1, 2
 
     [fixed]                               # the same for every point
-    run.thrust5_pose_source = "mocap"
+    run.tracked_pose_source = "mocap"
 
     [plot]                                # optional, for --plot
     x = "controller.q_rate_hz"            # line plot over x; add y = "..." for a heat map
@@ -31,6 +31,8 @@ An axis is a list of values or a range: ``{start, stop, step}`` (stop included w
 on it), ``{start, stop, num}`` (evenly spaced, both ends included; ``scale = "log"`` for
 geometric spacing) or ``{start, count}`` (``count`` values from start, ``step`` default 1).
 Dotted paths may be written bare (TOML nests them) or quoted (``"controller.weight_y" = ...``).
+Older metric names and paths (``lambda5.peak_amplitude``, ``run.thrust5_pose_source``) are read
+as today's (``flexair.legacy_names``), so a sweep file written before tracked thrusters runs.
 """
 
 from __future__ import annotations
@@ -46,6 +48,7 @@ from flexair.description.loader import resolve_robot_path
 from flexair.description.schema import Description
 from flexair.errors import DescriptionError
 from flexair.experiments.definitions import EXPERIMENTS
+from flexair.legacy_names import current
 from flexair.sim.scenario import Scenario, builtin_scenarios
 from flexair.sweep.metrics import DEFAULT_METRICS, METRICS
 from flexair.sweep.params import Parameter, ParameterError, parameter
@@ -246,9 +249,10 @@ class _Reader(ValueReader):
         if not isinstance(value, list) or not value:
             raise self.fail(where, f"expected a non-empty list of metric names, got {value!r}")
         seen: list[str] = []
-        for i, name in enumerate(value):
+        for i, written in enumerate(value):
+            name = current("sweep metric", written) if isinstance(written, str) else written
             if not isinstance(name, str) or name not in allowed:
-                raise self.fail(f"{where}[{i}]", f"unknown metric {name!r} (metrics: "
+                raise self.fail(f"{where}[{i}]", f"unknown metric {written!r} (metrics: "
                                 f"{', '.join(sorted(allowed))})")
             if name in seen:
                 raise self.fail(f"{where}[{i}]", f"{name!r} is listed twice")
