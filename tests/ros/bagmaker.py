@@ -23,7 +23,7 @@ def quaternion_xyzw(rotation: np.ndarray) -> tuple[float, float, float, float]:
     return float(x), float(y), float(z), float(w)
 
 
-def thrust5_rotation(yaw: float, roll: float) -> np.ndarray:
+def tracked_rotation(yaw: float, roll: float) -> np.ndarray:
     from scipy.spatial.transform import Rotation
 
     return Rotation.from_euler("ZYX", [yaw, 0.0, roll]).as_matrix()
@@ -76,11 +76,11 @@ def write_bag(log: FlightLog, path: Path, style: str = "flexair", ros_version: i
     ns = "/flexair" if style == "flexair" else "/robot"
     if style == "flexair":
         thrust_topic, thrust_type = f"{ns}/thrust_command", "sensor_msgs/msg/JointState"
-        t5_topic = f"{ns}/thrust5/mocap/pose"
     else:
         thrust_topic, thrust_type = f"{ns}/four_axes/command", "spinal/msg/FourAxisCommand"
-        t5_topic = f"{ns}/thrust5/mocap/pose"
-    topics = {thrust_topic: thrust_type, t5_topic: "geometry_msgs/msg/PoseStamped",
+    tracked_topics = [f"{ns}/{name}/mocap/pose" for name in log.meta["tracked_thrusters"]]
+    topics = {thrust_topic: thrust_type,
+              **{topic: "geometry_msgs/msg/PoseStamped" for topic in tracked_topics},
               f"{ns}/mocap/pose": "geometry_msgs/msg/PoseStamped",
               f"{ns}/joint_states": "sensor_msgs/msg/JointState"}
     if ros_version == 1:
@@ -107,8 +107,9 @@ def write_bag(log: FlightLog, path: Path, style: str = "flexair", ros_version: i
                     base_thrust=np.asarray(a["thrust_cmd"][k], dtype=np.float32))
             messages = {
                 thrust_topic: thrust,
-                t5_topic: m.pose_stamped(stamp, [0.3, 0.0, 1.0], thrust5_rotation(
-                    yaw, float(a["tracked_roll_true"][k, 0]))),
+                **{topic: m.pose_stamped(stamp, [0.3, 0.0, 1.0], tracked_rotation(
+                    yaw, float(a["tracked_roll_true"][k, j])))
+                   for j, topic in enumerate(tracked_topics)},
                 f"{ns}/mocap/pose": m.pose_stamped(stamp, a["position_true"][k], rotation),
                 f"{ns}/joint_states": m.joint_state(stamp, log.meta["rigid_joints"],
                                                     a["joints_measured"][k]),

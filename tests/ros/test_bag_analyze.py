@@ -142,3 +142,59 @@ def test_an_oscillation_injected_into_a_real_hover_is_recovered_from_a_jittery_b
         # the hover alone peaks below 0.006 N / 1e-4 rad elsewhere; the injected wave dominates
         assert signals[name]["peak_frequency_hz"] == pytest.approx(3.7, abs=0.05)
         assert signals[name]["peak_amplitude"] == pytest.approx(amplitude, rel=0.05)
+
+
+TWO_TRACKED = """name = "two"
+[[tracked]]
+name = "rotor1"
+pose = { topic = "/flexair/rotor1/mocap/pose" }
+thrust = { topic = "/flexair/thrust_command", field = "effort", name = "rotor1" }
+[[tracked]]
+name = "thrust5"
+pose = { topic = "/flexair/thrust5/mocap/pose" }
+[tracked.thrust]
+topic = "/flexair/thrust_command"
+field = "effort"
+name = "thrust5"
+"""
+
+
+def test_a_mapping_tracks_several_thrusters_each_read_as_the_log_has_it(
+        loop_description, tmp_path, cli, capsys):
+    import dataclasses
+
+    two = dataclasses.replace(loop_description, tracked_thrusters=("rotor1", "thrust5"))
+    flight = synthetic_flight(two, duration_s=8.0, frequency_hz=2.5)
+    bag = write_bag(flight, tmp_path / "two", "flexair", 2, "mcap")
+    mapping = tmp_path / "two.toml"
+    mapping.write_text(TWO_TRACKED)
+    log = read_bag(bag, load_mapping(mapping))
+    assert log.meta["tracked_thrusters"] == ["rotor1", "thrust5"]
+    assert log.array("tracked_thrust_cmd").shape == (len(log.array("t")), 2)
+    run = tmp_path / "run"
+    flight.save(run)
+    assert cli(["analyze", str(run), *WINDOW, "--json"]) == 0
+    from_log = json.loads(capsys.readouterr().out)["signals"]
+    assert cli(["analyze", str(bag), "--mapping", str(mapping), *WINDOW, "--json"]) == 0
+    from_bag = json.loads(capsys.readouterr().out)["signals"]
+    assert set(from_bag) == {"rotor1", "thrust5"}
+    assert from_bag["thrust5"]["psi_roll"]["peak_amplitude"] == pytest.approx(
+        2 * from_bag["rotor1"]["psi_roll"]["peak_amplitude"], rel=0.01)  # told apart
+    for name in from_bag:  # the second's oscillation is twice the first's (synthetic_flight)
+        for signal in ("lambda", "psi_roll"):
+            assert from_bag[name][signal]["peak_amplitude"] == pytest.approx(
+                from_log[name][signal]["peak_amplitude"], rel=1e-3), (name, signal)
+
+
+def test_the_one_thruster_form_and_its_older_key_read_as_one_tracked_table():
+    one = ('name = "x"\ntracked = "thrust5"\n[thrust]\ntopic = "/a"\nfield = "effort"\n'
+           'index = 4\n[tracked_pose]\ntopic = "/b"\n')
+    table = ('name = "x"\n[[tracked]]\nname = "thrust5"\npose = { topic = "/b" }\n'
+             'thrust = { topic = "/a", field = "effort", index = 4 }\n')
+    assert parse_mapping(one).tracked == parse_mapping(table).tracked
+    assert parse_mapping(one.replace("[tracked_pose]", "[thrust5_pose]")).tracked == \
+        parse_mapping(table).tracked
+    with pytest.raises(Exception, match="give tracked_pose only"):
+        parse_mapping(one + '[thrust5_pose]\ntopic = "/c"\n')
+    with pytest.raises(Exception, match="the name 'thrust5' is used twice"):
+        parse_mapping(table + table.removeprefix('name = "x"\n'))

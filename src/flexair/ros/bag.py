@@ -2,9 +2,9 @@
 
 The bag is read with rosbags' reader and its type system (the bag's own message definitions,
 else the stores of ``flexair.ros.types`` with the authors' types); a ``Mapping`` says which topic
-and field carry the tracked thruster's command (lambda) and pose, the base pose and the joints.
+and field carry each tracked thruster's command (lambda) and pose, the base pose and the joints.
 The result is a ``FlightLog`` with the columns ``flexair.io.flight`` analyses (``t``,
-``tracked_thrust_cmd``, ``tracked_roll_true`` for the mapping's one tracked thruster, and
+``tracked_thrust_cmd``, ``tracked_roll_true``: one entry per tracked thruster of the mapping, and
 ``position_true``/``rotation_true``/``joints_measured`` when mapped), so a real flight is
 measured exactly as a simulated one.
 """
@@ -18,7 +18,7 @@ import numpy as np
 
 from flexair.errors import FlexairError
 from flexair.log import FlightLog
-from flexair.ros.mapping import Mapping
+from flexair.ros.mapping import Mapping, ThrustSource
 from flexair.ros.types import require_rosbags, typestore
 from flexair.rotations import quaternion_to_rotation
 
@@ -82,16 +82,18 @@ def read_bag(path: str | Path, mapping: Mapping) -> FlightLog:
         raise FlexairError(f"{path}: no such bag")
     ros_version = 1 if path.suffix == ".bag" else 2
     series: dict[str, _Series] = {t: _Series() for t in mapping.topics}
+    thrusts = [_Series() for _ in mapping.tracked]  # each tracked thruster's command
+    pose_topics = {t.pose for t in mapping.tracked} | {mapping.pose}
     joint_names: list[str] = []
     try:
         with AnyReader([_bag_path(path)], default_typestore=typestore(ros_version)) as reader:
             by_topic = {c.topic: c for c in reader.connections}
-            missing = [t for t in (mapping.thrust.topic, mapping.tracked_pose) if t not in by_topic]
+            missing = [t for t in mapping.required_topics if t not in by_topic]
             if missing:
                 raise FlexairError(f"{path.name}: mapping {mapping.name!r} needs topic "
                                    f"{missing[0]}, not in the bag (it has: "
                                    f"{', '.join(sorted(by_topic)) or 'no topics'})")
-            for pose_topic in (mapping.tracked_pose, mapping.pose):
+            for pose_topic in (*(t.pose for t in mapping.tracked), mapping.pose):
                 if pose_topic in by_topic and by_topic[pose_topic].msgtype not in POSE_PATHS:
                     raise FlexairError(f"{path.name}: {pose_topic} is a "
                                        f"{by_topic[pose_topic].msgtype}, expected one of "
@@ -101,17 +103,20 @@ def read_bag(path: str | Path, mapping: Mapping) -> FlightLog:
                 message = reader.deserialize(raw, connection.msgtype)
                 topic = connection.topic
                 s = series[topic]
-                s.t_ns.append(_stamp_ns(message, log_ns, mapping.stamp))
-                if topic == mapping.thrust.topic:
-                    s.values.append(_thrust(message, mapping, path.name))
-                if topic in (mapping.tracked_pose, mapping.pose):
+                stamp_ns = _stamp_ns(message, log_ns, mapping.stamp)
+                s.t_ns.append(stamp_ns)
+                for tracked, thrust in zip(mapping.tracked, thrusts, strict=True):
+                    if topic == tracked.thrust.topic:
+                        thrust.t_ns.append(stamp_ns)
+                        thrust.values.append(_thrust(message, tracked.thrust, path.name))
+                if topic in pose_topics:
                     s.values.append(_pose(message, POSE_PATHS[connection.msgtype]))
                 if topic == mapping.joints:
                     joint_names = joint_names or list(message.name)
                     s.values.append(_joints(message, joint_names))
     except AnyReaderError as error:
         raise FlexairError(f"{path.name}: cannot read the bag: {error}") from None
-    return _flight(path, mapping, series, joint_names, ros_version)
+    return _flight(path, mapping, thrusts, series, joint_names, ros_version)
 
 
 def _attribute(message, dotted: str, where: str):
@@ -123,8 +128,7 @@ def _attribute(message, dotted: str, where: str):
     return value
 
 
-def _thrust(message, mapping: Mapping, bag: str) -> float:
-    source = mapping.thrust
+def _thrust(message, source: ThrustSource, bag: str) -> float:
     where = f"{bag}: {source.topic}"
     value = _attribute(message, source.field, where)
     if source.name is not None:
@@ -178,20 +182,30 @@ def _on_clock(s: _Series, origin_ns: int, t: np.ndarray, angles: bool = False) -
     return np.stack([np.interp(t, times, values[:, j]) for j in range(values.shape[1])], 1)
 
 
-def _flight(path: Path, mapping: Mapping, series: dict[str, _Series], joint_names: list[str],
-            ros_version: int) -> FlightLog:
-    thrust = series[mapping.thrust.topic]
-    tracked = series[mapping.tracked_pose]
-    if len(thrust.t_ns) < 2 or not tracked.t_ns:
-        raise FlexairError(f"{path.name}: fewer than two {mapping.thrust.topic} messages or no "
-                           f"{mapping.tracked_pose} message")
-    order = np.argsort(np.array(thrust.t_ns), kind="stable")
-    origin = int(np.array(thrust.t_ns)[order][0])
-    t = thrust.times(origin)[order]
-    rotation = rotation_of(np.asarray(tracked.values)[:, 3:])
-    psi = _Series(tracked.t_ns, list(np.arctan2(rotation[:, 2, 1], rotation[:, 2, 2])))
-    columns = {"t": t, "tracked_thrust_cmd": np.asarray(thrust.values, dtype=float)[order, None],
-               "tracked_roll_true": _on_clock(psi, origin, t, angles=True)[:, None]}
+def _flight(path: Path, mapping: Mapping, thrusts: list[_Series], series: dict[str, _Series],
+            joint_names: list[str], ros_version: int) -> FlightLog:
+    """The log on the first tracked thruster's thrust clock (the others interpolated onto it
+    when their commands come on another topic)."""
+    first = mapping.tracked[0]
+    for tracked, thrust in zip(mapping.tracked, thrusts, strict=True):
+        least = 2 if tracked is first else 1
+        if len(thrust.t_ns) < least or not series[tracked.pose].t_ns:
+            raise FlexairError(f"{path.name}: fewer than {least} {tracked.thrust.topic} "
+                               f"message{'s' if least > 1 else ''} or no {tracked.pose} message")
+    order = np.argsort(np.array(thrusts[0].t_ns), kind="stable")
+    origin = int(np.array(thrusts[0].t_ns)[order][0])
+    t = thrusts[0].times(origin)[order]
+    commands, rolls = [], []
+    for tracked, thrust in zip(mapping.tracked, thrusts, strict=True):
+        same_clock = tracked.thrust.topic == first.thrust.topic
+        commands.append(np.asarray(thrust.values, dtype=float)[order] if same_clock
+                        else _on_clock(thrust, origin, t))
+        pose = series[tracked.pose]
+        rotation = rotation_of(np.asarray(pose.values)[:, 3:])
+        psi = _Series(pose.t_ns, list(np.arctan2(rotation[:, 2, 1], rotation[:, 2, 2])))
+        rolls.append(_on_clock(psi, origin, t, angles=True))
+    columns = {"t": t, "tracked_thrust_cmd": np.stack(commands, 1),
+               "tracked_roll_true": np.stack(rolls, 1)}
     if mapping.pose and series[mapping.pose].t_ns:
         base = _on_clock(series[mapping.pose], origin, t)
         columns["position_true"] = base[:, :3]
@@ -202,13 +216,10 @@ def _flight(path: Path, mapping: Mapping, series: dict[str, _Series], joint_name
     return FlightLog(columns, meta={
         "robot": mapping.robot or mapping.name,
         "source": f"ROS {ros_version} bag {path.name} (mapping {mapping.name})",
-        "tracked_thrusters": [mapping.tracked],
+        "tracked_thrusters": [tracked.name for tracked in mapping.tracked],
         "rigid_joints": joint_names,
         "control_rate_hz": float(1.0 / np.median(steps)) if np.all(steps > 0) else 0.0,
     })
-
-
-
 
 
 def bag_topics(path: str | Path) -> set[str]:
@@ -234,7 +245,7 @@ def choose_mapping(path: str | Path, requested: str | None = None) -> Mapping:
     topics = bag_topics(path)
     for name in builtin_mapping_names():
         mapping = load_mapping(name)
-        if {mapping.thrust.topic, mapping.tracked_pose} <= topics:
+        if set(mapping.required_topics) <= topics:
             return mapping
     raise FlexairError(f"{Path(path).name}: no built-in mapping fits its topics "
                        f"({', '.join(sorted(topics)) or 'none'}); write one and pass "

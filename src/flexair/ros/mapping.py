@@ -1,21 +1,22 @@
-"""Topic mappings: which topic and field of a ROS bag carry a tracked thruster's signals.
+"""Topic mappings: which topics and fields of a ROS bag carry the tracked thrusters' signals.
 
 A mapping is a small TOML file (the built-in ones are in ``flexair/ros/mappings/``)::
 
     name = "my-robot"                 # shown in the analysis
     robot = "loop-link"               # optional: a flexair robot the flight belongs to
-    tracked = "thrust5"               # the tracked thruster (default: thrust.name, else thrust5)
 
-    [thrust]                          # the tracked thruster's command: lambda (N)
+    [[tracked]]                       # one table per tracked thruster (any number)
+    name = "thrust5"                  # the thruster's name (as the robot's tracked_thrusters)
+    pose = { topic = "/quad/thrust5/mocap/pose" }  # its motion-capture pose, world frame:
+                                      # psi_roll (geometry_msgs PoseStamped,
+                                      # PoseWithCovarianceStamped, TransformStamped or
+                                      # nav_msgs/Odometry, from the bag)
+    [tracked.thrust]                  # its command: lambda (N)
     topic = "/quad/four_axes/command"
     field = "base_thrust"             # dotted path to a number or an array in the message
     index = 4                         # the array element that is the thruster (0-based), or
     # name = "thrust5"                # ... the element whose entry in `names_field` is this
     # names_field = "name"            # (default "name", for sensor_msgs/JointState)
-
-    [tracked_pose]                    # its motion-capture pose, world frame: psi_roll
-    topic = "/quad/thrust5/mocap/pose"  # geometry_msgs PoseStamped, PoseWithCovarianceStamped,
-                                        # TransformStamped or nav_msgs/Odometry (from the bag)
 
     [pose]                            # optional: the base link's pose (same message kinds)
     topic = "/quad/mocap/pose"
@@ -23,11 +24,16 @@ A mapping is a small TOML file (the built-in ones are in ``flexair/ros/mappings/
     [joints]                          # optional: sensor_msgs/JointState of the rigid joints
     topic = "/quad/joint_states"
 
-psi_roll is the thruster's roll angle from its world orientation R, atan2(R[2,1], R[2,2]),
-exactly as flexair's simulator measures it (``Plant.tracked_roll_rad``). ``[thrust5_pose]`` is
-read as the older name of ``[tracked_pose]``. Times are the messages' header stamps
-when they have one (``stamp = "header"``, the default) or the bag's receive times
-(``stamp = "log"``); every signal is interpolated onto the thrust topic's clock, which starts at 0.
+One tracked thruster may also be written at the top level, as mappings before several tracked
+thrusters were: ``tracked = "thrust5"`` (default: ``[thrust]``'s ``name``, else the paper's
+thrust5), ``[thrust]`` and ``[tracked_pose]`` (older name ``[thrust5_pose]``, read through
+``flexair.legacy_names``).
+
+psi_roll is each thruster's roll angle from its world orientation R, atan2(R[2,1], R[2,2]),
+exactly as flexair's simulator measures it (``Plant.tracked_roll_rad``). Times are the
+messages' header stamps when they have one (``stamp = "header"``, the default) or the bag's
+receive times (``stamp = "log"``); every signal is interpolated onto the first tracked
+thruster's thrust topic's clock, which starts at 0.
 """
 
 from __future__ import annotations
@@ -38,6 +44,7 @@ from importlib import resources
 from pathlib import Path
 
 from flexair.errors import FlexairError
+from flexair.legacy_names import current, older
 from flexair.tables import TableReader
 
 BUILTIN_DIR = "mappings"
@@ -53,11 +60,18 @@ class ThrustSource:
 
 
 @dataclass(frozen=True)
-class Mapping:
+class TrackedSource:
+    """Where one tracked thruster's command and motion-capture pose are in the bag."""
+
     name: str
     thrust: ThrustSource
-    tracked_pose: str
-    tracked: str = "thrust5"
+    pose: str  # the pose topic
+
+
+@dataclass(frozen=True)
+class Mapping:
+    name: str
+    tracked: tuple[TrackedSource, ...]
     pose: str | None = None
     joints: str | None = None
     robot: str | None = None
@@ -65,9 +79,15 @@ class Mapping:
     source: str = "<string>"
 
     @property
+    def required_topics(self) -> tuple[str, ...]:
+        """The tracked thrusters' thrust and pose topics, each once."""
+        return tuple(dict.fromkeys(topic for t in self.tracked
+                                   for topic in (t.thrust.topic, t.pose)))
+
+    @property
     def topics(self) -> tuple[str, ...]:
-        return tuple(t for t in (self.thrust.topic, self.tracked_pose, self.pose, self.joints)
-                     if t)
+        return tuple(dict.fromkeys(t for t in (*self.required_topics, self.pose, self.joints)
+                                   if t))
 
 
 def builtin_mapping_names() -> list[str]:
@@ -88,49 +108,82 @@ def load_mapping(mapping: str | Path) -> Mapping:
     return parse_mapping(path.read_text(), str(path))
 
 
+ONE_TRACKED_DEFAULT = "thrust5"  # the one-thruster form's default name (the paper's)
+
+
 def parse_mapping(text: str, source: str = "<string>") -> Mapping:
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as error:
         raise FlexairError(f"{Path(source).name}: not valid TOML: {error}") from None
     r = TableReader(source)
-    r.table(data, "", {"name", "robot", "stamp", "tracked", "thrust", "tracked_pose",
-                       "thrust5_pose", "pose", "joints"})
-    if "tracked_pose" in data and "thrust5_pose" in data:
-        raise r.fail("thrust5_pose", "give tracked_pose only (thrust5_pose is its older name)")
-    pose_key = "thrust5_pose" if "thrust5_pose" in data else "tracked_pose"
-    thrust_table = r.table(data.get("thrust"), "thrust",
-                           {"topic", "field", "index", "name", "names_field"})
-    index = (r.integer(thrust_table, "index", "thrust", low=0, high=10_000)
-             if "index" in thrust_table else None)
-    element = r.string(thrust_table, "name", "thrust") if "name" in thrust_table else None
-    if (index is None) == (element is None):
-        raise r.fail("thrust", "give exactly one of index (array element) or name "
-                     "(element named in names_field)")
-    thrust = ThrustSource(
-        topic=_topic(r, thrust_table, "thrust"),
-        field=r.string(thrust_table, "field", "thrust"),
-        index=index, name=element,
-        names_field=r.string(thrust_table, "names_field", "thrust", default="name"))
+    data = _current_keys(r, r.table(data, "", {"name", "robot", "stamp", "tracked", "thrust",
+                                                 "tracked_pose", "pose", "joints",
+                                                 *older("bag mapping", "tracked_pose")}))
+    if isinstance(data.get("tracked"), list):
+        for key in ("thrust", "tracked_pose"):
+            if key in data:
+                raise r.fail(key, "give each tracked thruster's in its [[tracked]] table")
+        tracked = r.items(data, "tracked", lambda table, path: _tracked(r, table, path))
+        r.unique([t.name for t in tracked], "tracked")
+    else:
+        tracked = (_one_tracked(r, data),)
 
-    def optional_topic(key: str, required: bool = False) -> str | None:
-        if key not in data:
-            if required:
-                raise r.fail(key, "missing")
-            return None
-        return _topic(r, r.table(data[key], key, {"topic"}), key)
+    def optional_topic(key: str) -> str | None:
+        return _topic(r, r.table(data[key], key, {"topic"}), key) if key in data else None
 
     return Mapping(
         name=r.string(data, "name", ""),
-        thrust=thrust,
-        tracked_pose=optional_topic(pose_key, required=True),
-        tracked=r.string(data, "tracked", "", default=element or "thrust5"),
+        tracked=tracked,
         pose=optional_topic("pose"),
         joints=optional_topic("joints"),
         robot=r.string(data, "robot", "") if "robot" in data else None,
         stamp=r.string(data, "stamp", "", default="header", choices=("header", "log")),
         source=source,
     )
+
+
+def _current_keys(r: TableReader, data: dict) -> dict:
+    """``data`` with its older top-level keys under today's names (``flexair.legacy_names``)."""
+    out: dict = {}
+    for key, value in data.items():
+        new = current("bag mapping", key)
+        if new != key and new in data:
+            raise r.fail(key, f"give {new} only ({key} is its older name)")
+        out[new] = value
+    return out
+
+
+def _tracked(r: TableReader, table: dict, path: str) -> TrackedSource:
+    r.table(table, path, {"name", "thrust", "pose"})
+    pose = f"{path}.pose"
+    if "pose" not in table:
+        raise r.fail(pose, "missing")
+    return TrackedSource(name=r.string(table, "name", path),
+                         thrust=_thrust(r, table.get("thrust"), f"{path}.thrust"),
+                         pose=_topic(r, r.table(table["pose"], pose, {"topic"}), pose))
+
+
+def _one_tracked(r: TableReader, data: dict) -> TrackedSource:
+    """The one-thruster form: ``tracked = "name"``, ``[thrust]`` and ``[tracked_pose]``."""
+    thrust = _thrust(r, data.get("thrust"), "thrust")
+    if "tracked_pose" not in data:
+        raise r.fail("tracked_pose", "missing")
+    pose = _topic(r, r.table(data["tracked_pose"], "tracked_pose", {"topic"}), "tracked_pose")
+    name = r.string(data, "tracked", "", default=thrust.name or ONE_TRACKED_DEFAULT)
+    return TrackedSource(name=name, thrust=thrust, pose=pose)
+
+
+def _thrust(r: TableReader, data: object, path: str) -> ThrustSource:
+    table = r.table(data, path, {"topic", "field", "index", "name", "names_field"})
+    index = (r.integer(table, "index", path, low=0, high=10_000) if "index" in table else None)
+    element = r.string(table, "name", path) if "name" in table else None
+    if (index is None) == (element is None):
+        raise r.fail(path, "give exactly one of index (array element) or name "
+                     "(element named in names_field)")
+    return ThrustSource(topic=_topic(r, table, path), field=r.string(table, "field", path),
+                        index=index, name=element,
+                        names_field=r.string(table, "names_field", path, default="name"))
 
 
 def _topic(r: TableReader, table: dict, path: str) -> str:
@@ -140,4 +193,5 @@ def _topic(r: TableReader, table: dict, path: str) -> str:
     return topic
 
 
-__all__ = ["Mapping", "ThrustSource", "builtin_mapping_names", "load_mapping", "parse_mapping"]
+__all__ = ["Mapping", "ThrustSource", "TrackedSource", "builtin_mapping_names", "load_mapping",
+           "parse_mapping"]
