@@ -6,6 +6,7 @@ validated once here, so the per-cycle path can trust it and stay cheap.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from enum import Enum
 
@@ -119,13 +120,13 @@ class Allocation:
         thrust-difference objective has no restoring force against. NaN for INVALID_INPUT."""
         if self._projector is None:
             return np.full(self.lambda_full.shape, np.nan)
-        return self._projector @ self.lambda_full
+        return self._projector.dot(self.lambda_full)  # (.dot: the same gemv as @, cheaper)
 
     @property
     def nullspace_norm(self) -> float:
-        """Euclidean norm (N) of ``nullspace``."""
+        """Euclidean norm (N) of ``nullspace`` (read every control cycle)."""
         component = self.nullspace
-        return float(np.sqrt(component.dot(component)))
+        return math.sqrt(component.dot(component))
 
     def __repr__(self) -> str:
         return (

@@ -9,6 +9,7 @@ lambda_full orders them as eq. (3): (z, y) pairs of the vectoring thrusters, the
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from functools import cached_property
 
@@ -156,10 +157,16 @@ def thrust_commands(layout: ThrustLayout, lambda_full: np.ndarray
     (the QP bounds the two components as a box, whose corners exceed thrust_max); NaN never
     leaves this function (it becomes the lower bound).
     """
-    finite = np.where(np.isfinite(lambda_full), lambda_full, 0.0)
-    total, phi = totals_and_angles(finite, layout.n_vectoring)
-    # one clip (min <= max): what clipping to thrust_max and then to [min, max] would give
-    return np.minimum(np.maximum(total, layout.total_min_n), layout.total_max_n), phi
+    values = np.asarray(lambda_full, dtype=float)
+    # every cycle: the entries' sum is finite iff every entry is, unless finite entries overflow
+    # it (then the exact test below changes nothing)
+    if not math.isfinite(sum(values.tolist())):
+        values = np.where(np.isfinite(values), values, 0.0)
+    total, phi = totals_and_angles(values, layout.n_vectoring)
+    # one clip (min <= max): what clipping to thrust_max and then to [min, max] would give; in
+    # place, total being this call's own array
+    np.maximum(total, layout.total_min_n, out=total)
+    return np.minimum(total, layout.total_max_n, out=total), phi
 
 
 def virtual_thrusts(layout: ThrustLayout, total: np.ndarray, phi: np.ndarray) -> np.ndarray:

@@ -90,10 +90,15 @@ def totals_and_angles(values: np.ndarray, vectoring_count: int
     ``lambda_full`` whose first ``2 vectoring_count`` entries are the (z, y) pairs."""
     if vectoring_count == 0:  # fixed thrusters only (every cycle of such a robot): no pairs
         return values.copy(), np.zeros(values.size)
-    pairs = values[: 2 * vectoring_count].reshape(vectoring_count, 2)
-    fixed = values[2 * vectoring_count :]
-    total = np.concatenate([np.hypot(pairs[:, 0], pairs[:, 1]), fixed])
-    phi = np.concatenate([np.arctan2(pairs[:, 1], pairs[:, 0]), np.zeros(fixed.size)])
+    # (every control cycle: the z and y components as strided views and the ufuncs writing
+    # into the outputs, without the pairs' reshape and two concatenations; the same ufunc calls)
+    end = 2 * vectoring_count
+    z, y = values[0:end:2], values[1:end:2]
+    count = values.size - vectoring_count
+    total, phi = np.empty(count), np.zeros(count)
+    np.hypot(z, y, out=total[:vectoring_count])
+    total[vectoring_count:] = values[end:]
+    np.arctan2(y, z, out=phi[:vectoring_count])
     return total, phi
 
 
