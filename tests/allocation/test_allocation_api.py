@@ -321,3 +321,30 @@ def test_bound_activity_counts_thrusts_on_their_bounds():
     assert list(activity.at_lower) == [True, False, False, False, True]
     assert list(activity.at_upper) == [False, False, True, False, False]
     assert activity.count == 3
+
+
+@pytest.mark.filterwarnings("ignore:overflow encountered")
+@pytest.mark.parametrize("objective", list(Objective))
+@pytest.mark.parametrize("solver", ["daqp", "fast"])
+def test_own_last_answer_as_prev_decides_as_a_copy_of_it_does(objective, solver):
+    # the allocator skips |prev|^2 for its own last answer until a decision needs it: answers,
+    # residuals, statuses and producers must be those of the full check, bit for bit, through
+    # saturation, demands near and beyond the far limit, and a NaN wrench
+    from flexair.bench.synthetic import robot, synthetic_stream
+
+    structure = robot("loop-link").structure
+    own, copied = (Allocator(structure, objective=objective, solver=solver) for _ in range(2))
+    scales = (1.0, 1.0, 4.0, 1.0, 1e4, 1.0, 1e100, 1.0, 1e160, 3e154, np.nan, 1.0)
+    last_q = prev_own = prev_copied = None
+    for k, (q, wrench) in enumerate(synthetic_stream("loop-link", 400, 5)):
+        if q is not last_q:
+            own.update(q)
+            copied.update(q)
+            last_q = q
+        demand = wrench * scales[k % len(scales)]
+        a = own.solve(demand, prev_own)
+        b = copied.solve(demand, prev_copied)
+        assert a.lambda_full.tobytes() == b.lambda_full.tobytes()
+        assert np.array_equal(a.residual, b.residual, equal_nan=True)
+        assert (a.status, a.solver, a.dropped_rows) == (b.status, b.solver, b.dropped_rows)
+        prev_own, prev_copied = a.lambda_full, b.lambda_full.copy()

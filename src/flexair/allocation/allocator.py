@@ -27,6 +27,7 @@ from flexair.allocation.types import (
     Objective,
 )
 from flexair.errors import AllocationError
+from flexair.model.small_vectors import clip as clip_to
 
 SOLVERS = ("daqp", "osqp", "fast")
 
@@ -150,6 +151,10 @@ class Allocator:
         self._demand_bound = math.inf  # max |wrench row| beyond which a demand is rescaled
         self._demand_limit = math.inf  # its square: the cheap per-cycle test on |w|^2
         self._rest.setflags(write=False)
+        # every lambda within the bounds (+1 N) has a finite square
+        extent = np.maximum(np.abs(self._lower), np.abs(self._upper)) + 1.0
+        with np.errstate(over="ignore"):
+            self._box_finite = bool(extent.dot(extent) < 1e300)
 
     # -- low rate ---------------------------------------------------------------------------
 
@@ -221,18 +226,31 @@ class Allocator:
         if w.shape != (6,):
             raise AllocationError(f"wrench must have shape (6,), got {w.shape}")
         check = demand = w.dot(w)  # NaN/inf anywhere makes this non-finite (1e300 too)
-        target = None
+        target = own = None
         if prev is not None:
-            prev = np.asarray(prev, dtype=float)
-            if prev.shape != self._prev_shape:
-                raise AllocationError(f"prev must have shape ({self._size},), got {prev.shape}")
-            check += prev.dot(prev)
+            if prev is self._last and self._box_finite:
+                # this allocator's own last answer (the control loop's usual prev): finite and
+                # inside the (finite) bounds by construction, read-only. Its square, part of
+                # ``check``, is added only where a decision could depend on it (``_accept``, a
+                # demand near the far limit), so every decision is the one the full ``check``
+                # gives.
+                own = prev
+            else:
+                prev = np.asarray(prev, dtype=float)
+                if prev.shape != self._prev_shape:
+                    raise AllocationError(
+                        f"prev must have shape ({self._size},), got {prev.shape}")
+                check += prev.dot(prev)
             if self._difference:
                 target = prev if self._shrink == 1.0 else prev * self._shrink
             elif not self._regulated:
                 prev = None
         elif self._regulated:
             self._reference = None
+        if own is not None and demand >= self._demand_limit:
+            # (below the limit, <= 1e300, neither can |prev|^2 < 1e300 make the sum overflow
+            # nor does |w|^2 leave a demand beyond the limit for the test below to find)
+            check, own = demand + own.dot(own), None
         if not (self._q_valid and math.isfinite(check)):
             if not self._updated:
                 raise AllocationError("call update(Q) before solve()")
@@ -251,7 +269,7 @@ class Allocator:
             target = prev = self._regulate(rhs)
         x, outcome, name = self._backend.solve(rhs, target)
         if outcome == SOLVED or outcome == INSIDE:
-            result = self._accept(x, w, check, name, prev, outcome == SOLVED)
+            result = self._accept(x, w, check, name, prev, outcome == SOLVED, own)
             if result is not None:
                 return result
             self._backend.reset()  # an answer that misses the wrench is not an optimum
@@ -259,7 +277,7 @@ class Allocator:
         if outcome == FAILED:  # a second opinion, exact, before settling for least squares
             x, outcome = self._fallback.exact(rhs, target)
             if outcome == SOLVED:
-                result = self._accept(x, w, check, "daqp-rescue", prev)
+                result = self._accept(x, w, check, "daqp-rescue", prev, True, own)
                 if result is not None:
                     return result
         return self._best_effort(w, rhs, target, prev, outcome == INFEASIBLE)
@@ -287,45 +305,59 @@ class Allocator:
         one after ``prev=None``, starts there. None (minimum thrust, reference restarted) if K w
         overflows (a wrench near 1e300)."""
         minimum = self._operator.gain.dot(rhs)  # type: ignore[union-attr]
-        if not math.isfinite(minimum.dot(minimum)):
+        lower, upper = self._lower, self._upper
+        clipped = clip_to(minimum, lower, upper)
+        overshoot = clipped - minimum
+        inside = overshoot.dot(overshoot) <= BOUND_SLACK * BOUND_SLACK
+        # inside a finite box, K w is finite and so is its square: no test needed
+        if not (inside and self._box_finite) and not math.isfinite(minimum.dot(minimum)):
             self._reference = self.least_thrust = None
             return None
-        minimum = self.least_thrust = self._least_thrust(rhs, minimum)
+        if not inside:
+            minimum = self._bounded_least_thrust(rhs, clipped)
+        self.least_thrust = minimum
         reference = self._reference
         if reference is None:
             reference = minimum
-        else:
-            reference = reference + self.reference_gain * (minimum - reference)
+        else:  # r + g (lambda* - r), written into the one new array
+            step = minimum - reference
+            step *= self.reference_gain
+            step += reference
+            reference = step
         self._reference = reference
         return reference
 
-    def _least_thrust(self, rhs: np.ndarray, minimum: np.ndarray) -> np.ndarray:
-        """What the thrust objective answers (eq. 7-9, bounded): ``minimum`` = K w itself when it
-        is inside the box (then it is the QP's optimum), else the bounded QP, else (out of reach)
-        the saturated best effort toward least thrust; K w clipped if every solver failed."""
+    def _bounded_least_thrust(self, rhs: np.ndarray, clipped: np.ndarray) -> np.ndarray:
+        """What the thrust objective answers (eq. 7-9, bounded) when K w is outside the box
+        (inside it, K w itself is the QP's optimum): the bounded QP, else (out of reach) the
+        saturated best effort toward least thrust; K w clipped (``clipped``) if every solver
+        failed."""
         lower, upper = self._lower, self._upper
-        clipped = np.minimum(np.maximum(minimum, lower), upper)
-        overshoot = clipped - minimum
-        if overshoot.dot(overshoot) <= BOUND_SLACK * BOUND_SLACK:
-            return minimum
         x, outcome, _ = self._baseline.solve(rhs, None)  # type: ignore[union-attr]
         if outcome != SOLVED or not meets(self._controlled, x, rhs, EQUALITY_CHECK):
             self._baseline.reset()  # type: ignore[union-attr]
             x, _ = self._fallback.solve(rhs, None)
         if x is None or not np.isfinite(x).all():
             return clipped
-        return np.minimum(np.maximum(x, lower), upper)
+        return clip_to(x, lower, upper)
 
     def _accept(self, x: np.ndarray, w: np.ndarray, check: float, name: str,
-                prev: np.ndarray | None, clip: bool = True) -> Allocation | None:
+                prev: np.ndarray | None, clip: bool = True,
+                unscaled: np.ndarray | None = None) -> Allocation | None:
         """Clip a back-end's optimum to the bounds (unless it came ``INSIDE`` them already);
-        None if it then misses the wrench."""
-        lam = np.minimum(np.maximum(x, self._lower, out=x), self._upper, out=x) if clip else x
+        None if it then misses the wrench. ``unscaled``: a prev whose square ``check`` leaves
+        out; it can only widen the tolerance, so it is added only if the answer needs it."""
+        lam = clip_to(x, self._lower, self._upper, out=x) if clip else x
         residual = self._q.dot(lam)  # type: ignore[union-attr]  # (.dot: 3x faster than @ here)
         residual -= w
         error = residual if self._all_rows else residual[self._row_index]
-        if not error.dot(error) <= _EQUALITY_CHECK_SQUARED * (1.0 + check):
-            return None  # (written so that a NaN answer is refused too)
+        miss = error.dot(error)
+        if not miss <= _EQUALITY_CHECK_SQUARED * (1.0 + check):
+            if unscaled is None:
+                return None  # (written so that a NaN answer is refused too)
+            check += unscaled.dot(unscaled)
+            if not miss <= _EQUALITY_CHECK_SQUARED * (1.0 + check):
+                return None
         lam.setflags(write=False)
         self._last = lam
         return Allocation(lam, OPTIMAL, residual, (), name, prev, self._weights, self._projector)

@@ -31,6 +31,7 @@ from flexair.allocation.backends.closed_form import BOUND_SLACK
 from flexair.allocation.diagnostics import MinNormOperator
 from flexair.allocation.types import AllocationStructure, Objective
 from flexair.description import Description
+from flexair.model.small_vectors import clip
 from flexair.model.thrust import ThrustLayout
 
 NULLSPACE_GROWING = 1
@@ -246,7 +247,7 @@ class DivergenceMonitor:
             return None
         rhs = wrench[self._rows]
         minimum = operator.gain.dot(rhs)
-        clipped = np.minimum(np.maximum(minimum, self._lower), self._upper)
+        clipped = clip(minimum, self._lower, self._upper)
         overshoot = clipped - minimum
         if not math.isfinite(overshoot.dot(overshoot)):
             return None

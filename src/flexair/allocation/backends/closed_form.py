@@ -14,6 +14,7 @@ from flexair.allocation.backends.base import INSIDE, Answer
 from flexair.allocation.backends.daqp_qp import DaqpBackend
 from flexair.allocation.diagnostics import MinNormOperator
 from flexair.allocation.types import AllocationStructure
+from flexair.model.small_vectors import clip
 
 # The closed form may overshoot the bounds by rounding only (norm of the overshoot, N); beyond
 # this the QP takes over.
@@ -50,7 +51,7 @@ class ClosedFormBackend:
             else:
                 x = self._gain.dot(rhs - self._controlled.dot(target))
                 x += target
-            clipped = np.minimum(np.maximum(x, self._lower), self._upper)
+            clipped = clip(x, self._lower, self._upper)
             x -= clipped
             if x.dot(x) <= BOUND_SLACK * BOUND_SLACK:
                 return clipped, INSIDE, self.name  # already clipped: not clipped again
