@@ -72,6 +72,23 @@ class Command(NamedTuple):
     bend_rad: np.ndarray | None = None
 
 
+def _as_slice(indices: np.ndarray) -> slice | np.ndarray:
+    """``indices`` as a slice when they are consecutive and ascending (reads through it are
+    views, not gathered copies), else as they are."""
+    if len(indices) and np.array_equal(indices, np.arange(indices[0], indices[-1] + 1)):
+        return slice(int(indices[0]), int(indices[-1]) + 1)
+    return indices
+
+
+def _diverging(qacc: np.ndarray, qvel: np.ndarray) -> bool:
+    """``not np.isfinite(qacc).all() or np.abs(qvel).max() > 1e4``, from two sums of squares
+    when they settle it (a finite sum: all finite; below 0.99e8: no speed near 1e4), else that
+    exact check."""
+    if math.isfinite(qacc.dot(qacc)) and qvel.dot(qvel) < 0.99e8:
+        return False
+    return not np.isfinite(qacc).all() or np.abs(qvel).max() > 1e4
+
+
 def _rotation_angle(r: np.ndarray) -> float:
     return float(math.acos(max(-1.0, min(1.0, (np.trace(r) - 1.0) / 2.0))))
 
@@ -111,15 +128,14 @@ class Plant:
         self._thrust = np.zeros(len(b.thrusters))
         # the tracked thrusters' rotor sites and the bodies (rigid units) carrying them
         self._tracked_sites = np.array([b.thruster_site[i] for i in b.tracked], dtype=int)
+        # read each cycle as a slice (views) when consecutive, else by the index array (copies)
+        self._tracked_rows = _as_slice(self._tracked_sites)
         self._tracked_bodies = [int(self.model.site_bodyid[s]) for s in self._tracked_sites]
         # what true_state and failure read every cycle, indexed once
         bodies = np.flatnonzero(self.model.body_rootid == b.base_body)
         # a slice when they are consecutive (they are, as the builder adds the robot's tree in
         # one go): the per-cycle reads are then views, not gathered copies
-        self._robot_bodies = (slice(int(bodies[0]), int(bodies[-1]) + 1)
-                              if len(bodies) and np.array_equal(bodies, np.arange(bodies[0],
-                                                                                  bodies[-1] + 1))
-                              else bodies)
+        self._robot_bodies = _as_slice(bodies)
         self._bend_index = [(b.chains[n].horizontal_sign, b.chains[n].qpos["horizontal"])
                             for n in b.tendon_links]
         self._robot_not_leg_list = (np.asarray(b.robot_geom, dtype=bool)
@@ -133,6 +149,7 @@ class Plant:
         self._step = 0
         self._next_record = 0
         self._diverged = False
+        self._servo_limit_cache: dict[int, tuple[np.ndarray, np.ndarray]] = {}
         self.reset()
 
     # -- reset -------------------------------------------------------------------------------
@@ -212,7 +229,7 @@ class Plant:
         thrust = np.asarray(command.thrust_n, dtype=float)
         if thrust.shape != (len(b.thrusters),):
             raise SimulationError(f"thrust_n must have {len(b.thrusters)} values")
-        if not np.isfinite(thrust).all():
+        if not math.isfinite(thrust.dot(thrust)) and not np.isfinite(thrust).all():
             raise SimulationError(f"non-finite thrust command {thrust}")
         self._thrust = thrust.copy()
         self.data.ctrl[b.thruster_act] = thrust  # MuJoCo clamps to ctrlrange
@@ -242,8 +259,9 @@ class Plant:
             span = k_chunk * self.dt
             ctrl = d.ctrl
             joints = self._servo
-            limit = self._max_speed * span
-            servo = joints + np.minimum(np.maximum(self._joint_target - joints, -limit), limit)
+            limit, minus_limit = self._servo_limits(k_chunk, span)
+            servo = joints + np.minimum(np.maximum(self._joint_target - joints, minus_limit),
+                                        limit)
             if self._belts is not None:  # a geared servo stalls rather than being back-driven
                 servo = self._belts.stall(servo, joints, d.qpos[b.rigid_qpos])
             self._servo = servo
@@ -275,16 +293,30 @@ class Plant:
                     self._step += k
                 if self._step == self._next_record:
                     self._record()
-            if not np.isfinite(d.qacc).all() or np.abs(d.qvel).max() > 1e4:
+            if _diverging(d.qacc, d.qvel):
                 self._diverged = True
 
+    def _servo_limits(self, steps: int, span_s: float) -> tuple[np.ndarray, np.ndarray]:
+        """The rigid joints' servo travel limits (+, -) over a chunk of ``steps`` steps (the
+        same few chunk lengths every flight: computed once each)."""
+        limits = self._servo_limit_cache.get(steps)
+        if limits is None:
+            limit = self._max_speed * span_s
+            limits = self._servo_limit_cache[steps] = (limit, -limit)
+        return limits
+
     def _record(self) -> None:
-        d, b = self.data, self.built
-        sites = self._tracked_sites
-        poses = (d.xpos[b.base_body], d.xmat[b.base_body].reshape(3, 3), d.site_xpos[sites],
-                 d.site_xmat[sites].reshape(len(sites), 3, 3))
-        self._suite.record(self._step, self._imu_now(), poses)
-        self._next_record = self._suite.next_record_step(self._step)
+        d, b, suite, step = self.data, self.built, self._suite, self._step
+        if suite.imu_due(step):
+            suite.record_imu(step, self._imu_now())
+        if suite.mocap_due(step):
+            rows, n = self._tracked_rows, len(self._tracked_sites)
+            # copies the suite keeps
+            suite.record_mocap(step, (d.xpos[b.base_body].copy(),
+                                      d.xmat[b.base_body].reshape(3, 3).copy(),
+                                      np.array(d.site_xpos[rows]),
+                                      np.array(d.site_xmat[rows].reshape(n, 3, 3))))
+        self._next_record = suite.next_record_step(step)
 
     def _imu_now(self) -> np.ndarray:
         """Gyro = the base's angular velocity now (the free joint's, base frame); accelerometer =
@@ -379,9 +411,8 @@ class Plant:
         # (np.add.reduce: what .sum calls, without its Python wrapper)
         com = (np.add.reduce(d.xipos[self._robot_bodies] * masses[:, None], axis=0)
                / np.add.reduce(masses))
-        sites = self._tracked_sites
-        positions = d.site_xpos[sites]
-        rotations = d.site_xmat[sites].reshape(len(sites), 3, 3)
+        positions = d.site_xpos[self._tracked_rows]
+        rotations = d.site_xmat[self._tracked_rows].reshape(len(self._tracked_sites), 3, 3)
         # row by row, each as the one-thruster expression (the same numbers to the last bit)
         positions_base = in_base_frame(base_rot, base_pos, positions)
         axes_base = axes_in_base_frame(base_rot, rotations)

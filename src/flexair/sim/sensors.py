@@ -209,13 +209,23 @@ class SensorSuite:
             nxt = min(nxt, (step // self.imu_every + 1) * self.imu_every)
         return nxt
 
-    def record(self, step: int, imu_data: np.ndarray, poses: tuple[np.ndarray, ...]) -> None:
-        """Store the raw samples due at ``step``: IMU data, (base position, rotation, tracked
-        thrusters' positions (tracked, 3), rotations (tracked, 3, 3))."""
-        if self.imu_recorded and step % self.imu_every == 0:
-            self.imu.append((step, imu_data.copy()))
-        if step % self.mocap_every == 0:
-            self.mocap.append((step, tuple(np.array(p) for p in poses)))
+    def imu_due(self, step: int) -> bool:
+        """Whether an IMU sample taken at ``step`` must be stored (``record_imu``)."""
+        return self.imu_recorded and step % self.imu_every == 0
+
+    def mocap_due(self, step: int) -> bool:
+        """Whether motion capture samples at ``step`` (``record_mocap``)."""
+        return step % self.mocap_every == 0
+
+    def record_imu(self, step: int, imu_data: np.ndarray) -> None:
+        """Store the IMU sample taken at ``step`` (gyro, accelerometer; copied)."""
+        self.imu.append((step, imu_data.copy()))
+
+    def record_mocap(self, step: int, poses: tuple[np.ndarray, ...]) -> None:
+        """Store the motion-capture sample taken at ``step``: (base position, rotation, tracked
+        thrusters' positions (tracked, 3), rotations (tracked, 3, 3)), arrays the suite keeps
+        as they are (the caller's copies)."""
+        self.mocap.append((step, poses))
 
     @staticmethod
     def _latest(buffer: deque, step: int, delay: int):

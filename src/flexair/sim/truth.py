@@ -67,8 +67,10 @@ def in_base_frame(rotation: np.ndarray, origin: np.ndarray, points: np.ndarray) 
     """Rows ``R^T (p - o)`` for the rows p of ``points`` (n, 3), one matrix-vector product each:
     the same numbers as the one-point expression (one matrix product over all rows would run
     another BLAS kernel), written into one new array (every cycle: no list of rows)."""
-    out = np.empty((len(points), 3))
     transposed = rotation.T
+    if len(points) == 1:  # the usual one tracked thruster: no loop, the same product
+        return transposed.dot(points[0] - origin).reshape(1, 3)
+    out = np.empty((len(points), 3))
     for i, point in enumerate(points):
         out[i] = transposed.dot(point - origin)
     return out
@@ -77,8 +79,10 @@ def in_base_frame(rotation: np.ndarray, origin: np.ndarray, points: np.ndarray) 
 def axes_in_base_frame(rotation: np.ndarray, rotations: np.ndarray) -> np.ndarray:
     """Rows ``R^T r[:, 2]`` (each z axis of ``rotations`` (n, 3, 3) in the frame ``rotation``),
     one matrix-vector product each, as ``in_base_frame``."""
-    out = np.empty((len(rotations), 3))
     transposed = rotation.T
+    if len(rotations) == 1:
+        return transposed.dot(rotations[0][:, 2]).reshape(1, 3)
+    out = np.empty((len(rotations), 3))
     for i, other in enumerate(rotations):
         out[i] = transposed.dot(other[:, 2])
     return out
