@@ -88,17 +88,17 @@ def bank_centres_hz(description: Description, rate_hz: float) -> tuple[float, ..
 
 
 class _Resonator:
-    """A constant-peak-gain band-pass biquad (gain 1 at its centre) and its output's power."""
+    """A constant-peak-gain band-pass biquad (gain 1 at its centre) and its output's power; its
+    input history (x1, x2) is the bank's, shared by every resonator of it."""
 
-    __slots__ = ("b0", "a1", "a2", "x1", "x2", "y1", "y2", "power")
+    __slots__ = ("b0", "a1", "a2", "y1", "y2", "power")
 
-    def __init__(self, centre_hz: float, quality: float, rate_hz: float, start: float) -> None:
+    def __init__(self, centre_hz: float, quality: float, rate_hz: float) -> None:
         w0 = 2.0 * math.pi * centre_hz / rate_hz
         alpha = math.sin(w0) / (2.0 * quality)
         self.b0 = alpha / (1.0 + alpha)
         self.a1 = -2.0 * math.cos(w0) / (1.0 + alpha)
         self.a2 = (1.0 - alpha) / (1.0 + alpha)
-        self.x1 = self.x2 = start  # started at rest on the first sample: no step response
         self.y1 = self.y2 = 0.0
         self.power = 0.0
 
@@ -109,7 +109,8 @@ class _OscillationTest:
     def __init__(self, centres: tuple[float, ...], rate_hz: float, floor_n: float,
                  start: float) -> None:
         quality = math.sqrt(BANK_RATIO) / (BANK_RATIO - 1.0)
-        self.bank = [_Resonator(f, quality, rate_hz, start) for f in centres]
+        self.bank = [_Resonator(f, quality, rate_hz) for f in centres]
+        self.x1 = self.x2 = start  # started at rest on the first sample: no step response
         self.power_gain = _smoothing(rate_hz, POWER_S)
         self.low_gain = _smoothing(rate_hz, 1.0 / (2.0 * math.pi * centres[0]))
         self.low = start
@@ -122,12 +123,15 @@ class _OscillationTest:
         high = x - self.low
         self.broadband += g * (high * high - self.broadband)
         narrow = NARROW_FRACTION * self.broadband
+        floor = self.floor_power
+        drive = x - self.x2  # every resonator sees the same input: its history is the bank's
+        self.x2, self.x1 = self.x1, x
         found = False
         for r in self.bank:
-            y = r.b0 * (x - r.x2) - r.a1 * r.y1 - r.a2 * r.y2
-            r.x2, r.x1, r.y2, r.y1 = r.x1, x, r.y1, y
-            r.power += g * (y * y - r.power)
-            if r.power >= self.floor_power and r.power >= narrow:
+            y = r.b0 * drive - r.a1 * r.y1 - r.a2 * r.y2
+            r.y2, r.y1 = r.y1, y
+            power = r.power = r.power + g * (y * y - r.power)
+            if power >= floor and power >= narrow:
                 found = True
         return found
 
@@ -161,6 +165,8 @@ class DivergenceMonitor:
         self._lower = layout.lower_n
         self._upper = layout.upper_n
         self._free = layout.upper_n > layout.lower_n
+        self._near_lower = layout.lower_n + BOUND_TOLERANCE
+        self._near_upper = layout.upper_n - BOUND_TOLERANCE
         self._stride = max(1, round(rate_hz / CHECK_HZ))
         pinned_s = PINNED_RISE / math.sqrt(description.control.roll_pitch.p)
         # consecutive checks on a bound spanning at least pinned_s
@@ -190,7 +196,12 @@ class DivergenceMonitor:
             # (a vibrating structure) averages out, a drift does not. Averages run over the time
             # flown so far until it exceeds their windows (started at 0, a plain average would
             # read as growth in the first seconds).
-            self._gap += self._fast_gain * (gap - self._gap)
+            if gap is self._zero:
+                self._gap += self._fast_gain * (gap - self._gap)
+            else:  # gap is this cycle's own array: the same steps, written into it
+                gap -= self._gap
+                gap *= self._fast_gain
+                self._gap += gap
             self._fast_weight += self._fast_gain * (1.0 - self._fast_weight)
             fast = self.distance_n = math.sqrt(self._gap.dot(self._gap)) / self._fast_weight
             self._slow += self._slow_gain * (fast - self._slow)
@@ -203,8 +214,7 @@ class DivergenceMonitor:
                 mask |= NULLSPACE_GROWING
         if self._cycle % self._stride == 0:
             lam = lambda_full
-            at_bound = self._free & ((lam <= self._lower + BOUND_TOLERANCE)
-                                     | (lam >= self._upper - BOUND_TOLERANCE))
+            at_bound = self._free & ((lam <= self._near_lower) | (lam >= self._near_upper))
             self._pinned_run = np.where(at_bound, self._pinned_run + 1, 0)
             self._pinned = bool(self._pinned_run.max() >= self._pinned_checks)
         self._cycle += 1
