@@ -75,8 +75,7 @@ class FlightLog:
 
     def mark_written(self, names: Iterable[str], rows: int) -> None:
         """Rows ``[0, rows)`` of these reserved columns are written."""
-        for name in names:
-            self._rows[name] = rows
+        self._rows.update(dict.fromkeys(names, rows))
 
     def append(self, **values) -> None:
         """One more row of each named column (float64; a row keeps its column's shape)."""

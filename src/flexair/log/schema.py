@@ -55,10 +55,10 @@ class AllocationCode(IntEnum):
     @classmethod
     def of(cls, status: str) -> AllocationCode:
         """The code of an ``AllocationStatus`` value (``"optimal"``, ``"saturated"``, ...)."""
-        return _CODES.get(status, cls.UNKNOWN)
+        return STATUS_CODES.get(status, cls.UNKNOWN)
 
 
-_CODES = {"optimal": AllocationCode.OPTIMAL, "saturated": AllocationCode.SATURATED,
+STATUS_CODES = {"optimal": AllocationCode.OPTIMAL, "saturated": AllocationCode.SATURATED,
           "solver-failure": AllocationCode.SOLVER_FAILURE,
           "invalid-input": AllocationCode.INVALID_INPUT}
 

@@ -13,7 +13,7 @@ import numpy as np
 
 from flexair.control import Command, Setpoint, StateEstimate
 from flexair.log import AllocationCode, FlightLog
-from flexair.log.schema import COLUMNS, QPOS
+from flexair.log.schema import COLUMNS, QPOS, STATUS_CODES
 from flexair.model import RobotModel
 from flexair.sim.plant import Plant
 from flexair.sim.sensors import SensorReading
@@ -60,6 +60,12 @@ class CycleLog:
         self._c = {c.name: log.reserve(c.name, c.row_shape(sizes), cycles) for c in columns}
         self._idle = (np.zeros(sizes["thrusters"]), np.zeros(sizes["thrusters"]),
                       np.zeros(sizes["lambda_columns"]), np.zeros(6))
+        # a robot without tendon links has zero-width bend columns: nothing to write (numpy's
+        # assignment of an empty row costs as much as a full one)
+        self._bends = sizes["tendon_links"] > 0
+        # the status codes as the floats the column stores (an IntEnum converts slower)
+        self._codes = {status: float(code) for status, code in STATUS_CODES.items()}
+        self._unknown = float(AllocationCode.UNKNOWN)
 
     def write(self, k: int, t: float, setpoint: Setpoint, estimate: StateEstimate,
               truth: LoggedTruth, command: Command | None, reading: SensorReading,
@@ -79,7 +85,7 @@ class CycleLog:
         else:
             thrust, gimbal, lam, wrench = (command.thrust_n, command.gimbal_rad,
                                            command.lambda_full, command.wrench)
-            status = AllocationCode.of(command.status)
+            status = self._codes.get(command.status, self._unknown)  # AllocationCode.of
             null, q_updated, divergence = (command.nullspace_norm, command.q_updated,
                                            command.divergence)
         c["thrust_cmd"][k] = thrust
@@ -92,8 +98,9 @@ class CycleLog:
         c["q_updated"][k] = q_updated
         c["joints_measured"][k] = reading.joint_angles_rad
         c["joints_target"][k] = joint_target
-        c["bend_true"][k] = truth.bend_rad  # tendon links' total bend (the shape check)
-        c["bend_target"][k] = bend_target
+        if self._bends:
+            c["bend_true"][k] = truth.bend_rad  # tendon links' total bend (the shape check)
+            c["bend_target"][k] = bend_target
         c["setpoint"][k] = setpoint.position_m
         c["position_est"][k] = estimate.position_m
         c["position_true"][k] = truth.base_position_m

@@ -166,6 +166,14 @@ class FailureMonitor:
         return None
 
 
+def _order(layout: list[str] | tuple[str, ...], plant_order: list[str] | tuple[str, ...]
+           ) -> np.ndarray | None:
+    """Indices into the controller's layout order of the plant's names, None when the orders
+    agree (a command is then passed on as it is: the plant copies what it keeps)."""
+    order = np.array([list(layout).index(n) for n in plant_order], dtype=int)
+    return None if np.array_equal(order, np.arange(len(layout))) else order
+
+
 class _Flight:
     """One flight's parts, set up from the description, scenario and settings, and its loop."""
 
@@ -185,9 +193,10 @@ class _Flight:
         model = self.controller.model
         built = plant.built
         # name-based maps between the controller's layout order and the plant's actuator order
-        self.thrust_order = np.array([model.layout.names.index(n) for n in built.thrusters])
-        self.gimbal_order = np.array([model.layout.names.index(n) for n in built.vectoring],
-                                     dtype=int)
+        self.thrust_order = _order(model.layout.names, built.thrusters)
+        self.gimbal_order = _order(model.layout.names, built.vectoring)
+        self.gimbals = len(built.vectoring)
+        self._measured_cache: tuple[tuple, dict | None] = ((None, None), None)
         self.rigid_names = list(built.rigid_joints)
         self.use_mocap_pose = (settings.tracked_pose_source == "mocap"
                                and bool(description.tracked_thrusters))
@@ -270,6 +279,19 @@ class _Flight:
                 return context.stop_reason
         return self.monitor.check(cog_z)
 
+    def _measured_poses(self, reading) -> dict[str, MeasuredThrusterPose] | None:
+        """The tracked thrusters' measured poses (base frame) of ``reading``, those with a
+        finite axis; the same mapping again while the motion-capture sample is the same (the
+        sensors hand over the same arrays until the next one)."""
+        positions, axes = reading.tracked_position_base_m, reading.tracked_axis_base
+        key, measured = self._measured_cache
+        if key[0] is not positions or key[1] is not axes:
+            measured = {name: MeasuredThrusterPose(position, axis) for name, position, axis
+                        in zip(self.tracked_thrusters, positions, axes, strict=True)
+                        if np.isfinite(axis).all()} or None
+            self._measured_cache = ((positions, axes), measured)
+        return measured
+
     def _actuate(self, t, reading, estimate, setpoint):
         """The controller's command from what the sensors gave, sent to the plant (zero thrust
         until the estimator has its first sample: then the command is None)."""
@@ -280,17 +302,13 @@ class _Flight:
         measured_angles = dict(zip(self.rigid_names, reading.joint_angles_rad.tolist(),
                                    strict=True))
         measured_angles.update(timeline.commanded_virtual)
-        measured = None
-        if self.use_mocap_pose:
-            measured = {name: MeasuredThrusterPose(position, axis) for name, position, axis
-                        in zip(self.tracked_thrusters, reading.tracked_position_base_m,
-                               reading.tracked_axis_base, strict=True)
-                        if np.isfinite(axis).all()} or None
+        measured = self._measured_poses(reading) if self.use_mocap_pose else None
         command = self.controller.step(t, estimate, measured_angles, setpoint, measured)
         plant.apply(PlantCommand(
-            thrust_n=command.thrust_n[self.thrust_order],
-            gimbal_rad=(command.gimbal_rad[self.gimbal_order] if len(self.gimbal_order)
-                        else None),
+            thrust_n=(command.thrust_n if self.thrust_order is None
+                      else command.thrust_n[self.thrust_order]),
+            gimbal_rad=(None if not self.gimbals else command.gimbal_rad
+                        if self.gimbal_order is None else command.gimbal_rad[self.gimbal_order]),
             joint_target_rad=timeline.joint_target,
             bend_rad=timeline.bend_target if len(timeline.bend_target) else None,
         ))
