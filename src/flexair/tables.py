@@ -123,18 +123,21 @@ class TableReader:
         return self.check(self.where(path, key), checked.name, value, mjcf=mjcf)
 
     def vector(self, data: dict, key: str, path: str, default=None, *, unit: bool = False,
-               non_negative: bool = False, length: int = 3) -> tuple[float, ...]:
+               positive: bool = False, non_negative: bool = False,
+               length: int | None = 3) -> tuple[float, ...]:
+        """A list of ``length`` numbers (``None``: any number of them)."""
         where = self.where(path, key)
         if key not in data:
             if default is None:
                 raise self.fail(where, "missing")
             return tuple(float(v) for v in default)
         value = data[key]
-        if (not isinstance(value, list) or len(value) != length
+        if (not isinstance(value, list) or (length is not None and len(value) != length)
                 or any(isinstance(v, bool) or not isinstance(v, int | float) for v in value)):
-            raise self.fail(where, f"expected a list of {length} numbers, got "
+            count = "" if length is None else f"{length} "
+            raise self.fail(where, f"expected a list of {count}numbers, got "
                             f"{checked._short(value)}")
-        vec = tuple(self.check(f"{where}[{i}]", checked.number, v, key,
+        vec = tuple(self.check(f"{where}[{i}]", checked.number, v, key, positive=positive,
                                  non_negative=non_negative) for i, v in enumerate(value))
         if unit:
             norm = math.hypot(*vec)

@@ -74,6 +74,12 @@ def test_flexible_links_get_their_stiffness_from_the_named_design(loop_descripti
         (("mass_kg = 0.586", "mass_kg = nan"), "links[0].mass_kg", "finite"),
         (("mass_kg = 0.586", 'mass_kg = "heavy"'), "links[0].mass_kg", "expected a number"),
         (('child = "link2"', 'child = "link1"'), "joints[0].child", "base link"),
+        (("weight_z = 1.0", "weight_z = 1.0\nstructural_notch_hz = [5.0, 120.0]"),
+         "control.structural_notch_hz[1]", "Nyquist frequency 100 Hz"),
+        (("weight_z = 1.0", "weight_z = 1.0\nstructural_notch_hz = [-5.0]"),
+         "control.structural_notch_hz[0]", "must be positive"),
+        (("weight_z = 1.0", "weight_z = 1.0\nstructural_notch_hz = 5.0"),
+         "control.structural_notch_hz", "expected a list of numbers"),
     ],
 )
 def test_malformed_files_give_one_line_naming_the_field(change, field, problem):
@@ -85,6 +91,13 @@ def test_malformed_files_give_one_line_naming_the_field(change, field, problem):
     assert "\n" not in message
     assert message.startswith(f"bad.toml: {field}:")
     assert problem in message
+
+
+def test_structural_notches_are_read_as_a_list_of_any_length():
+    text = LOOP_TEXT.replace("weight_z = 1.0", "weight_z = 1.0\nstructural_notch_hz = [5, 12.5]")
+    control = parse_robot(text, source="notched.toml").control
+    assert control.structural_notch_hz == (5.0, 12.5)
+    assert parse_robot(LOOP_TEXT).control.structural_notch_hz == ()  # none by default
 
 
 def test_invalid_toml_is_reported_with_the_file_name():

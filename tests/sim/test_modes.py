@@ -189,3 +189,23 @@ def test_damped_sinusoids_recovers_a_known_signal():
     assert [round(c.frequency_hz, 3) for c in fitted[:2]] == [3.0, 1.2]
     assert fitted[0].damping_ratio == pytest.approx(0.02, abs=1e-3)
     assert fitted[1].damping_ratio == pytest.approx(-0.05, abs=1e-3)
+
+
+def test_a_structural_mode_the_loop_destabilises_is_paired_with_its_open_loop_frequency():
+    from flexair.sim.modal_fit import Mode
+    from flexair.sim.modes import ModesResult
+
+    def mode(f, zeta, motion, kind="structural"):
+        return Mode(f, zeta, kind, motion, {}, 1.0, np.zeros(1))
+
+    result = ModesResult(
+        "tail", None, None,
+        open_loop=[mode(4.15, 0.08, "in-plane bending of tail"),
+                   mode(5.73, 0.046, "vertical bending of tail"),
+                   mode(27.4, 0.23, "vertical bending of tail")],
+        closed_loop=[mode(4.20, 0.11, "in-plane bending of tail"),
+                     mode(5.42, -0.015, "vertical bending of tail"),
+                     mode(14.6, -0.005, "gimbal of rotor4", kind="servo")],
+        closed_loop_real_poles=[], nonlinearity=0.0, record_used_s=6.0, plant=None)
+    [(closed, open_mode)] = result.destabilised()
+    assert closed.frequency_hz == 5.42 and open_mode.frequency_hz == 5.73

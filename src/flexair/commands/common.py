@@ -82,18 +82,34 @@ def checked_flag(option: str, check: Callable[..., T], *args: Any, **kwargs: Any
         raise FlexairError(f"{option}: {error}") from None
 
 
-def controller_settings(description, args):
-    """ControllerSettings from the robot's defaults and the --objective/--q-rate options."""
-    from flexair.control import ControllerSettings
+def add_notch_argument(parser: argparse.ArgumentParser) -> None:
+    """``--notch-hz [HZ ...]``: structural notches instead of the robot file's (none: off)."""
+    parser.add_argument("--notch-hz", nargs="*", type=float, default=None, metavar="HZ",
+                        help="structural notches on the desired wrench at these frequencies, "
+                        "instead of the robot's [control] structural_notch_hz (no value: none)")
 
-    overrides = {}
+
+def controller_overrides(args) -> dict[str, Any]:
+    """ControllerSettings fields set by the --objective, --q-rate and --notch-hz options."""
+    overrides: dict[str, Any] = {}
     if getattr(args, "objective", None):
         overrides["objective"] = args.objective
     if getattr(args, "q_rate", None) is not None:
         q_rate = checked_flag("--q-rate", checked.number, args.q_rate, "q_rate_hz",
                               non_negative=True)
         overrides["q_rate_hz"] = None if q_rate == 0 else q_rate
-    return ControllerSettings.from_description(description, **overrides)
+    if getattr(args, "notch_hz", None) is not None:
+        overrides["structural_notch_hz"] = tuple(
+            checked_flag("--notch-hz", checked.number, f, "notch_hz", positive=True)
+            for f in args.notch_hz)
+    return overrides
+
+
+def controller_settings(description, args):
+    """ControllerSettings from the robot's defaults and the command-line options."""
+    from flexair.control import ControllerSettings
+
+    return ControllerSettings.from_description(description, **controller_overrides(args))
 
 
 def output_dir(requested: str | None, default: Path, overwrite: bool, *,

@@ -6,7 +6,14 @@ import argparse
 import json
 from pathlib import Path
 
-from flexair.commands.common import add_tracked_pose_argument, parse_assignments, robot_help
+from flexair.allocation.types import Objective
+from flexair.commands.common import (
+    add_notch_argument,
+    add_tracked_pose_argument,
+    controller_overrides,
+    parse_assignments,
+    robot_help,
+)
 from flexair.description import load_robot
 from flexair.errors import FlexairError
 from flexair.sim.modes import ModesResult, modes_settings, robot_modes
@@ -28,9 +35,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                         help="a tendon-driven link's total bend, e.g. --bend flex=1.0")
     parser.add_argument("--scenario", default=None, metavar="NAME|FILE",
                         help="take the shape from a scenario's final joint and bend targets")
-    parser.add_argument("--objective", choices=("thrust", "thrust-difference"), default=None)
+    parser.add_argument("--objective", choices=tuple(o.value for o in Objective), default=None)
     parser.add_argument("--q-rate", type=float, default=None, metavar="HZ",
                         help="Q update rate (default: the robot's; 0 = every control cycle)")
+    add_notch_argument(parser)
     add_tracked_pose_argument(parser)
     parser.add_argument("--plot", default=None, metavar="FILE.png",
                         help="write the mode shapes of the least-damped modes as a picture")
@@ -68,13 +76,7 @@ def main(args: argparse.Namespace) -> int:
         joints, bends = scenario_shape(description, args.scenario)
     joints.update(parse_assignments(args.joint, "--joint"))
     bends.update(parse_assignments(args.bend, "--bend"))
-    overrides: dict = {"tracked_pose_source": args.tracked_pose}
-    if args.objective:
-        overrides["objective"] = args.objective
-    if args.q_rate is not None:
-        if not args.q_rate >= 0:
-            raise FlexairError("--q-rate must be >= 0 (0 = every control cycle)")
-        overrides["q_rate_hz"] = None if args.q_rate == 0 else args.q_rate
+    overrides: dict = {"tracked_pose_source": args.tracked_pose, **controller_overrides(args)}
     result = robot_modes(description, modes_settings(description, **overrides), joints, bends)
     if args.plot:
         from flexair.viz.modes import plot_modes
@@ -138,6 +140,14 @@ def format_result(result: ModesResult, show_all: bool = False) -> str:
     if least is not None:
         lines.append(f"  least-damped structural closed-loop mode: {least.frequency_hz:.3f} Hz, "
                      f"zeta {least.damping_ratio:+.4f}, {least.motion}")
+    for closed, open_mode in result.destabilised():
+        lines.append(
+            f"  UNSTABLE: the controller destabilises the {closed.motion} (open loop "
+            f"{open_mode.frequency_hz:.3f} Hz, zeta {open_mode.damping_ratio:+.4f}; closed loop "
+            f"{closed.frequency_hz:.3f} Hz, zeta {closed.damping_ratio:+.4f}): a structural notch "
+            f"at its open-loop frequency cuts the loop there; try --notch-hz "
+            f"{open_mode.frequency_hz:.2f}, then set [control] structural_notch_hz = "
+            f"[{open_mode.frequency_hz:.2f}] (README: Structural notch)")
     return "\n".join(lines)
 
 

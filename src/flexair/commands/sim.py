@@ -11,6 +11,7 @@ from tqdm import tqdm
 from flexair import checked
 from flexair.allocation import Objective
 from flexair.commands.common import (
+    add_notch_argument,
     add_tracked_pose_argument,
     checked_flag,
     controller_settings,
@@ -38,6 +39,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--objective", choices=OBJECTIVES, default=None)
     parser.add_argument("--q-rate", type=float, default=None, metavar="HZ",
                         help="Q update rate (default: the robot's; 0 = every control cycle)")
+    add_notch_argument(parser)
     parser.add_argument("--duration", type=float, default=None, metavar="S")
     parser.add_argument("--seed", type=int, default=0)
     add_tracked_pose_argument(parser)

@@ -22,6 +22,7 @@ from flexair.allocation import AllocationStatus, AllocationStructure, Allocator,
 from flexair.allocation.regulation import null_time_constant_s
 from flexair.control.divergence import DivergenceMonitor
 from flexair.control.model_update import ModelUpdate, ModelUpdater
+from flexair.control.notch import WrenchNotch
 from flexair.control.pose import MassProperties, PoseController
 from flexair.control.types import Command, Setpoint, StateEstimate
 from flexair.description import Description
@@ -51,6 +52,9 @@ class ControllerSettings:
     model_update: str = "inline"
     # regulated-difference: the reference's time constant (s); None: from the model
     null_time_constant_s: float | None = None
+    # notches on the desired wrench (flexair.control.notch); from the robot's [control] table
+    structural_notch_hz: tuple[float, ...] = ()
+    structural_notch_quality: float = 1.0
 
     @classmethod
     def from_description(cls, description: Description, **overrides) -> ControllerSettings:
@@ -61,6 +65,8 @@ class ControllerSettings:
             rate_hz=c.rate_hz,
             weight_z=c.weight_z,
             weight_y=c.weight_y,
+            structural_notch_hz=c.structural_notch_hz,
+            structural_notch_quality=c.structural_notch_quality,
         )
         return replace(base, **overrides)
 
@@ -104,6 +110,9 @@ class Controller:
             description.control, fully_actuated=len(self.model.controllable_rows) == 6
         )
         self.mass = MassProperties(self.model.total_mass_kg, np.zeros(3), np.eye(3))
+        self.notch = (WrenchNotch(self.settings.structural_notch_hz,
+                                  self.settings.structural_notch_quality, self.settings.rate_hz)
+                      if self.settings.structural_notch_hz else None)
         self.updater = ModelUpdater(self.state, self.allocator.prepare,
                                     self.settings.model_update)
         self.dt_s = 1.0 / self.settings.rate_hz
@@ -137,6 +146,8 @@ class Controller:
 
     def reset(self) -> None:
         self.pose.reset()
+        if self.notch is not None:
+            self.notch.reset()
         self.monitor = self._new_monitor()
         self._last_q_time = None
         self._lambda_prev = None
@@ -225,6 +236,8 @@ class Controller:
         wrench = self.pose.wrench(
             estimate, setpoint, self.mass, self.dt_s, hold_integral=self._saturated
         )
+        if self.notch is not None:  # the wrench allocated (and logged) is the notched one
+            wrench = self.notch.filter(wrench)
         allocation = self.allocator.solve(wrench, prev=self._lambda_prev)
         status = allocation.status
         self._saturated = status is AllocationStatus.SATURATED

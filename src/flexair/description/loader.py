@@ -80,12 +80,19 @@ class RobotReader(PartsReader):
                 return self.gains(table, name, default)
             if name == "objective":
                 return self.string(table, name, "control", default, choices=OBJECTIVES)
+            if name == "structural_notch_hz":
+                return self.vector(table, name, "control", default, positive=True, length=None)
             return self.number(table, name, "control", default, positive=True)
 
         control = self.settings(data, "control", ControlSettings, read)
         if control.q_rate_hz > control.rate_hz:
             raise self.fail("control.q_rate_hz", f"{control.q_rate_hz} Hz is above the "
                             f"control rate {control.rate_hz}")
+        nyquist = 0.5 * control.rate_hz
+        for k, centre in enumerate(control.structural_notch_hz):
+            if centre >= nyquist:
+                raise self.fail(f"control.structural_notch_hz[{k}]", f"{centre:g} Hz is not "
+                                f"below the control rate's Nyquist frequency {nyquist:g} Hz")
         return control
 
     def sensors(self, data: Any) -> SensorSettings:

@@ -160,6 +160,10 @@ class ControlSettings:
     yaw: PidGains = PidGains(4.0, 2.0, 1.0, 1.0)
     # under-actuated robots: bound on the attitude used to move sideways
     max_tilt_command_rad: float = 0.3
+    # notches on the desired wrench at flexible modes the closed loop destabilises (their
+    # open-loop frequencies, from ``flexair modes``); none by default (flexair.control.notch)
+    structural_notch_hz: tuple[float, ...] = ()
+    structural_notch_quality: float = 1.0  # centre frequency / -3 dB width of each notch
 
 
 @dataclass(frozen=True)

@@ -153,6 +153,23 @@ class ModesResult:
         slower one, fitted from a fraction of its period, is not a measurement)."""
         return mode.frequency_hz * self.record_used_s >= 1.0
 
+    def destabilised(self) -> list[tuple[Mode, Mode]]:
+        """Structural modes the controller makes unstable: (closed-loop mode with zeta < 0,
+        the open-loop mode of the same motion nearest in frequency, damped as a structure).
+        The open-loop frequency is where a structural notch (``[control]
+        structural_notch_hz``, flexair.control.notch) cuts the loop."""
+        pairs = []
+        for closed in self.closed_loop:
+            if not (closed.kind == "structural" and closed.damping_ratio < 0
+                    and closed.frequency_hz > 0 and self.resolved(closed)):
+                continue
+            same = [m for m in self.open_loop if m.motion == closed.motion
+                    and m.damping_ratio > 0 and m.frequency_hz > 0]
+            if same:
+                pairs.append((closed, min(same, key=lambda m: abs(m.frequency_hz
+                                                                 - closed.frequency_hz))))
+        return pairs
+
     def divergences(self, loop: str = "closed") -> list[Mode]:
         """Growing real poles (frequency 0, damping -1): the shape creeps away without
         oscillating."""
@@ -165,6 +182,8 @@ class ModesResult:
         return {
             "robot": self.robot,
             "controller": {"objective": self.settings.controller.objective,
+                           "structural_notch_hz":
+                               list(self.settings.controller.structural_notch_hz),
                            "q_rate_hz": self.settings.controller.q_rate_hz,
                            "tracked_pose_source": self.settings.tracked_pose_source},
             "shape": {"joint_targets": t.joint_targets, "joint_angles": t.joint_angles,
@@ -178,6 +197,11 @@ class ModesResult:
             "trim_departure_s": self.trim_departure_s,
             "trim_residual_velocity": t.residual_velocity,
             "least_damped_structural_closed_loop": least.summary() if least else None,
+            "destabilised_by_the_loop": [{"motion": c.motion, "closed_loop_hz": c.frequency_hz,
+                                          "closed_loop_zeta": c.damping_ratio,
+                                          "open_loop_hz": o.frequency_hz,
+                                          "open_loop_zeta": o.damping_ratio}
+                                         for c, o in self.destabilised()],
             "closed_loop_divergences": [
                 {**m.summary(), "growth_rate_per_s": m.growth_rate_per_s}
                 for m in self.divergences()],
