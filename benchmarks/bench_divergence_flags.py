@@ -122,6 +122,9 @@ def _description(robot: str, folder: str) -> Description:
         payload = 1.05 * total_max / GRAVITY - RobotModel(description).total_mass_kg
         mass = PointMass("payload", description.base_link, (0.0, 0.0, 0.0), payload)
         return replace(description, masses=description.masses + (mass,))
+    if robot == "tail-link":  # the protocol's record flew it before it had its structural notch
+        description = load_robot(robot)
+        return replace(description, control=replace(description.control, structural_notch_hz=()))
     return load_robot(robot)
 
 

@@ -7,13 +7,18 @@ others). Prints per arm: status and failure time, tilt and position RMS after 2 
 null-space component at 1, 6, 8 and 10 s, thrust5's mean and the range of its 1 s means, and
 when each divergence flag first rose.
 
-    nice -n 10 .venv/bin/python benchmarks/bench_tail_link_drift.py [--workers 2]
+Each arm flies twice: the built-in robot (with its structural notch at the tail's vertical
+bending) and the robot of issue 14 as it was (no notch, its hover in a 5.5 Hz limit cycle). The
+difference is the control arm that cuts the limit cycle alone.
+
+    nice -n 10 .venv/bin/python benchmarks/bench_tail_link_drift.py [--workers 2] [--notch both]
 """
 
 from __future__ import annotations
 
 import argparse
 from concurrent.futures import ProcessPoolExecutor
+from itertools import product
 
 import numpy as np
 
@@ -38,9 +43,15 @@ SCENARIO = Scenario("air-hover", "hover from the air", 30.0, start_on_ground=Fal
                     settle_time_s=2.0)
 
 
-def _fly(index: int) -> str:
+def _fly(arm: tuple[int, bool]) -> str:
+    index, notched = arm
     label, overrides = ARMS[index]
     description = load_robot("tail-link")
+    if not notched:
+        overrides = {**overrides, "structural_notch_hz": ()}
+    notch = description.control.structural_notch_hz if notched else ()
+    centres = "/".join(f"{f:g}" for f in notch)
+    label = f"{label} [{f'notch {centres} Hz' if notch else 'no notch'}]"
     settings = RunSettings(ControllerSettings.from_description(description, **overrides), seed=0)
     result = run(description, SCENARIO, settings)
     t = result.log.array("t")
@@ -54,7 +65,7 @@ def _fly(index: int) -> str:
     thrust5 = result.log.array("thrust_cmd")[:, result.log.meta["thrusters"].index("thrust5")]
     window = max(1, int(round(1.0 / np.median(np.diff(t)))))
     means = [thrust5[k:k + window].mean() for k in range(0, len(thrust5) - window + 1, window)]
-    return (f"{label:<40} {end:<24} tilt {result.max_tilt_rad:.3f} rad, rms "
+    return (f"{label:<56} {end:<24} tilt {result.max_tilt_rad:.3f} rad, rms "
             f"{result.position_rms_m:.4f} m; null space at 1/6/8/10 s: {'/'.join(at)} N; "
             f"thrust5 mean {allocation['thrust_mean_n']['thrust5']:.2f} N (1 s means "
             f"{min(means):.2f}-{max(means):.2f} N); first flags {first}")
@@ -63,9 +74,13 @@ def _fly(index: int) -> str:
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--workers", type=int, default=2)
+    parser.add_argument("--notch", choices=("both", "robot", "none"), default="both",
+                        help="fly with the robot's structural notch, without it, or both")
     args = parser.parse_args()
+    notched = {"both": (True, False), "robot": (True,), "none": (False,)}[args.notch]
+    arms = [(index, n) for n, index in product(notched, range(len(ARMS)))]
     with ProcessPoolExecutor(args.workers) as pool:
-        for line in pool.map(_fly, range(len(ARMS))):
+        for line in pool.map(_fly, arms):
             print(line, flush=True)
     return 0
 

@@ -14,10 +14,12 @@ from flexair.sim.scenario import Scenario, builtin_scenarios
 LEAD_S = 2.0  # the protocol's lead time of the null-space flag before the failure
 
 
-def _fly(robot: str, objective: str, scenario: Scenario):
+def _fly(robot: str, objective: str, scenario: Scenario, notched: bool = True):
     description = load_robot(robot)
-    settings = RunSettings(ControllerSettings.from_description(description, objective=objective),
-                           seed=0)
+    # notched=False: the robot as it was in issue 14, without its structural notch
+    notch = {} if notched else {"structural_notch_hz": ()}
+    settings = RunSettings(ControllerSettings.from_description(description, objective=objective,
+                                                               **notch), seed=0)
     result = run(description, scenario, settings)
     return result, result.log.array("t"), result.log.array("divergence").astype(int)
 
@@ -32,15 +34,18 @@ def test_a_calm_hover_raises_no_flag():
 
 @pytest.mark.filterwarnings("ignore::RuntimeWarning")
 def test_the_null_space_flag_rises_well_before_thrust_difference_tips_the_tail_link_over():
+    """On the tail-link without its structural notch (issue 14's robot): the limit cycle
+    drives the paper's objective's null-space drift (with the notch it does not drift)."""
     scenario = Scenario("air-hover", "hover from the air", 20.0, start_on_ground=False,
                         settle_time_s=2.0)
-    result, t, flags = _fly("tail-link", "thrust-difference", scenario)
+    result, t, flags = _fly("tail-link", "thrust-difference", scenario, notched=False)
     assert result.status == "failed"  # the drift of issue 14: it does tip over
     raised = np.flatnonzero(flags & NULLSPACE_GROWING)
     assert raised.size
     assert t[-1] - t[raised[0]] >= LEAD_S
     # and the default objective holds the same flight without the flag
-    held, _, calm = _fly("tail-link", "regulated-difference", scenario.with_duration(12.0))
+    held, _, calm = _fly("tail-link", "regulated-difference", scenario.with_duration(12.0),
+                         notched=False)
     assert held.status == "ok"
     assert not (calm & NULLSPACE_GROWING).any()
 
