@@ -257,7 +257,7 @@ class Allocator:
             if not (self._q_valid and self._finite_overflow(w, demand, prev)):
                 self.least_thrust = None
                 return self._invalid(w)
-        rhs = w if self._all_rows else w[self._row_index]
+        rhs = w if self._all_rows else w.take(self._row_index)  # (take: a third of indexing)
         if check > self._demand_limit:  # rare: maybe a demand far beyond any reachable wrench
             scaled = self._scaled_demand(rhs)
             if scaled is not None:
@@ -350,7 +350,7 @@ class Allocator:
         lam = clip_to(x, self._lower, self._upper, out=x) if clip else x
         residual = self._q.dot(lam)  # type: ignore[union-attr]  # (.dot: 3x faster than @ here)
         residual -= w
-        error = residual if self._all_rows else residual[self._row_index]
+        error = residual if self._all_rows else residual.take(self._row_index)
         miss = error.dot(error)
         if not miss <= _EQUALITY_CHECK_SQUARED * (1.0 + check):
             if unscaled is None:
