@@ -12,7 +12,6 @@ name is written:
 - ``sweep metric``: a sweep file's ``metrics`` (``lambda5.peak_amplitude`` is today's
   ``lambda.peak_amplitude``: the part before the first dot is looked up).
 - ``sweep parameter``: a sweep file's ``[axes]``/``[fixed]`` path.
-- ``run setting``: a ``RunSettings`` field given by name (an experiment's run overrides).
 - ``bag mapping``: a ROS bag mapping's top-level table.
 - ``option``: a command-line option (accepted, not listed in the help).
 """
@@ -26,7 +25,6 @@ ALIASES: dict[str, dict[str, str]] = {
                    "lambda5": "tracked_thrust_cmd"},
     "sweep metric": {"lambda5": "lambda", "lambda5_mean": "lambda_mean"},
     "sweep parameter": {"run.thrust5_pose_source": "run.tracked_pose_source"},
-    "run setting": {"thrust5_pose_source": "tracked_pose_source"},
     "bag mapping": {"thrust5_pose": "tracked_pose"},
     "option": {"--thrust5-pose": "--tracked-pose"},
 }

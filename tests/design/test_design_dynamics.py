@@ -7,7 +7,7 @@ import pytest
 from scipy.linalg import eigh
 
 from flexair.design import (
-    THRUST5,
+    DEFAULT_TIP,
     TipBody,
     bending_frequency_hz,
     lateral_torsional_buckling_load_n,
@@ -77,7 +77,7 @@ def test_bending_with_a_heavy_tip_is_the_spring_mass_limit():
 
 def test_a_tip_mass_lowers_the_frequency():
     free = bending_frequency_hz(EI, M_PER_L, LENGTH)
-    assert bending_frequency_hz(EI, M_PER_L, LENGTH, THRUST5.mass_kg) < 0.5 * free
+    assert bending_frequency_hz(EI, M_PER_L, LENGTH, DEFAULT_TIP.mass_kg) < 0.5 * free
 
 
 def test_torsion_without_tip_inertia_is_a_quarter_wave():
@@ -111,7 +111,7 @@ def test_link_dynamics_uses_each_stiffness_for_its_own_mode():
     assert d.horizontal_bending_hz == bending_frequency_hz(s.ei_horizontal_n_m2, m, L, 0.222)
     assert d.vertical_bending_hz == bending_frequency_hz(s.ei_vertical_n_m2, m, L, 0.222)
     assert d.torsion_hz == torsion_frequency_hz(
-        s.gj_n_m2, s.rotary_inertia_per_length_kg_m, L, THRUST5.rotary_inertia_kg_m2
+        s.gj_n_m2, s.rotary_inertia_per_length_kg_m, L, DEFAULT_TIP.rotary_inertia_kg_m2
     )
     lighter = link_dynamics(design, TipBody(mass_kg=0.1, rotary_inertia_kg_m2=1e-4))
     assert lighter.vertical_bending_hz > d.vertical_bending_hz

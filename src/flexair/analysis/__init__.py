@@ -1,6 +1,6 @@
 """Signal analysis for the vibration experiments (paper Sec. VI-B): plain numpy in, numbers out.
 
-Typical use, per arm and signal (``lambda5`` in N, ``psi_roll`` in rad)::
+Typical use, per arm and signal (a tracked thruster's ``lambda`` in N, ``psi_roll`` in rad)::
 
     spectrum = amplitude_spectrum(x, rate_hz, window_s=(10.0, 20.0))
     peak = dominant_peak(spectrum, band_hz=(1.0, 6.0))      # peak.frequency_hz, peak.amplitude

@@ -8,14 +8,15 @@ criterion when all of these hold:
    reproduced";
 2. **the baseline vibrates**: for both signals, its FFT peak (long window or paper-like window,
    whichever is larger) is at least ``FLOOR_FRACTION`` of the paper's baseline peak;
-3. **at the paper's frequency**: the baseline's lambda5 peak frequency (long window) lies within
+3. **at the paper's frequency**: the baseline's lambda peak frequency (long window; the paper's
+   lambda5) lies within
    a factor ``FREQUENCY_FACTOR`` of the paper's (3 Hz -> 2-4.5 Hz, 2 Hz -> 1.33-3 Hz);
 4. **the reduction**: the proposed arm lowers the long-window FFT peak of both signals by at
    least ``MIN_REDUCTION_PERCENT``;
 5. **at the same operating point**: where the experiment flies the equal-operating-point
-   control (the proposed arm with a small restoring term that keeps lambda5's mean at the
-   baseline's), that control lowers both peaks by the same margin too, so the reduction is not
-   bought by letting thrust5's operating point drift.
+   control (the proposed arm with a small restoring term that keeps the tracked thruster's
+   mean command at the baseline's), that control lowers both peaks by the same margin too, so
+   the reduction is not bought by letting that thruster's operating point drift.
 
 REPRODUCED: every seed meets it; PARTIAL: more than half; NOT_REPRODUCED: otherwise;
 INVALID: a shape was not reached; NOT_RUN: no runs.
@@ -62,7 +63,7 @@ class ArmPeaks:
     shape_reached: bool
     peak: dict[str, float | None]  # long-window FFT peak per signal
     paper_window_peak: dict[str, float | None]
-    frequency_hz: float | None  # lambda5's long-window peak frequency
+    frequency_hz: float | None  # lambda's long-window peak frequency
 
 
 @dataclass(frozen=True)

@@ -1,10 +1,11 @@
 """Plausible wrench-allocation matrices and wrench streams for the two prototypes (no robot model).
 
 The allocation benchmark needs Q's and wrenches that look like flight: the right sizes, thrust
-near hover, a thrust5 whose axis twists a little with the flexible link, Q refreshed every 10th
-cycle (200 Hz loop, Q at 20 Hz). Geometry follows the reference parameters of the two robots
-(link lengths, rotor offsets, masses, reaction-torque ratios); positions are planar around the
-CoG. The real Q comes from the robot model; this module only stands in for it.
+near hover, a flexible-link rotor (the paper's thrust5) whose axis twists a little with the
+flexible link, Q refreshed every 10th cycle (200 Hz loop, Q at 20 Hz). Geometry follows the
+reference parameters of the two robots (link lengths, rotor offsets, masses, reaction-torque
+ratios); positions are planar around the CoG. The real Q comes from the robot model; this
+module only stands in for it.
 """
 
 from __future__ import annotations
@@ -51,11 +52,13 @@ SERIAL_LINK = "serial-link"
 
 def loop_link_q(joints: Sequence[float], twist: float = 0.0, tilt: float = 0.0,
                 cog_offset: Sequence[float] = (0.0, 0.0)) -> np.ndarray:
-    """Q (6 x 9) of the loop-link robot: 4 vectoring rotors on rigid links + thrust5 on the loop.
+    """Q (6 x 9) of the loop-link robot: 4 vectoring rotors on rigid links + the flexible-link rotor
+    (the paper's thrust5) on the loop.
 
     ``joints`` are the 3 yaw joints between the rigid links; the flexible section closes the
-    loop from the tip of link4 back to link1's base as a circular arc of ~1.2 m, thrust5 at its
-    middle. ``twist``/``tilt`` rotate thrust5's axis about the arc tangent / normal (rad).
+    loop from the tip of link4 back to link1's base as a circular arc of ~1.2 m, the
+    flexible-link rotor at its middle. ``twist``/``tilt`` rotate its axis about the arc
+    tangent / normal (rad).
     """
     lengths = (0.494, 0.5275, 0.5275, 0.5275)
     offsets = (0.170, 0.2035, 0.2035, 0.2035)
@@ -83,8 +86,8 @@ def loop_link_q(joints: Sequence[float], twist: float = 0.0, tilt: float = 0.0,
     midpoint = tip + 0.5 * chord
     if normal.dot(midpoint - centroid) < 0:  # bulge outward, away from the rigid links
         normal = -normal
-    p5 = midpoint + sagitta * normal
-    points += [p5, 0.5 * (tip + p5), 0.5 * (p5 + base), tip]
+    flex_position = midpoint + sagitta * normal
+    points += [flex_position, 0.5 * (tip + flex_position), 0.5 * (flex_position + base), tip]
     masses += [0.222, 0.24, 0.24, 0.141]
     cog = np.average(np.array(points), axis=0, weights=np.array(masses)) + np.asarray(cog_offset)
     columns = []
@@ -94,19 +97,20 @@ def loop_link_q(joints: Sequence[float], twist: float = 0.0, tilt: float = 0.0,
         columns += [wrench_column([0, 0, 1], position, sigma),
                     wrench_column(lateral, position, sigma)]
     tangent = np.array([*(chord / max(chord_length, 1e-9)), 0.0])
-    u5 = _rotate(np.array([0.0, 0.0, 1.0]), tangent, twist)
-    u5 = _rotate(u5, np.array([*normal, 0.0]), tilt)
-    columns.append(wrench_column(u5, [*(p5 - cog), 0.02], 0.0064))
+    flex_axis = _rotate(np.array([0.0, 0.0, 1.0]), tangent, twist)
+    flex_axis = _rotate(flex_axis, np.array([*normal, 0.0]), tilt)
+    columns.append(wrench_column(flex_axis, [*(flex_position - cog), 0.02], 0.0064))
     return np.array(columns).T
 
 
 def serial_link_q(joints: Sequence[float], bend: float = 0.0, twist: float = 0.0,
                   cog_offset: Sequence[float] = (0.0, 0.0)) -> np.ndarray:
-    """Q (6 x 5) of the serial-link robot: 4 fixed rotors on 0.6 m links + thrust5 at the flex tip.
+    """Q (6 x 5) of the serial-link robot: 4 fixed rotors on 0.6 m links + the flexible-link
+    rotor (the paper's thrust5) at the flex tip.
 
     ``joints`` are the 3 yaw joints (pi/2 each is the square); the flexible link leaves link4's
-    tip, bends by ``bend`` (rad, the paper's q4 + q5) and carries thrust5 at 0.45 m. ``twist``
-    tilts thrust5's axis about the flexible link's tangent.
+    tip, bends by ``bend`` (rad, the paper's q4 + q5) and carries that rotor at 0.45 m.
+    ``twist`` tilts its axis about the flexible link's tangent.
     """
     sigmas = (-0.0172, 0.0172, -0.0172, 0.0172)
     heading = 0.0
@@ -123,15 +127,15 @@ def serial_link_q(joints: Sequence[float], bend: float = 0.0, twist: float = 0.0
             heading += joints[i]
     flex_heading = heading + bend
     flex_direction = np.array([np.cos(heading + 0.5 * bend), np.sin(heading + 0.5 * bend)])
-    p5 = joint + 0.45 * flex_direction
-    points += [p5, joint + 0.22 * flex_direction]
+    flex_position = joint + 0.45 * flex_direction
+    points += [flex_position, joint + 0.22 * flex_direction]
     masses += [0.222, 0.3]
     cog = np.average(np.array(points), axis=0, weights=np.array(masses)) + np.asarray(cog_offset)
     columns = [wrench_column([0, 0, 1], [*(r - cog), 0.0], s)
                for r, s in zip(rotors, sigmas, strict=True)]
     tangent = np.array([np.cos(flex_heading), np.sin(flex_heading), 0.0])
-    u5 = _rotate(np.array([0.0, 0.0, 1.0]), tangent, twist)
-    columns.append(wrench_column(u5, [*(p5 - cog), 0.02], 0.0064))
+    flex_axis = _rotate(np.array([0.0, 0.0, 1.0]), tangent, twist)
+    columns.append(wrench_column(flex_axis, [*(flex_position - cog), 0.02], 0.0064))
     return np.array(columns).T
 
 
@@ -153,7 +157,8 @@ def robot(kind: str) -> SyntheticRobot:
 def synthetic_stream(
     kind: str = LOOP_LINK, cycles: int = 2000, seed: int = 0, q_every: int = 10
 ) -> list[tuple[np.ndarray, np.ndarray]]:
-    """``cycles`` (Q, wrench) pairs: a slow morph with twist noise on thrust5, Q new every 10th.
+    """``cycles`` (Q, wrench) pairs: a slow morph with twist noise on the flexible-link
+    rotor, Q new every 10th.
 
     The same Q object repeats between refreshes (``is`` identity tells a consumer when to call
     ``update``). Wrenches are hover plus PID-like corrections (a few N, a few tenths of N m).

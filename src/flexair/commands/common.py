@@ -27,7 +27,7 @@ def add_tracked_pose_argument(parser: argparse.ArgumentParser) -> None:
     (``flexair.legacy_names``) are still accepted but not listed in the help."""
     parser.add_argument("--tracked-pose", choices=POSE_SOURCES, default="mocap",
                         help="where the controller takes the tracked thrusters' poses (the "
-                        "paper's thrust5: p5, u5) from: motion capture or the model")
+                        "paper's thrust5 is one) from: motion capture or the model")
     for old in older("option", "--tracked-pose"):
         parser.add_argument(old, dest="tracked_pose", choices=POSE_SOURCES,
                             default=argparse.SUPPRESS, help=argparse.SUPPRESS)

@@ -38,8 +38,9 @@ def add_leaf_spring(actions: argparse._SubParsersAction) -> None:
         "leaf-spring",
         help="section stiffness and first natural frequencies of leaf-spring designs",
         description="Compute each design's section stiffness (finite-element cross-section), its "
-        "first horizontal, vertical and torsion frequencies as a cantilever carrying thrust5 at "
-        "the tip, and its lateral-torsional buckling load against thrust5's hover thrust. "
+        "first horizontal, vertical and torsion frequencies as a cantilever carrying a thruster "
+        "unit at the tip (the loop-link's, the paper's thrust5), and its lateral-torsional "
+        "buckling load against that thruster's hover thrust. "
         f"Without --design: all built-in designs ({', '.join(BUILTIN_DESIGNS)}).",
     )
     parser.add_argument(
@@ -131,7 +132,8 @@ def format_leaf_spring_table(summaries: list[dict]) -> str:
     first = summaries[0]
     tip = first["tip"]
     lines = [
-        f"leaf-spring designs as cantilevers carrying thrust5 at the tip ({tip['mass_kg']} kg, "
+        f"leaf-spring designs as cantilevers carrying a thruster unit at the tip "
+        f"({tip['mass_kg']} kg, "
         f"{tip['rotary_inertia_kg_m2']:g} kg m^2 about the link axis); buckling against "
         f"{first['buckling']['hover_thrust_n']:g} N hover thrust",
     ]

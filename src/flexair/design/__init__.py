@@ -2,8 +2,9 @@
 
 A design (material, a flat / folded / composite cross-section, length) gives the link's beam
 stiffness from its cross-section, so that robot descriptions can name a design instead of
-guessing stiffness numbers, and the first natural frequencies and buckling load with thrust5 at
-the tip, which is what decides whether the link twists, sags or oscillates in flight.
+guessing stiffness numbers, and the first natural frequencies and buckling load with a thruster
+unit (the paper's thrust5) at the tip, which is what decides whether the link twists, sags or
+oscillates in flight.
 
     >>> from flexair.design import builtin_stiffness, load_design, link_dynamics
     >>> builtin_stiffness("composite").gj_n_m2            # doctest: +SKIP
@@ -19,8 +20,8 @@ from __future__ import annotations
 import importlib
 
 _EXPORTS = {
+    "DEFAULT_TIP": "flexair.design.dynamics",
     "HOVER_THRUST_N": "flexair.design.dynamics",
-    "THRUST5": "flexair.design.dynamics",
     "LinkDynamics": "flexair.design.dynamics",
     "TipBody": "flexair.design.dynamics",
     "bending_frequency_hz": "flexair.design.dynamics",

@@ -1,5 +1,5 @@
 """First natural frequencies and the lateral-torsional buckling load of a leaf spring carrying
-thrust5 at its tip, modelled as a cantilever clamped at the rigid link.
+a thruster unit at its tip, modelled as a cantilever clamped at the rigid link.
 
 Why these three numbers: the paper's flat spring twists and sags (torsion and lateral-torsional
 buckling), its folded spring oscillates vertically after take-off (vertical bending), and the
@@ -35,13 +35,15 @@ from scipy.special import jv
 from flexair.design.spring import LeafSpringDesign
 from flexair.design.stiffness import section_stiffness
 
-# thrust5: the loop-link's flexible-link thruster unit, 0.222 kg (jsk PR #752).
-THRUST5_MASS_KG = 0.222
+# The default tip: the loop-link's flexible-link thruster unit (the paper's thrust5), 0.222 kg
+# (jsk PR #752).
+TIP_MASS_KG = 0.222
 # CHOSEN: its rotary inertia about the link axis. Motor and 5-inch propeller (~0.06 kg) about
 # 35 mm above the spring axis give ~7e-5 kg m^2; the rest (~0.16 kg: ESC, arms, mount) spread
 # over roughly 80 x 40 mm across the axis ~1.1e-4 kg m^2; rounded to 2e-4 kg m^2.
-THRUST5_ROTARY_INERTIA_KG_M2 = 2.0e-4
-# thrust5 hover thrust, about half of its 20.2 N maximum (paper); the load buckling is judged by.
+TIP_ROTARY_INERTIA_KG_M2 = 2.0e-4
+# The tip thruster's hover thrust, about half of its 20.2 N maximum (paper); the load
+# buckling is judged by.
 HOVER_THRUST_N = 10.0
 
 
@@ -61,14 +63,14 @@ def _require_non_negative(**values: float) -> None:
 class TipBody:
     """What the spring carries at its tip: a point mass and a rotary inertia about the link axis."""
 
-    mass_kg: float = THRUST5_MASS_KG
-    rotary_inertia_kg_m2: float = THRUST5_ROTARY_INERTIA_KG_M2
+    mass_kg: float = TIP_MASS_KG
+    rotary_inertia_kg_m2: float = TIP_ROTARY_INERTIA_KG_M2
 
     def __post_init__(self) -> None:
         _require_non_negative(mass=self.mass_kg, rotary_inertia=self.rotary_inertia_kg_m2)
 
 
-THRUST5 = TipBody()
+DEFAULT_TIP = TipBody()  # the loop-link's flexible-link thruster unit
 
 
 def bending_frequency_hz(
@@ -145,7 +147,7 @@ class LinkDynamics:
 
 
 def link_dynamics(
-    design: LeafSpringDesign, tip: TipBody = THRUST5, hover_thrust_n: float = HOVER_THRUST_N
+    design: LeafSpringDesign, tip: TipBody = DEFAULT_TIP, hover_thrust_n: float = HOVER_THRUST_N
 ) -> LinkDynamics:
     """Frequencies and buckling load of ``design`` as a cantilever of its own length."""
     s = section_stiffness(design)

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from flexair.design.dynamics import HOVER_THRUST_N, THRUST5, TipBody, link_dynamics
+from flexair.design.dynamics import DEFAULT_TIP, HOVER_THRUST_N, TipBody, link_dynamics
 from flexair.design.spring import LeafSpringDesign
 from flexair.design.stiffness import section_stiffness
 
@@ -19,7 +19,7 @@ STIFFNESS_KEYS = (
 
 
 def design_summary(
-    design: LeafSpringDesign, tip: TipBody = THRUST5, hover_thrust_n: float = HOVER_THRUST_N
+    design: LeafSpringDesign, tip: TipBody = DEFAULT_TIP, hover_thrust_n: float = HOVER_THRUST_N
 ) -> dict:
     """Everything the ``design leaf-spring`` command shows about one design; units in the keys."""
     stiffness = section_stiffness(design)

@@ -1,9 +1,10 @@
 """The issue-10 fault cases and their table: plain rows, and a section of a ``Report``.
 
 The cases are the ones the issue names (loop-link losing a rigid rotor, each robot losing
-thrust5, a 200 ms mocap dropout, a stuck joint servo during a morph) plus the other mocap and
-thruster modes. Flights start in the air and the fault strikes after a short settle, so a case
-costs a few seconds; ``duration_s`` shortens them further for tests.
+its tracked thruster (the paper's thrust5), a 200 ms mocap dropout, a stuck joint servo during
+a morph) plus the other mocap and thruster modes. Flights start in the air and the fault
+strikes after a short settle, so a case costs a few seconds; ``duration_s`` shortens them
+further for tests.
 
     .venv/bin/python -m flexair.faults.suite [duration_s]
 """
@@ -41,13 +42,14 @@ class FaultCase:
 def standard_cases(fault_time_s: float = FAULT_TIME_S) -> list[FaultCase]:
     """The issue's fault list, in table order."""
     t = fault_time_s
+    loop, serial = (load_robot(name).tracked_thrusters[0] for name in ("loop-link", "serial-link"))
     cases = [
         FaultCase("loop-link", FaultSchedule((ThrusterFault("rotor2", t),))),
-        FaultCase("loop-link", FaultSchedule((ThrusterFault("thrust5", t),))),
-        FaultCase("serial-link", FaultSchedule((ThrusterFault("thrust5", t),))),
+        FaultCase("loop-link", FaultSchedule((ThrusterFault(loop, t),))),
+        FaultCase("serial-link", FaultSchedule((ThrusterFault(serial, t),))),
         FaultCase("serial-link", FaultSchedule((ThrusterFault("rotor1", t),))),
         FaultCase("loop-link", FaultSchedule((ThrusterFault("rotor2", t, "cap", 8.0),))),
-        FaultCase("loop-link", FaultSchedule((ThrusterFault("thrust5", t, "stuck", 15.0),))),
+        FaultCase("loop-link", FaultSchedule((ThrusterFault(loop, t, "stuck", 15.0),))),
     ]
     for robot in ("loop-link", "serial-link"):
         cases += [FaultCase(robot, FaultSchedule((MocapFault(t, 0.2, mode),)))

@@ -6,7 +6,7 @@ keyed by the names in ``meta[names]``); ``named_xyz`` (an object keyed by those 
 objects); ``list`` (a flat array). Non-finite numbers are ``null``.
 
 Files of the older, one-flexible-thruster layout carry the paper's channel ``/flexair/thrust5``
-(``LEGACY_THRUST5``: ``lambda5``, ``psi_roll``, ``u5_mocap``, ...): they are read into the old
+(``LEGACY_CHANNEL``: ``lambda5``, ``psi_roll``, ``u5_mocap``, ...): they are read into the old
 column names, which ``flexair.log.legacy`` renames.
 """
 
@@ -54,7 +54,7 @@ CHANNELS: dict[str, tuple[str, tuple[Field, ...]]] = {
 # the tracked thrusters' columns of thrust_cmd (lambda_k), on TRACKED
 TRACKED_THRUST_FIELD = Field.of(TRACKED_THRUST)
 KNOWN_COLUMNS = schema.DECLARED
-LEGACY_THRUST5 = "/flexair/thrust5"  # the older layout's one tracked thruster (module doc)
+LEGACY_CHANNEL = "/flexair/thrust5"  # the older layout's one tracked thruster (module doc)
 LEGACY_FIELDS = {"lambda5": Field("lambda5", "lambda5", "scalar"),
                  "psi_roll": Field("psi_roll_true", "psi_roll", "scalar"),
                  "psi_roll_mocap": Field("psi_roll_mocap", "psi_roll_mocap", "scalar"),
@@ -159,8 +159,8 @@ def decode(field: Field, value: object) -> tuple[np.ndarray, list[str] | None]:
 
 def topic_fields(topic: str) -> dict[str, Field]:
     """Message key -> field of a declared channel (``thrust_n`` included on TRACKED), or of the
-    older layout's ``LEGACY_THRUST5``."""
-    if topic == LEGACY_THRUST5:
+    older layout's ``LEGACY_CHANNEL``."""
+    if topic == LEGACY_CHANNEL:
         return dict(LEGACY_FIELDS)
     fields = {f.key: f for f in CHANNELS[topic][1]}
     if topic == TRACKED:

@@ -14,13 +14,13 @@ from pathlib import Path
 import numpy as np
 
 from flexair.errors import FlexairError
-from flexair.io.mcap_fields import LEGACY_THRUST5, decode, topic_fields, tracked_indices
+from flexair.io.mcap_fields import LEGACY_CHANNEL, decode, topic_fields, tracked_indices
 from flexair.log import FlightLog
 from flexair.log.legacy import upgrade
 from flexair.log.schema import EXTRA, POSE, TOPICS, TRACKED, XYZ
 from flexair.rotations import quaternion_to_rotation
 
-READ_TOPICS = (*TOPICS, LEGACY_THRUST5)
+READ_TOPICS = (*TOPICS, LEGACY_CHANNEL)
 
 
 @dataclass
@@ -110,7 +110,7 @@ def _columns(series: dict[str, _Series], meta: dict, where: list[str] | None = N
              ) -> tuple[dict[str, np.ndarray], dict]:
     where = where if where is not None else [""]
     origin = min(s.ns[0] for s in series.values() if s.ns)
-    base_topic = next((topic for topic in (TRACKED, LEGACY_THRUST5) if topic in series),
+    base_topic = next((topic for topic in (TRACKED, LEGACY_CHANNEL) if topic in series),
                       next(iter(series)))
     t = _clock(series[base_topic], origin)
     columns: dict[str, np.ndarray] = {"t": t}

@@ -4,10 +4,11 @@
 the whole DOF response with a multi-output ERA. This module does none of that: it flies the
 robot as an experiment flies it (hover, then the shape change at the servos' pace, joint stops
 kept, noise off, no added damping), kicks only the flexible links' twist and vertical-bending
-hinges once the flight has settled, and fits one signal, thrust5's roll psi_roll (the paper's),
-with a single-channel matrix pencil (Hua and Sarkar 1990): a sum of damped sinusoids, each
-with its frequency, damping ratio and amplitude. The kicked flight is flown twice (+-kick) and
-halved, so the unperturbed motion (a residual transient) cancels.
+hinges once the flight has settled, and fits one signal, the first tracked thruster's roll
+psi_roll (the paper's, for thrust5), with a single-channel matrix pencil (Hua and Sarkar
+1990): a sum of damped sinusoids, each with its frequency, damping ratio and amplitude.
+The kicked flight is flown twice (+-kick) and halved, so the unperturbed motion (a residual
+transient) cancels.
 """
 
 from __future__ import annotations
@@ -116,7 +117,7 @@ def _kicked_psi_roll(description: Description, scenario: Scenario, settings: Run
 
     def after(context: CycleContext) -> None:
         if state["kicked"]:
-            state["psi"].append(context.plant.tracked_roll_rad()[0])  # the first: thrust5
+            state["psi"].append(context.plant.tracked_roll_rad()[0])  # the first tracked thruster
 
     result = run(description, scenario, settings,
                  hooks=RunHooks(before_cycle=before, after_cycle=after))

@@ -6,9 +6,9 @@ t = 0 (rigid joints at their servos' speed, tendon bends). Once the joints have 
 freely for ``free_trim_s``, so that the loop settles toward the operating point a flight
 reaches; then extra damping (no static effect) polishes that convergence for ``trim_s`` and is
 removed at the kick. Damping from the start is not enough: on the bent serial-link it led the
-flight to another equilibrium (thrust5 at 3.4 N instead of the flight's 0.23 N) that the
-undamped loop does not hold, and its modes (a 2.9 Hz mode growing at zeta -0.42) were modes no
-flight shows. The thrusts at the start of the damping are kept beside the trim's
+flight to another equilibrium (its tracked thruster at 3.4 N instead of the flight's 0.23 N)
+that the undamped loop does not hold, and its modes (a 2.9 Hz mode growing at zeta -0.42) were
+modes no flight shows. The thrusts at the start of the damping are kept beside the trim's
 (``operating_point_shift_n``), and the time at which the unperturbed flight leaves its trim after
 the kick is reported (``trim_departure_s``): both flag a linearisation of the wrong point.
 

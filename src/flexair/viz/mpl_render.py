@@ -3,7 +3,7 @@
 It draws what ``flexair.viz.scene`` computes: rigid links as thick bars, flexible links as the
 model's chain of pieces (dots at the virtual joints), their shadows on the ground, and thrust
 vectors along each rotor axis with a length proportional to the commanded thrust (the tracked
-thrusters, e.g. thrust5, in green), plus a cross where the simulator says each truly is.
+thrusters in green), plus a cross where the simulator says each truly is.
 """
 
 from __future__ import annotations

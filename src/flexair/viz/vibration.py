@@ -4,8 +4,9 @@ A 3 Hz oscillation needs at least ~25 frames per second to be seen, and a link's
 camera close to the link. So, per experiment: the simulator's exact state (qpos, kept at
 ``FPS`` over the analysis window by ``save_qpos_window``) of both arms, over the same
 ``CLIP_S`` seconds around the baseline's largest oscillation (``largest_oscillation_window``),
-side by side, each camera aimed at thrust5 from the side of its link (perpendicular to the
-link's axis, slightly above), with the thrust arrows (thrust5's in green) scaled by the command.
+side by side, each camera aimed at the first tracked thruster from the side of its link
+(perpendicular to the link's axis, slightly above), with the thrust arrows (the tracked ones in
+green) scaled by the command.
 Rendered by MuJoCo's offscreen renderer in a child process (``flexair.viz.mujoco_render``).
 """
 
@@ -25,7 +26,7 @@ from flexair.viz.scene import THRUST_SCALE_M_PER_N
 FPS = 25.0
 CLIP_S = 4.0
 QPOS_FILE = "vibration-qpos.npz"
-CAMERA_DISTANCE_M = 0.7  # frames thrust5's unit and its ~0.5 m link, not the whole robot
+CAMERA_DISTANCE_M = 0.7  # frames the tracked thruster's unit and ~0.5 m link, not the robot
 CAMERA_ELEVATION_DEG = -20.0
 
 
@@ -140,8 +141,8 @@ def render_vibration(description: Description, arms: list[tuple[str, Path]],
                      window: tuple[float, float], out: str | Path, *, width: int = 560,
                      height: int = 420, title: str = "") -> VibrationAnimation:
     """Render each arm's kept qpos over ``window`` side by side into ``out`` (.gif) and one
-    still PNG beside it (the frame where the first arm's thrust5 command is furthest from its
-    mean)."""
+    still PNG beside it (the frame where the first arm's tracked-thruster
+    command is furthest from its mean)."""
     from matplotlib.animation import PillowWriter
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
