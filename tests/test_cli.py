@@ -51,3 +51,14 @@ def test_the_robot_argument_lists_every_built_in_robot():
     robot_help = " ".join(sim.format_help().split())
     assert len(builtin_robot_names()) >= 5
     assert all(name in robot_help for name in builtin_robot_names())
+
+
+def test_sim_scenario_help_lists_every_registered_scenario_with_its_robot():
+    from flexair.sim.scenario import BUILTIN_SCENARIOS, EVERY_ROBOT, builtin_scenarios
+
+    sim = build_parser(["sim"])._subparsers._group_actions[0].choices["sim"]
+    scenario_help = " ".join(sim.format_help().split())
+    for robot, scenario in BUILTIN_SCENARIOS:
+        shown = scenario.name if robot is EVERY_ROBOT else f"{scenario.name} ({robot})"
+        assert shown in scenario_help, shown
+        assert scenario.name in builtin_scenarios(robot or "any-robot")

@@ -22,7 +22,7 @@ from flexair.commands.serve import add_zenoh_arguments, zenoh_endpoints
 from flexair.description import load_robot
 from flexair.errors import FlexairError
 from flexair.sim.runner import RunSettings, run
-from flexair.sim.scenario import builtin_scenarios
+from flexair.sim.scenario import builtin_scenario_summary, builtin_scenarios
 
 OBJECTIVES = tuple(o.value for o in Objective)
 
@@ -34,8 +34,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "log (log.npz + run.json) and print a summary.")
     parser.add_argument("robot", help=robot_help())
     parser.add_argument("--scenario", default="hover",
-                        help="hover, takeoff, land, morph (loop-link), bend (serial-link), or "
-                        "a scenario TOML file (see flexair.sim.scenario_file)")
+                        help=f"a built-in scenario ({builtin_scenario_summary()}) or a "
+                        "scenario TOML file (see flexair.sim.scenario_file)")
     parser.add_argument("--objective", choices=OBJECTIVES, default=None)
     parser.add_argument("--q-rate", type=float, default=None, metavar="HZ",
                         help="Q update rate (default: the robot's; 0 = every control cycle)")

@@ -84,22 +84,33 @@ def _smooth_ramp(x: float) -> float:
     return x * x * (3.0 - 2.0 * x)
 
 
+EVERY_ROBOT = None  # a built-in scenario every robot has
+# The built-in scenarios, each with the robot it is for: every robot's, plus the paper's
+# morphing for the two prototypes. ``builtin_scenarios`` and the CLI's help read this table.
+BUILTIN_SCENARIOS: tuple[tuple[str | None, Scenario], ...] = (
+    (EVERY_ROBOT, Scenario("hover", "take off from the ground and hold a point", 12.0)),
+    (EVERY_ROBOT, Scenario("takeoff", "take off and climb to 1 m", 8.0, settle_time_s=5.0)),
+    (EVERY_ROBOT, Scenario("land", "take off, hover, land", 14.0, land_at_s=8.0,
+                           settle_time_s=4.0)),
+    ("loop-link", Scenario(
+        "morph", "in-air morphing: q1 = q3 -> 1.5 rad (paper Sec. VI-B)", 40.0,
+        start_on_ground=False, joint_moves=(JointMove(2.0, {"q1": 1.5, "q3": 1.5}),),
+        settle_time_s=2.0, analysis_window_s=(10.0, 40.0))),
+    ("serial-link", Scenario(
+        "bend", "in-air morphing: tendon bend q4 + q5 -> 1.0 rad (paper Sec. VI-B)", 30.0,
+        start_on_ground=False, bend_moves=(BendMove(2.0, "flex", 1.0),),
+        settle_time_s=2.0, analysis_window_s=(8.0, 30.0))),
+)
+
+
 def builtin_scenarios(robot_name: str) -> dict[str, Scenario]:
-    """The scenarios every robot has, plus the paper's morphing for the two prototypes."""
-    scenarios = {
-        "hover": Scenario("hover", "take off from the ground and hold a point", 12.0),
-        "takeoff": Scenario("takeoff", "take off and climb to 1 m", 8.0, settle_time_s=5.0),
-        "land": Scenario("land", "take off, hover, land", 14.0, land_at_s=8.0,
-                         settle_time_s=4.0),
-    }
-    if robot_name == "loop-link":
-        scenarios["morph"] = Scenario(
-            "morph", "in-air morphing: q1 = q3 -> 1.5 rad (paper Sec. VI-B)", 40.0,
-            start_on_ground=False, joint_moves=(JointMove(2.0, {"q1": 1.5, "q3": 1.5}),),
-            settle_time_s=2.0, analysis_window_s=(10.0, 40.0))
-    if robot_name == "serial-link":
-        scenarios["bend"] = Scenario(
-            "bend", "in-air morphing: tendon bend q4 + q5 -> 1.0 rad (paper Sec. VI-B)", 30.0,
-            start_on_ground=False, bend_moves=(BendMove(2.0, "flex", 1.0),),
-            settle_time_s=2.0, analysis_window_s=(8.0, 30.0))
-    return scenarios
+    """The built-in scenarios ``robot_name`` has (``BUILTIN_SCENARIOS``), by name."""
+    return {scenario.name: scenario for robot, scenario in BUILTIN_SCENARIOS
+            if robot in (EVERY_ROBOT, robot_name)}
+
+
+def builtin_scenario_summary() -> str:
+    """Every built-in scenario's name, each robot-specific one with its robot in brackets:
+    ``hover, takeoff, land, morph (loop-link), bend (serial-link)``."""
+    return ", ".join(scenario.name if robot is EVERY_ROBOT else f"{scenario.name} ({robot})"
+                     for robot, scenario in BUILTIN_SCENARIOS)
