@@ -3,19 +3,48 @@
 The paper's claim is that thrust5 on the flexible link expands the feasible wrench space. Here
 that is measured as margins: for each controllable wrench axis and sign, the largest extra force
 (N) or torque (N m) that the thrusters can add to the hover wrench within their bounds, keeping
-every other axis at its hover value (a linear programme per axis, solved by HiGHS).
+every other axis at its hover value.
+
+How: the wrenches the thrusters can make, {A lambda : lower <= lambda <= upper} (A the
+controllable rows of Q), form a zonotope: centre A (lower + upper) / 2 plus the generators
+g_i = A_i (upper_i - lower_i) / 2 scaled by [-1, 1]. In the span of the generators (rank r) its
+facets are exactly the hyperplanes spanned by r - 1 linearly independent generators (the
+hyperplane shifting method); a facet's normal n is their generalised cross product and its
+offset from the centre is the support value sum_i |n . g_i|. A margin is where the ray from the
+hover wrench along +-e_k leaves the zonotope: the smallest slack / rate over the facets it
+approaches (0 if e_k leaves the generators' span), and hover is feasible iff the hover wrench
+lies within every facet pair and in the span. This is exact (no iterative solver, no solver
+tolerance: determinants and a minimum, vectorised in numpy) and needs no LP solver, whose
+import (scipy.optimize with HiGHS, ~0.4 s) dominated ``flexair model``'s start-up; the LPs it
+replaces agree to ~1e-12 (tests/model/test_wrench_space.py compares with HiGHS). Rank-deficient
+A (dependent or zero rows, thrusters with a zero range) is handled by working in the span;
+degenerate subsets (dependent generators) have no facet and are skipped. The price is the
+facet count, C(generators, r - 1): 126 for the loop-link's 9 columns in 6 rows, 1.7 M for 48
+columns; beyond ``MAX_FACET_CANDIDATES`` the margins raise a one-line FlexairError rather than
+take minutes (DAQP's LP mode was the alternative; its rank-deficiency pitfalls, see
+allocation/backends/daqp_qp.py, and its proximal-point tolerance made it the less exact one).
 """
 
 from __future__ import annotations
 
+import itertools
+import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.optimize import linprog
 
+from flexair.errors import FlexairError
 from flexair.model.thrust import WRENCH_ROWS
 
 GRAVITY_M_S2 = 9.80665
+# A wrench counts as inside the zonotope up to this fraction of its size (the sum of the
+# generators' and the centre's entries): the role of an LP solver's feasibility tolerance.
+RELATIVE_TOLERANCE = 1e-9
+# A subset of generators spans no facet when its normal's length is below this fraction of the
+# product of their lengths (the largest it can be): only rounding is left of a dependent subset.
+DEGENERATE_SUBSET = 1e-10
+MAX_FACET_CANDIDATES = 1_000_000
+_CHUNK = 50_000  # subsets per vectorised batch (bounds the memory of the determinants)
 
 
 @dataclass(frozen=True)
@@ -41,6 +70,88 @@ def hover_wrench(mass_kg: float, gravity_m_s2: float = GRAVITY_M_S2) -> np.ndarr
     return np.array([0.0, 0.0, mass_kg * gravity_m_s2, 0.0, 0.0, 0.0])
 
 
+@dataclass(frozen=True)
+class WrenchZonotope:
+    """{A lambda : lower <= lambda <= upper} as its centre and facets, in its span's basis."""
+
+    centre: np.ndarray  # (m,)
+    basis: np.ndarray  # (m, r) orthonormal basis of the generators' span
+    normals: np.ndarray  # (K, r) unit facet normals, one per pair of opposite facets
+    offsets: np.ndarray  # (K,) support value of each normal: the facets are |n . x| <= offset
+    tolerance: float  # absolute, in the wrench's units
+
+    def contains(self, wrench: np.ndarray) -> bool:
+        offset = wrench - self.centre
+        inside = self.basis.T @ offset
+        if np.linalg.norm(offset - self.basis @ inside) > self.tolerance:
+            return False  # off the span: no thrusts make this wrench
+        return bool(np.all(np.abs(self.normals @ inside) <= self.offsets + self.tolerance))
+
+    def ray_exit(self, start: np.ndarray, direction: np.ndarray) -> float:
+        """The largest t >= 0 with start + t direction in the zonotope (start inside it)."""
+        along = self.basis.T @ direction
+        unit = np.linalg.norm(direction)
+        if np.linalg.norm(direction - self.basis @ along) > RELATIVE_TOLERANCE * unit:
+            return 0.0  # the ray leaves the span at once
+        rate = self.normals @ along
+        position = self.normals @ (self.basis.T @ (start - self.centre))
+        approaching = np.abs(rate) > RELATIVE_TOLERANCE * unit  # the others are parallel to it
+        if not np.any(approaching):
+            return 0.0  # an empty span (the zonotope is a point)
+        rate, position = rate[approaching], position[approaching]
+        slack = np.maximum(self.offsets[approaching] - np.sign(rate) * position, 0.0)
+        return float(np.min(slack / np.abs(rate)))
+
+
+def wrench_zonotope(A: np.ndarray, lower: np.ndarray, upper: np.ndarray) -> WrenchZonotope:
+    """The zonotope of the wrenches A lambda for lower <= lambda <= upper (finite bounds)."""
+    if not (np.all(np.isfinite(lower)) and np.all(np.isfinite(upper))):
+        raise FlexairError("wrench margins need finite thrust bounds")
+    half = (upper - lower) / 2.0
+    centre = A @ ((upper + lower) / 2.0)
+    generators = A * half
+    tolerance = RELATIVE_TOLERANCE * max(float(np.abs(generators).sum() + np.abs(centre).sum()),
+                                         1.0)
+    U, singular, _ = np.linalg.svd(generators, full_matrices=False)
+    cutoff = max(generators.shape) * np.finfo(float).eps * (singular[0] if singular.size else 0)
+    rank = int(np.sum(singular > cutoff))
+    basis = U[:, :rank]
+    reduced = basis.T @ generators  # (r, n)
+    lengths = np.linalg.norm(reduced, axis=0)
+    reduced = reduced[:, lengths > cutoff]  # a thruster with a zero range generates nothing
+    normals = _facet_normals(reduced, rank)
+    offsets = np.abs(normals @ reduced).sum(axis=1)
+    return WrenchZonotope(centre, basis, normals, offsets, tolerance)
+
+
+def _facet_normals(generators: np.ndarray, rank: int) -> np.ndarray:
+    """Unit normals of the hyperplanes spanned by rank - 1 independent generators (r, n)."""
+    if rank <= 1:
+        return np.ones((rank, rank))  # a segment (one facet pair, normal 1) or a point (none)
+    count = generators.shape[1]
+    candidates = math.comb(count, rank - 1)
+    if candidates > MAX_FACET_CANDIDATES:
+        raise FlexairError(
+            f"wrench margins: {count} thrust columns in {rank} independent wrench rows make "
+            f"{candidates} facet candidates (at most {MAX_FACET_CANDIDATES} are checked)"
+        )
+    subsets = itertools.combinations(range(count), rank - 1)
+    # the generalised cross product: n_j = (-1)^j det(the subset's rows without coordinate j)
+    signs = (-1.0) ** np.arange(rank)
+    without = np.array([np.delete(np.arange(rank), j) for j in range(rank)])  # (r, r-1)
+    lengths = np.linalg.norm(generators, axis=0)
+    found = []
+    while chunk := list(itertools.islice(subsets, _CHUNK)):
+        index = np.array(chunk)
+        rows = generators.T[index]  # (K, r-1, r): each subset's generators as rows
+        minors = np.moveaxis(rows[..., without], 2, 1)  # (K, r, r-1, r-1)
+        normals = np.linalg.det(minors) * signs
+        size = np.linalg.norm(normals, axis=1)
+        spans = size > DEGENERATE_SUBSET * np.prod(lengths[index], axis=1)
+        found.append(normals[spans] / size[spans, None])
+    return np.concatenate(found)
+
+
 def wrench_margins(
     Q: np.ndarray,
     lower: np.ndarray,
@@ -50,10 +161,8 @@ def wrench_margins(
 ) -> WrenchMargins:
     A = Q[list(rows)]
     b = base_wrench[list(rows)]
-    n = Q.shape[1]
-    bounds = list(zip(lower, upper, strict=True))
-    hover = linprog(np.zeros(n), A_eq=A, b_eq=b, bounds=bounds, method="highs")
-    if hover.status != 0:
+    zonotope = None if np.any(lower > upper) else wrench_zonotope(A, lower, upper)
+    if zonotope is None or not zonotope.contains(b):
         margins = {f"{WRENCH_ROWS[r]}{s}": None for r in rows for s in "+-"}
         return WrenchMargins(False, margins, None, None, None)
     # Thrust use at hover: the least-norm solution (bounds aside), as a fraction of each bound.
@@ -63,21 +172,9 @@ def wrench_margins(
     margins: dict = {}
     for k, row in enumerate(rows):
         for sign, label in ((1.0, "+"), (-1.0, "-")):
-            # variables (lambda, t): maximise t s.t. A lambda - sign e_k t = b
-            column = np.zeros((len(rows), 1))
-            column[k, 0] = -sign
-            cost = np.zeros(n + 1)
-            cost[-1] = -1.0
-            result = linprog(
-                cost,
-                A_eq=np.hstack([A, column]),
-                b_eq=b,
-                bounds=bounds + [(0.0, None)],
-                method="highs",
-            )
-            margins[f"{WRENCH_ROWS[row]}{label}"] = (
-                float(result.x[-1]) if result.status == 0 else 0.0
-            )
+            direction = np.zeros(len(rows))
+            direction[k] = sign
+            margins[f"{WRENCH_ROWS[row]}{label}"] = zonotope.ray_exit(b, direction)
     force = [v for key, v in margins.items() if key[0] == "f"]
     torque = [v for key, v in margins.items() if key[0] == "t"]
     return WrenchMargins(
