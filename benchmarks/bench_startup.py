@@ -2,7 +2,8 @@
 
 Whole-process wall time (interpreter start to exit) of ``flexair model loop-link`` against
 ``python -c "import mujoco, numpy, scipy"`` measured in the same run, median of ``--repeat``
-runs each, interleaved so both see the same machine load. Goal (issue 13): ratio within 2x.
+runs each, interleaved so all see the same machine load. Goal (issue 13): ratio within 2x.
+Two more lines show where the time goes: ``import numpy`` (the floor) and the command's imports.
 """
 
 from __future__ import annotations
@@ -30,10 +31,12 @@ def main() -> None:
     commands = {
         "baseline: python -c 'import mujoco, numpy, scipy'":
             [sys.executable, "-c", "import mujoco, numpy, scipy"],
-        # the floor of this command: the wrench margins' linear programmes need HiGHS, which
-        # comes with scipy.optimize (the whole package loads with it)
-        "floor: python -c 'import numpy, scipy.optimize'":
-            [sys.executable, "-c", "import numpy, scipy.optimize"],
+        # where the command's time goes: the interpreter and numpy (the floor: the model is
+        # numpy), then flexair's modules, then the work (load the robot, close the loop, Q,
+        # the wrench margins)
+        "floor: python -c 'import numpy'": [sys.executable, "-c", "import numpy"],
+        "imports: python -c 'import flexair.commands.model'":
+            [sys.executable, "-c", "import flexair.cli, flexair.commands.model"],
         "flexair model loop-link": [flexair, "model", "loop-link"],
     }
     for command in commands.values():  # warm the file cache once, not measured
@@ -46,7 +49,7 @@ def main() -> None:
     baseline = next(iter(medians.values()))
     print(f"whole-process wall time, median of {args.repeat}")
     for label, value in medians.items():
-        print(f"  {label:<50} {value:6.3f} s  {value / baseline:4.2f}x")
+        print(f"  {label:<52} {value:6.3f} s  {value / baseline:4.2f}x")
 
 
 if __name__ == "__main__":

@@ -13,16 +13,21 @@ hyperplane shifting method); a facet's normal n is their generalised cross produ
 offset from the centre is the support value sum_i |n . g_i|. A margin is where the ray from the
 hover wrench along +-e_k leaves the zonotope: the smallest slack / rate over the facets it
 approaches (0 if e_k leaves the generators' span), and hover is feasible iff the hover wrench
-lies within every facet pair and in the span. This is exact (no iterative solver, no solver
-tolerance: determinants and a minimum, vectorised in numpy) and needs no LP solver, whose
-import (scipy.optimize with HiGHS, ~0.4 s) dominated ``flexair model``'s start-up; the LPs it
-replaces agree to ~1e-12 (tests/model/test_wrench_space.py compares with HiGHS). Rank-deficient
-A (dependent or zero rows, thrusters with a zero range) is handled by working in the span;
-degenerate subsets (dependent generators) have no facet and are skipped. The price is the
-facet count, C(generators, r - 1): 126 for the loop-link's 9 columns in 6 rows, 1.7 M for 48
-columns; beyond ``MAX_FACET_CANDIDATES`` the margins raise a one-line FlexairError rather than
-take minutes (DAQP's LP mode was the alternative; its rank-deficiency pitfalls, see
-allocation/backends/daqp_qp.py, and its proximal-point tolerance made it the less exact one).
+lies within every facet pair and in the span.
+
+Why this and not a solver: it is exact (no iterations and no solver tolerance, only determinants
+and a minimum, vectorised in numpy), it equals the linear programmes (HiGHS) it replaced to
+~1e-13 where HiGHS itself is exact (tests/model/test_wrench_space.py compares them on every
+built-in robot, 50 generated robots at, beyond and on the boundary of hover, and rank-deficient
+maps), and it needs no LP solver: scipy.optimize's import (~0.4 s) was most of ``flexair
+model``'s start-up. DAQP (the allocation's QP solver) can solve LPs too, but only by
+proximal-point iterations, and its warm-start pitfalls with rank-deficient Q (see
+allocation/backends/daqp_qp.py) are exactly the maps met here. Rank-deficient A (dependent or
+zero rows, thrusters with a zero range) is handled by working in the generators' span;
+subsets of dependent generators span no facet and are skipped. The price is the facet count,
+C(generators, r - 1): 126 for the loop-link's 9 columns in 6 rows (~1 ms), 142,506 for 30
+columns (~1 s); beyond ``MAX_FACET_CANDIDATES`` (43 columns in 6 rows, a few seconds) the
+margins raise a one-line FlexairError instead of computing for minutes.
 """
 
 from __future__ import annotations
@@ -112,13 +117,14 @@ def wrench_zonotope(A: np.ndarray, lower: np.ndarray, upper: np.ndarray) -> Wren
     generators = A * half
     tolerance = RELATIVE_TOLERANCE * max(float(np.abs(generators).sum() + np.abs(centre).sum()),
                                          1.0)
+    lengths = np.linalg.norm(generators, axis=0)
+    rounding = max(generators.shape) * np.finfo(float).eps
+    # a thruster with a zero range (or a zero column of Q) generates nothing
+    generators = generators[:, lengths > rounding * (lengths.max() if lengths.size else 0.0)]
     U, singular, _ = np.linalg.svd(generators, full_matrices=False)
-    cutoff = max(generators.shape) * np.finfo(float).eps * (singular[0] if singular.size else 0)
-    rank = int(np.sum(singular > cutoff))
+    rank = int(np.sum(singular > rounding * (singular[0] if singular.size else 0.0)))
     basis = U[:, :rank]
-    reduced = basis.T @ generators  # (r, n)
-    lengths = np.linalg.norm(reduced, axis=0)
-    reduced = reduced[:, lengths > cutoff]  # a thruster with a zero range generates nothing
+    reduced = basis.T @ generators  # (r, n): the generators in the span's coordinates
     normals = _facet_normals(reduced, rank)
     offsets = np.abs(normals @ reduced).sum(axis=1)
     return WrenchZonotope(centre, basis, normals, offsets, tolerance)
