@@ -101,8 +101,8 @@ class WrenchZonotope:
         rate = self.normals @ along
         position = self.normals @ (self.basis.T @ (start - self.centre))
         approaching = np.abs(rate) > RELATIVE_TOLERANCE * unit  # the others are parallel to it
-        if not np.any(approaching):
-            return 0.0  # an empty span (the zonotope is a point)
+        if not np.any(approaching):  # not in exact arithmetic: the normals span the span
+            return 0.0
         rate, position = rate[approaching], position[approaching]
         slack = np.maximum(self.offsets[approaching] - np.sign(rate) * position, 0.0)
         return float(np.min(slack / np.abs(rate)))
