@@ -133,10 +133,11 @@ def test_too_many_thrust_columns_for_the_facet_count_is_a_one_line_error():
 
 def test_the_model_command_does_not_import_an_lp_solver():
     """Start-up (issue 13): scipy.optimize alone costs more than the 2x budget of flexair model."""
-    code = "import sys, flexair.commands.model; print('scipy.optimize' in sys.modules)"
+    code = ("import sys; from flexair.cli import main; main(['model', 'loop-link', '--json']); "
+            "print('scipy.optimize' in sys.modules)")
     result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                             check=True)
-    assert result.stdout.strip() == "False"
+    assert result.stdout.splitlines()[-1] == "False"
 
 
 @pytest.mark.parametrize("robot", ["loop-link", "serial-link"])
