@@ -47,7 +47,8 @@ class ControllerSettings:
     weight_y: float = 10.0
     restoring_eps: float = 0.0  # 0: the paper's exact thrust-difference objective
     # "inline" (simulation: bit-identical for a seed) | "slack" (real time: the model update
-    # runs in ``after_command``, after the cycle's command has gone out) | "thread" (real time:
+    # and the cycle's divergence flags run in ``after_command``, after the cycle's command has
+    # gone out; the flags are written into that command) | "thread" (real time:
     # on a worker thread, handed over at a later cycle); see control.model_update
     model_update: str = "inline"
     # regulated-difference: the reference's time constant (s); None: from the model
@@ -126,6 +127,10 @@ class Controller:
         self._model_ok = True
         self._saturated = False
         self._installed_after_command = False  # the slack schedule's Q, for the next command
+        # the slack schedule's divergence flags: the monitor runs in after_command too, on the
+        # inputs its cycle captured (the flags never feed back into a command)
+        self._defer_monitor = self.settings.model_update == "slack"
+        self._monitor_job: tuple | None = None
 
     def _reference_gain(self) -> float:
         tau = self.settings.null_time_constant_s
@@ -145,6 +150,7 @@ class Controller:
                                  self.settings.rate_hz, self.structure, self.allocator.objective)
 
     def reset(self) -> None:
+        self._run_monitor()
         self.pose.reset()
         if self.notch is not None:
             self.notch.reset()
@@ -186,9 +192,20 @@ class Controller:
         update this cycle asked for is computed and installed here, so the next cycle flies with
         the new Q and no cycle carries any of it (``inline``, ``thread``: nothing to do). A loop
         on the slack schedule that never calls it still gets its updates, one cycle later, from
-        ``step``, which then carries them."""
+        ``step``, which then carries them. The cycle's divergence flags are computed here too,
+        before the new Q reaches the monitor, and written into the command it returned
+        (``Command.divergence``), as ``step`` would have on the other schedules."""
+        self._run_monitor()
         if self.updater.work():
             self._installed_after_command = self._take(self.updater.take())
+
+    def _run_monitor(self) -> None:
+        """The slack schedule's deferred flags of the last command, if not yet computed."""
+        job = self._monitor_job
+        if job is not None:
+            self._monitor_job = None
+            command = job[0]
+            command.divergence = self.monitor.update(*job[1:])
 
     def close(self) -> None:
         """Stop the model thread of the ``thread`` schedule (nothing to do inline)."""
@@ -215,6 +232,8 @@ class Controller:
         e.g. the serial-link's q4, q5); ``measured_thrusters``: poses in the base frame that
         replace the model's p_i, u_i (the paper used motion capture for thrust5)."""
         q_updated, self._installed_after_command = self._installed_after_command, False
+        if self._monitor_job is not None:  # slack: after_command was not called for it
+            self._run_monitor()
         updater = self.updater
         if updater.busy and updater.work():  # slack: after_command was not called for it
             q_updated = self._take(updater.take()) or q_updated
@@ -245,10 +264,19 @@ class Controller:
         nullspace_norm = allocation.nullspace_norm
         thrust, gimbal = thrust_commands(self.model.layout, lam)
         # (positional, in the field order, and the enum's _value_: this runs every cycle)
-        command = Command(thrust, gimbal, lam, wrench, status._value_, allocation.dropped_rows,
-                          nullspace_norm, q_updated, self._model_ok, True,
-                          self.monitor.update(lam, wrench, self.allocator.least_thrust,
-                                              self.allocator.operator))
+        allocator = self.allocator
+        if self._defer_monitor:  # its flags are written in after_command
+            command = Command(thrust, gimbal, lam, wrench, status._value_,
+                              allocation.dropped_rows, nullspace_norm, q_updated,
+                              self._model_ok, True)
+            self._monitor_job = (command, lam, wrench, allocator.least_thrust,
+                                 allocator.operator)
+        else:
+            command = Command(thrust, gimbal, lam, wrench, status._value_,
+                              allocation.dropped_rows, nullspace_norm, q_updated,
+                              self._model_ok, True,
+                              self.monitor.update(lam, wrench, allocator.least_thrust,
+                                                  allocator.operator))
         self._last_command = command
         return command
 
