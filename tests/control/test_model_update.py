@@ -103,26 +103,31 @@ def test_an_unknown_schedule_is_refused(serial_description):
         _controller(serial_description, "later")
 
 
-def test_on_the_slack_schedule_each_commands_flags_are_written_in_its_slack(loop_description):
-    # the divergence monitor runs in after_command on the inputs its cycle captured: the flags
-    # in the command are those of a monitor fed the same cycles in step, a step catching up on
-    # a missed after_command included
+def test_on_the_slack_schedule_each_commands_diagnostics_are_written_in_its_slack(
+        loop_description):
+    # the null-space norm and the divergence monitor run in after_command on the inputs their
+    # cycle captured: the command's values are those computed in step, a step catching up on a
+    # missed after_command included
     from flexair.control.divergence import DivergenceMonitor
 
     slack = _controller(loop_description, "slack")
     reference = DivergenceMonitor(loop_description, slack.model.layout,
                                   slack.model.total_mass_kg, slack.settings.rate_hz,
                                   slack.structure, slack.allocator.objective)
-    commands, expected = [], []
+    commands, expected, norms = [], [], []
     for k in range(400):
         far = 3.0 if 100 < k < 250 else 0.0  # far enough to pin thrusts at their bounds
         setpoint = Setpoint(np.array([far, 0.0, 1.0]))
         command = slack.step(k * 0.005, _estimate(), _angles(loop_description, k), setpoint)
+        operator = slack.allocator.operator
         expected.append(reference.update(command.lambda_full, command.wrench,
-                                         slack.allocator.least_thrust, slack.allocator.operator))
+                                         slack.allocator.least_thrust, operator))
+        null = operator.null_projector.dot(command.lambda_full)
+        norms.append(float(np.sqrt(null.dot(null))))
         commands.append(command)
         if k % 7:
             slack.after_command()
     slack.after_command()
     flags = [c.divergence for c in commands]
     assert flags == expected and any(flags)
+    assert [c.nullspace_norm for c in commands] == norms

@@ -47,8 +47,8 @@ class ControllerSettings:
     weight_y: float = 10.0
     restoring_eps: float = 0.0  # 0: the paper's exact thrust-difference objective
     # "inline" (simulation: bit-identical for a seed) | "slack" (real time: the model update
-    # and the cycle's divergence flags run in ``after_command``, after the cycle's command has
-    # gone out; the flags are written into that command) | "thread" (real time:
+    # and the cycle's diagnostics run in ``after_command``, after the cycle's command has gone
+    # out; they are written into that command) | "thread" (real time:
     # on a worker thread, handed over at a later cycle); see control.model_update
     model_update: str = "inline"
     # regulated-difference: the reference's time constant (s); None: from the model
@@ -127,8 +127,8 @@ class Controller:
         self._model_ok = True
         self._saturated = False
         self._installed_after_command = False  # the slack schedule's Q, for the next command
-        # the slack schedule's divergence flags: the monitor runs in after_command too, on the
-        # inputs its cycle captured (the flags never feed back into a command)
+        # the slack schedule's diagnostics (null-space norm, divergence flags): computed in
+        # after_command too, on the inputs their cycle captured (they never feed back)
         self._defer_monitor = self.settings.model_update == "slack"
         self._monitor_job: tuple | None = None
 
@@ -192,20 +192,24 @@ class Controller:
         update this cycle asked for is computed and installed here, so the next cycle flies with
         the new Q and no cycle carries any of it (``inline``, ``thread``: nothing to do). A loop
         on the slack schedule that never calls it still gets its updates, one cycle later, from
-        ``step``, which then carries them. The cycle's divergence flags are computed here too,
-        before the new Q reaches the monitor, and written into the command it returned
-        (``Command.divergence``), as ``step`` would have on the other schedules."""
+        ``step``, which then carries them. The cycle's diagnostics are computed here too, before
+        the new Q reaches the monitor, and written into the command ``step`` returned
+        (``Command.nullspace_norm``, ``Command.divergence``: what ``step`` computes itself on
+        the other schedules)."""
         self._run_monitor()
         if self.updater.work():
             self._installed_after_command = self._take(self.updater.take())
 
     def _run_monitor(self) -> None:
-        """The slack schedule's deferred flags of the last command, if not yet computed."""
+        """The slack schedule's deferred diagnostics of the last command (its null-space norm
+        and divergence flags), if not yet computed."""
         job = self._monitor_job
         if job is not None:
             self._monitor_job = None
-            command = job[0]
-            command.divergence = self.monitor.update(*job[1:])
+            command, allocation, wrench, least_thrust, operator = job
+            command.nullspace_norm = allocation.nullspace_norm
+            command.divergence = self.monitor.update(allocation.lambda_full, wrench,
+                                                     least_thrust, operator)
 
     def close(self) -> None:
         """Stop the model thread of the ``thread`` schedule (nothing to do inline)."""
@@ -261,19 +265,18 @@ class Controller:
         status = allocation.status
         self._saturated = status is AllocationStatus.SATURATED
         self._lambda_prev = lam = allocation.lambda_full
-        nullspace_norm = allocation.nullspace_norm
         thrust, gimbal = thrust_commands(self.model.layout, lam)
         # (positional, in the field order, and the enum's _value_: this runs every cycle)
         allocator = self.allocator
-        if self._defer_monitor:  # its flags are written in after_command
+        if self._defer_monitor:  # its diagnostics are written in after_command
             command = Command(thrust, gimbal, lam, wrench, status._value_,
-                              allocation.dropped_rows, nullspace_norm, q_updated,
-                              self._model_ok, True)
-            self._monitor_job = (command, lam, wrench, allocator.least_thrust,
+                              allocation.dropped_rows, math.nan, q_updated, self._model_ok,
+                              True)
+            self._monitor_job = (command, allocation, wrench, allocator.least_thrust,
                                  allocator.operator)
         else:
             command = Command(thrust, gimbal, lam, wrench, status._value_,
-                              allocation.dropped_rows, nullspace_norm, q_updated,
+                              allocation.dropped_rows, allocation.nullspace_norm, q_updated,
                               self._model_ok, True,
                               self.monitor.update(lam, wrench, allocator.least_thrust,
                                                   allocator.operator))
