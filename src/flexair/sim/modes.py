@@ -274,16 +274,23 @@ def robot_modes(description: Description, settings: ModeSettings,
     skip = int(round(settings.skip_s * settings.controller.rate_hz))
     drift = _tangent(m, np.repeat(reference[:1], n, axis=0), reference)
     departure = _near_trim_end(drift, plant, settings.max_trim_departure)
-    end = min(_linear_end(linear, nonlinear, settings.max_nonlinearity), departure)
+    linear_end = _linear_end(linear, nonlinear, settings.max_nonlinearity)
+    end = min(linear_end, departure)
     response = linear[skip:end].T
     nonlinearity = (float(np.linalg.norm(nonlinear[skip:end])
                           / max(np.linalg.norm(response), 1e-300))
                     if settings.check_linearity else float("nan"))
     samples = response.shape[1]
-    if not np.all(np.isfinite(response)) or samples < MIN_RESPONSE_SAMPLES:
-        raise FlexairError("the kicked flight did not give a usable response "
-                           f"({flights[1.0].reason or flights[-1.0].reason or 'too short'})")
     dt = 1.0 / settings.controller.rate_hz
+    if not np.all(np.isfinite(response)) or samples < MIN_RESPONSE_SAMPLES:
+        why = flights[1.0].reason or flights[-1.0].reason
+        if not why:  # which limit cut the record, so the user knows what to change
+            why = (f"the unperturbed flight left its trim {departure * dt:.2f} s after the kick"
+                   if departure <= linear_end else
+                   f"the response stopped being linear {linear_end * dt:.2f} s after the kick "
+                   f"(non-linear part above {settings.max_nonlinearity})")
+        raise FlexairError("the kicked flight did not give a usable response "
+                           f"({why}; at least {MIN_RESPONSE_SAMPLES * dt:.2f} s are needed)")
     # a short record (a fast-growing mode leaves the trim early) gets a smaller realisation
     block_rows = min(settings.era_block_rows, samples // 4)
     order = min(settings.era_order, samples - block_rows - 2)
