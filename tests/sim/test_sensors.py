@@ -1,8 +1,11 @@
 """Sensor noise is a pure function of (seed, sensor, sample), whatever the order of reads."""
 
-import numpy as np
+from dataclasses import FrozenInstanceError, fields
 
-from flexair.sim.sensors import _CounterNoise
+import numpy as np
+import pytest
+
+from flexair.sim.sensors import SensorOptions, SensorReading, SensorSuite, _CounterNoise
 
 
 def _one_sample(seed: int, stream: int, sample: int, n_normal: int, n_uniform: int):
@@ -29,3 +32,15 @@ def test_block_drawn_noise_is_bit_identical_to_each_sample_drawn_alone():
         assert np.array_equal(uniform, expected_uniform)
     normal, uniform = noise.draw(7, 6)  # another layout on the same stream
     assert np.array_equal(normal, _one_sample(3, 2, 7, 6, 0)[0]) and uniform.size == 0
+
+
+def test_a_read_is_the_frozen_reading_the_dataclass_would_build():
+    suite = SensorSuite(SensorOptions(), 0.001, seed=3, tracked=1)
+    pose = (np.zeros(3), np.eye(3), np.ones((1, 3)), np.tile(np.eye(3), (1, 1, 1)))
+    suite.record_mocap(0, pose)
+    reading = suite.read(12, np.arange(6.0), np.array([0.1, 0.2]), np.zeros(0))
+    rebuilt = SensorReading(**{f.name: getattr(reading, f.name) for f in fields(SensorReading)})
+    assert set(vars(reading)) == {f.name for f in fields(SensorReading)}
+    assert reading == rebuilt
+    with pytest.raises(FrozenInstanceError):
+        reading.t_s = 1.0

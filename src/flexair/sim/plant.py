@@ -72,11 +72,14 @@ class Command(NamedTuple):
     bend_rad: np.ndarray | None = None
 
 
-def _as_slice(indices: np.ndarray) -> slice | np.ndarray:
-    """``indices`` as a slice when they are consecutive and ascending (reads through it are
-    views, not gathered copies), else as they are."""
-    if len(indices) and np.array_equal(indices, np.arange(indices[0], indices[-1] + 1)):
-        return slice(int(indices[0]), int(indices[-1]) + 1)
+def _as_slice(indices) -> slice | np.ndarray:
+    """``indices`` as a slice when they are evenly spaced and ascending (reads through it are
+    views, not gathered copies), else as an index array."""
+    indices = np.asarray(indices, dtype=int)
+    if len(indices):
+        step = int(indices[1] - indices[0]) if len(indices) > 1 else 1
+        if step > 0 and np.array_equal(indices, np.arange(indices[0], indices[-1] + 1, step)):
+            return slice(int(indices[0]), int(indices[-1]) + 1, step)
     return indices
 
 
@@ -136,6 +139,7 @@ class Plant:
         # a slice when they are consecutive (they are, as the builder adds the robot's tree in
         # one go): the per-cycle reads are then views, not gathered copies
         self._robot_bodies = _as_slice(bodies)
+        self._rigid_rows, self._gimbal_rows = _as_slice(b.rigid_qpos), _as_slice(b.gimbal_qpos)
         self._bend_index = [(b.chains[n].horizontal_sign, b.chains[n].qpos["horizontal"])
                             for n in b.tendon_links]
         self._robot_not_leg_list = (np.asarray(b.robot_geom, dtype=bool)
@@ -331,11 +335,11 @@ class Plant:
         """What the controller sees now (``t`` must be now: the plant does not rewind)."""
         if t is not None and abs(t - self.time_s) > 0.5 * self.dt:
             raise SimulationError(f"sensors({t}) asked at plant time {self.time_s}")
-        d, b = self.data, self.built
-        joints = d.qpos[b.rigid_qpos]
+        qpos = self.data.qpos
+        joints = qpos[self._rigid_rows]  # (views when evenly spaced: the suite reads them)
         if self._belts is not None:  # the servo's encoder does not see skipped belt teeth
             joints = self._belts.encoder_angle(joints, self._servo)
-        return self._suite.read(self._step, self._imu_now(), joints, d.qpos[b.gimbal_qpos])
+        return self._suite.read(self._step, self._imu_now(), joints, qpos[self._gimbal_rows])
 
     def servo_targets_rad(self) -> np.ndarray:
         """The rigid joints' servo targets now (rate-limited; rigid-joint order)."""
