@@ -31,18 +31,26 @@ QUICK_SCAN = (1.0, 0.5)  # --quick: the design's stiffness and one more complian
 
 def render_animation(out_dir: str, robot: str, flights: tuple[tuple[str, str], ...],
                      t: tuple[float, ...], lambda5: tuple[float, ...],
-                     analysis_window_s: tuple[float, float], gif: str) -> Row:
+                     analysis_window_s: tuple[float, float], gif: str, quick: bool = False
+                     ) -> Row:
     """Both arms of the first seed side by side (a job), at the flight's own pace, over the few
-    seconds around the baseline's largest lambda5 oscillation (``flexair.viz.vibration``)."""
+    seconds around the baseline's largest lambda5 oscillation (``flexair.viz.vibration``);
+    ``quick``: without anti-aliasing (the same frames, size and rate)."""
     from flexair.description import load_robot
-    from flexair.viz.vibration import largest_oscillation_window, render_vibration
+    from flexair.viz.vibration import (
+        FULL_SAMPLES,
+        QUICK_SAMPLES,
+        largest_oscillation_window,
+        render_vibration,
+    )
 
     out = Path(out_dir)
     try:
         window = largest_oscillation_window(np.array(t), np.array(lambda5), analysis_window_s)
         animation = render_vibration(load_robot(robot),
                                      [(arm, out / qpos) for arm, qpos in flights], window,
-                                     out / gif, title="")
+                                     out / gif, title="",
+                                     samples=QUICK_SAMPLES if quick else FULL_SAMPLES)
     except (FlexairError, OSError, ValueError) as error:
         return {"error": str(error)}
     return {"gif": str(animation.path.relative_to(out)), "still": str(animation.still),
@@ -149,7 +157,8 @@ class VibrationComparison(Experiment):
         return [Job(self.name, "animation", render_animation,
                     (self.definition.robot, flights, tuple(baseline["series"]["t"]),
                      tuple(baseline["series"]["lambda5"]), tuple(baseline["window_s"]),
-                     f"animations/{self.name}-vibration.gif"), {"animation": True})]
+                     f"animations/{self.name}-vibration.gif", plan.quick),
+                    {"animation": True})]
 
     def summarise(self, rows: list[Row], plan: Plan) -> VibrationResult:
         from flexair.experiments.vibration_summary import summarise_rows

@@ -1,13 +1,18 @@
 """Child process of the MuJoCo renderer: loads a compiled model, renders the given qpos frames.
 
 Run as ``python -m flexair.viz._mujoco_child JOB.npz OUT.npy`` with ``MUJOCO_GL`` set (``egl`` or
-``osmesa``). It is a separate process because MuJoCo picks its OpenGL backend once, when it is
-first imported, and because a broken GL driver may crash a process rather than raise. It imports
-only numpy and mujoco. Exit status 0 with OUT written, else non-zero with the reason on stderr.
+``osmesa``); OUT ``-`` writes the frames (.npy) to stdout, anything else the libraries print there
+going to stderr (a clip's frames are ~100 MB: a pipe spares the disk). It is a separate process
+because MuJoCo picks its OpenGL backend once, when it is first imported, and because a broken GL
+driver may crash a process rather than raise. It imports only numpy and mujoco. Exit status 0
+with OUT written, else non-zero with the reason on stderr. ``samples`` (optional) sets the
+multisample anti-aliasing; ``azimuth`` is one angle or one per frame.
 """
 
 from __future__ import annotations
 
+import io
+import os
 import sys
 
 import numpy as np
@@ -35,6 +40,8 @@ def render(job: dict) -> np.ndarray:
     width, height = int(job["width"]), int(job["height"])
     model.vis.global_.offwidth = max(model.vis.global_.offwidth, width)
     model.vis.global_.offheight = max(model.vis.global_.offheight, height)
+    if "samples" in job:  # multisample anti-aliasing (MuJoCo's default 4)
+        model.vis.quality.offsamples = int(job["samples"])
     model.vis.headlight.ambient[:] = (0.45, 0.45, 0.45)  # the plant's model has no lights
     model.vis.headlight.diffuse[:] = (0.65, 0.65, 0.65)
     model.vis.headlight.specular[:] = (0.1, 0.1, 0.1)
@@ -43,17 +50,19 @@ def render(job: dict) -> np.ndarray:
     camera = mujoco.MjvCamera()
     camera.type = mujoco.mjtCamera.mjCAMERA_FREE
     camera.distance = float(job["distance"])
-    camera.azimuth = float(job["azimuth"])
     camera.elevation = float(job["elevation"])
     sites = np.asarray(job["site_ids"], dtype=int)
     tracked = set(job["tracked_indices"])
     scale = float(job["thrust_scale"])
-    images = np.zeros((len(job["qpos"]), height, width, 3), dtype=np.uint8)
+    frames = len(job["qpos"])
+    azimuth = np.broadcast_to(np.asarray(job["azimuth"], dtype=float), (frames,))  # or per frame
+    images = np.zeros((frames, height, width, 3), dtype=np.uint8)
     try:
         for i, qpos in enumerate(job["qpos"]):
             data.qpos[:] = qpos
             mujoco.mj_kinematics(model, data)
             camera.lookat[:] = job["lookat"][i]
+            camera.azimuth = float(azimuth[i])
             renderer.update_scene(data, camera)
             for n, site in enumerate(sites):
                 start = data.site_xpos[site].copy()
@@ -69,8 +78,13 @@ def render(job: dict) -> np.ndarray:
 
 def main(argv: list[str]) -> int:
     if len(argv) != 2:
-        print("usage: python -m flexair.viz._mujoco_child JOB.npz OUT.npy", file=sys.stderr)
+        print("usage: python -m flexair.viz._mujoco_child JOB.npz OUT.npy|-", file=sys.stderr)
         return 2
+    out = argv[1]
+    if out == "-":  # keep stdout for the frames alone: whatever else is printed goes to stderr
+        sys.stdout.flush()
+        frames_fd = os.dup(1)
+        os.dup2(2, 1)
     try:
         with np.load(argv[0], allow_pickle=False) as data:
             job = {key: data[key] for key in data.files}
@@ -78,7 +92,13 @@ def main(argv: list[str]) -> int:
     except Exception as error:  # report any GL or model failure to the parent in one line
         print(f"{type(error).__name__}: {error}".splitlines()[0], file=sys.stderr)
         return 3
-    np.save(argv[1], images)
+    if out == "-":
+        buffer = io.BytesIO()  # np.save needs a seekable file; a pipe is not
+        np.save(buffer, images)
+        with os.fdopen(frames_fd, "wb") as stream:
+            stream.write(buffer.getbuffer())
+    else:
+        np.save(out, images)
     return 0
 
 

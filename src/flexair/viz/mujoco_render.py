@@ -14,6 +14,7 @@ take this process down. ``RendererUnavailable`` says why neither worked.
 
 from __future__ import annotations
 
+import io
 import os
 import subprocess
 import sys
@@ -119,27 +120,29 @@ def render_mujoco(description: Description, log: FlightLog, scene: SceneBuilder,
 
 def run_render_job(job: dict, folder: Path) -> tuple[np.ndarray, str]:
     """Render ``job`` (see ``flexair.viz._mujoco_child``) in a child process, trying the GL
-    backends in turn; ``folder`` holds the job's files."""
+    backends in turn; ``folder`` holds the job's file. The frames come back through a pipe."""
     np.savez(folder / "job.npz", **job)
     requested = os.environ.get("MUJOCO_GL", "").strip().lower()
     backends = (requested,) if requested in BACKENDS else BACKENDS
     reasons = []
     for backend in backends:
-        out = folder / f"frames-{backend}.npy"
         env = {**os.environ, "MUJOCO_GL": backend}
         if backend == "osmesa":
             env.setdefault("PYOPENGL_PLATFORM", "osmesa")
         try:
             done = subprocess.run(
                 [sys.executable, "-m", "flexair.viz._mujoco_child", str(folder / "job.npz"),
-                 str(out)], env=env, capture_output=True, text=True,
-                timeout=CHILD_TIMEOUT_S, check=False)
+                 "-"], env=env, capture_output=True, timeout=CHILD_TIMEOUT_S, check=False)
         except subprocess.TimeoutExpired:
             reasons.append(f"{backend}: timed out after {CHILD_TIMEOUT_S:g} s")
             continue
-        if done.returncode == 0 and out.is_file():
-            return np.load(out), backend
-        lines = (done.stderr or "").strip().splitlines()
+        if done.returncode == 0 and done.stdout:
+            try:
+                return np.load(io.BytesIO(done.stdout), allow_pickle=False), backend
+            except ValueError as error:  # not an .npy stream: say so, try the next backend
+                reasons.append(f"{backend}: unreadable frames ({error})")
+                continue
+        lines = done.stderr.decode(errors="replace").strip().splitlines()
         reasons.append(f"{backend}: {lines[-1] if lines else f'exit {done.returncode}'}")
     raise RendererUnavailable("MuJoCo offscreen rendering unavailable (" + "; ".join(reasons)
                               + ")")

@@ -7,7 +7,10 @@ camera close to the link. So, per experiment: the simulator's exact state (qpos,
 side by side, each camera aimed at the first tracked thruster from the side of its link
 (perpendicular to the link's axis, slightly above), with the thrust arrows (the tracked ones in
 green) scaled by the command.
-Rendered by MuJoCo's offscreen renderer in a child process (``flexair.viz.mujoco_render``).
+Rendered by MuJoCo's offscreen renderer in one child process for all arms (the simulator's model
+built once; ``flexair.viz.mujoco_render``), composed and labelled with Pillow and written as a GIF
+with one palette for the whole clip. ``flexair reproduce --quick`` renders the same frames at the
+same size and rate without anti-aliasing (``QUICK_SAMPLES``); the full run with MuJoCo's default.
 """
 
 from __future__ import annotations
@@ -28,6 +31,9 @@ CLIP_S = 4.0
 QPOS_FILE = "vibration-qpos.npz"
 CAMERA_DISTANCE_M = 0.7  # frames the tracked thruster's unit and ~0.5 m link, not the robot
 CAMERA_ELEVATION_DEG = -20.0
+FULL_SAMPLES = 4  # multisample anti-aliasing of the offscreen buffer (MuJoCo's default)
+QUICK_SAMPLES = 0  # --quick: none, ~3x cheaper per frame on a software (llvmpipe) renderer
+LABEL_PX = 12  # the labels' text height (~10 pt at 80 dpi)
 
 
 @dataclass(frozen=True)
@@ -92,21 +98,14 @@ def _clip(path: Path, window: tuple[float, float]) -> dict:
                 "thrusters": [str(n) for n in data["thrusters"]], "fps": float(data["fps"])}
 
 
-def _camera_job(description: Description, clip: dict, width: int, height: int,
-                model_path: Path) -> dict:
-    """A render job whose camera sits beside the first tracked thruster's link (the paper's
-    thrust5), aimed at it."""
+def _camera(built, clip: dict) -> dict:
+    """The per-frame camera of one arm: beside the first tracked thruster's link, aimed at it,
+    and its thrust arrows (in the built model's thruster order)."""
     import mujoco
 
-    from flexair.sim.builder import SimSettings, build_model
-    from flexair.sim.physics import PhysicsOptions
-
-    built = build_model(description, (), PhysicsOptions(), SimSettings.from_description(
-        description), None)
     model = built.model
     if clip["qpos"].shape[1] != model.nq:
         raise FlexairError("the kept qpos does not match this robot's simulator model")
-    mujoco.mj_saveModel(model, str(model_path), None)
     data = mujoco.MjData(model)
     site = int(built.thruster_site[built.tracked[0] if built.tracked else 0])
     positions, axes = [], []
@@ -121,81 +120,120 @@ def _camera_job(description: Description, clip: dict, width: int, height: int,
     logged = clip["thrusters"]
     thrust = np.array([[row[logged.index(n)] if n in logged else 0.0 for n in built.thrusters]
                        for row in clip["thrust_cmd"]])
+    frames = len(clip["qpos"])
+    return {"qpos": clip["qpos"], "lookat": np.tile(lookat, (frames, 1)), "thrust": thrust,
+            "azimuth": np.full(frames, azimuth)}
+
+
+def _render_job(description: Description, clips: list[dict], width: int, height: int,
+                samples: int, model_path: Path) -> dict:
+    """One render job for every arm (their frames one after the other, each with its own
+    camera): the simulator's model is built once and one child process renders them all."""
+    import mujoco
+
+    from flexair.sim.builder import SimSettings, build_model
+    from flexair.sim.physics import PhysicsOptions
+
+    built = build_model(description, (), PhysicsOptions(), SimSettings.from_description(
+        description), None)
+    mujoco.mj_saveModel(built.model, str(model_path), None)
+    cameras = [_camera(built, clip) for clip in clips]
     return {
         "model_path": str(model_path),
-        "qpos": clip["qpos"],
-        "lookat": np.tile(lookat, (len(clip["qpos"]), 1)),
-        "thrust": thrust,
+        **{key: np.concatenate([c[key] for c in cameras]) for key in cameras[0]},
         "site_ids": np.asarray(built.thruster_site, dtype=int),
         "tracked_indices": [int(i) for i in built.tracked],
         "thrust_scale": THRUST_SCALE_M_PER_N,
         "distance": CAMERA_DISTANCE_M,
-        "azimuth": azimuth,
         "elevation": CAMERA_ELEVATION_DEG,
         "width": width,
         "height": height,
+        "samples": samples,
     }
+
+
+def _label_font(pixels: int):
+    """A monospace font for the labels (matplotlib's DejaVu Sans Mono, always installed with
+    it), else Pillow's own."""
+    from matplotlib import font_manager
+    from PIL import ImageFont
+
+    try:
+        path = font_manager.findfont(font_manager.FontProperties(family="monospace"))
+        return ImageFont.truetype(path, pixels)
+    except (OSError, ValueError):
+        return ImageFont.load_default()
+
+
+def _gif_frames(images: list[np.ndarray], labels: list[list[str]], width: int) -> list:
+    """The arms' images side by side, each labelled at its top left, as Pillow images."""
+    from PIL import Image, ImageDraw
+
+    font = _label_font(LABEL_PX)
+    frames = []
+    for i in range(len(labels)):
+        frame = Image.fromarray(np.concatenate([arm[i] for arm in images], axis=1))
+        draw = ImageDraw.Draw(frame)
+        for k, text in enumerate(labels[i]):
+            draw.multiline_text((k * width + 0.01 * len(images) * width, 10), text, font=font,
+                                fill=(255, 255, 255), spacing=2)
+        frames.append(frame)
+    return frames
+
+
+def _save_gif(frames: list, path: Path, fps: float) -> None:
+    """One palette for the whole clip (a rendered scene keeps its colours, so a palette from a
+    few frames spread over it fits every frame; quantising each frame on its own costs ~10x)."""
+    from PIL import Image
+
+    spread = [frames[i] for i in sorted({0, len(frames) // 2, len(frames) - 1})]
+    sample = Image.new("RGB", (spread[0].width, spread[0].height * len(spread)))
+    for k, frame in enumerate(spread):
+        sample.paste(frame, (0, k * frame.height))
+    palette = sample.quantize(colors=255, method=Image.Quantize.MEDIANCUT)
+    paletted = [frame.quantize(palette=palette, dither=Image.Dither.NONE) for frame in frames]
+    paletted[0].save(path, save_all=True, append_images=paletted[1:],
+                     duration=int(round(1000.0 / fps)), loop=0, optimize=False)
 
 
 def render_vibration(description: Description, arms: list[tuple[str, Path]],
                      window: tuple[float, float], out: str | Path, *, width: int = 560,
-                     height: int = 420, title: str = "") -> VibrationAnimation:
+                     height: int = 420, title: str = "",
+                     samples: int = FULL_SAMPLES) -> VibrationAnimation:
     """Render each arm's kept qpos over ``window`` side by side into ``out`` (.gif) and one
-    still PNG beside it (the frame where the first arm's tracked-thruster
-    command is furthest from its mean)."""
-    from matplotlib.animation import PillowWriter
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from matplotlib.figure import Figure
-
+    still PNG beside it (the frame where the first arm's tracked-thruster command is furthest
+    from its mean). ``samples``: the renderer's multisample anti-aliasing (``QUICK_SAMPLES`` in
+    ``flexair reproduce --quick``: the same frames, size and rate, jagged edges)."""
     from flexair.viz.mujoco_render import run_render_job
 
     out = Path(out)
     if out.suffix.lower() != ".gif":
         raise FlexairError(f"{out}: the vibration animation is written as a .gif")
+    if samples < 0:
+        raise FlexairError("samples (anti-aliasing) must be 0 or more")
     clips = [(label, _clip(path, window)) for label, path in arms]
     n = min(len(c["t"]) for _, c in clips)
     if n < 2:
         raise FlexairError("fewer than two kept frames in the window")
-    images, renderer = [], ""
+    trimmed = [{**clip, "qpos": clip["qpos"][:n], "thrust_cmd": clip["thrust_cmd"][:n]}
+               for _, clip in clips]
     with tempfile.TemporaryDirectory(prefix="flexair-vibration-") as tmp:
-        for k, (_, clip) in enumerate(clips):
-            folder = Path(tmp) / f"arm{k}"
-            folder.mkdir()
-            job = _camera_job(description, {**clip, "qpos": clip["qpos"][:n],
-                                            "thrust_cmd": clip["thrust_cmd"][:n]},
-                              width, height, folder / "model.mjb")
-            frames, renderer = run_render_job(job, folder)
-            images.append(frames)
+        job = _render_job(description, trimmed, width, height, samples,
+                          Path(tmp) / "model.mjb")
+        rendered, renderer = run_render_job(job, Path(tmp))
+    images = [rendered[k * n:(k + 1) * n] for k in range(len(clips))]
     fps = clips[0][1]["fps"]
-    dpi = 80.0
-    figure = Figure(figsize=(len(clips) * width / dpi, height / dpi), dpi=dpi)
-    FigureCanvasAgg(figure)
-    shown, labels = [], []
-    for k in range(len(clips)):
-        axes = figure.add_axes((k / len(clips), 0.0, 1.0 / len(clips), 1.0))
-        axes.set_axis_off()
-        shown.append(axes.imshow(images[k][0], interpolation="nearest"))
-        labels.append(figure.text(k / len(clips) + 0.01, 0.97, "", fontsize=10,
-                                  family="monospace", va="top", color="white"))
     times = clips[0][1]["t"][:n]
-
-    def draw(i: int) -> None:
-        for k, (label, _) in enumerate(clips):
-            shown[k].set_data(images[k][i])
-            labels[k].set_text(f"{title} {label}\nt = {times[i]:6.2f} s")
-
+    labels = [[f"{title} {label}\nt = {times[i]:6.2f} s" for label, _ in clips]
+              for i in range(n)]
+    frames = _gif_frames(images, labels, width)
     out.parent.mkdir(parents=True, exist_ok=True)
-    writer = PillowWriter(fps=fps)
-    with writer.saving(figure, str(out), dpi=dpi):
-        for i in range(n):
-            draw(i)
-            writer.grab_frame()
+    _save_gif(frames, out, fps)
     lam = clips[0][1]["thrust_cmd"][:n]
     tracked = next(iter(description.tracked_thrusters), None)
     names = clips[0][1]["thrusters"]
     series = lam[:, names.index(tracked)] if tracked in names else lam[:, 0]
-    draw(int(np.argmax(np.abs(series - np.mean(series)))))
     still = out.with_suffix(".png")
-    figure.savefig(still, dpi=dpi)
+    frames[int(np.argmax(np.abs(series - np.mean(series))))].save(still)
     return VibrationAnimation(out, still, (float(times[0]), float(times[-1])), fps, n,
                               (len(clips) * width, height), f"mujoco ({renderer})")
