@@ -25,7 +25,7 @@ from flexair.analysis.verdict import Verdict
 from flexair.control import ControllerSettings
 from flexair.description import Description, FlexibleLink, load_robot
 from flexair.design import builtin_stiffness
-from flexair.experiments.protocol import JOB_FIELDS, Experiment, Job, Plan
+from flexair.experiments.protocol import JOB_FIELDS, Experiment, Job, Plan, flight_cost_s
 from flexair.report import Report
 from flexair.report.figures import new_figure
 from flexair.sim.runner import RunSettings, run
@@ -218,9 +218,10 @@ class DesignComparison(Experiment):
     title = "Leaf-spring designs in flight (paper Fig. 2)"
 
     def jobs(self, plan: Plan) -> list[Job]:
+        cost = flight_cost_s(plan.duration_s or FLIGHT.duration_s)
         return [Job(self.name, design, design_job,
                     (design, plan.seeds[0], plan.duration_s, f"runs/{self.name}/{design}"),
-                    {"design": design}) for design in DESIGNS]
+                    {"design": design}, cost_s=cost) for design in DESIGNS]
 
     def summarise(self, rows: list[dict], plan: Plan) -> DesignResult:
         return summarise_designs(rows)

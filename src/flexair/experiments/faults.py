@@ -11,7 +11,7 @@ from dataclasses import asdict, dataclass, fields
 from typing import Any
 
 from flexair.analysis.verdict import Verdict
-from flexair.experiments.protocol import Experiment, Job, Plan, Row
+from flexair.experiments.protocol import Experiment, Job, Plan, Row, flight_cost_s
 from flexair.faults.suite import FaultCase, add_fault_table, fault_rows, run_case, standard_cases
 from flexair.report import Report
 
@@ -67,8 +67,8 @@ class FaultTable(Experiment):
 
     def jobs(self, plan: Plan) -> list[Job]:
         duration = plan.duration_s or (QUICK_DURATION_S if plan.quick else FULL_DURATION_S)
-        return [Job(self.name, f"case{i}", fly_case, (case, duration), {"case": i})
-                for i, case in enumerate(standard_cases())]
+        return [Job(self.name, f"case{i}", fly_case, (case, duration), {"case": i},
+                    cost_s=flight_cost_s(duration)) for i, case in enumerate(standard_cases())]
 
     def summarise(self, rows: list[Row], plan: Plan) -> FaultTableResult:
         table = []

@@ -97,6 +97,12 @@ class JobStore:
         self._file = None
 
 
+def flying_order(jobs: Sequence[Job]) -> list[Job]:
+    """Costliest first (``Job.cost_s``; ties in the given order): the longest jobs do not start
+    last, when one worker would fly them alone while the others have nothing left to do."""
+    return sorted(jobs, key=lambda job: job.cost_s, reverse=True)
+
+
 def fly(jobs: Sequence[Job], out_dir: Path, *, backend: str = "local",
         workers: int | None = None, address: str | None = None, progress: bool = True,
         desc: str = "flexair reproduce") -> tuple[dict[str, Row], dict[str, int]]:
@@ -112,6 +118,7 @@ def fly(jobs: Sequence[Job], out_dir: Path, *, backend: str = "local",
     claim(out_dir, has_results=bool(rows), what="jobs")  # never two versions in one run
     # an absolute folder: a Ray worker's working directory is not this process's
     todo = [replace(job, out_dir=str(out_dir.resolve())) for job in jobs if job.key not in rows]
+    todo = flying_order(todo)
     counts = {"jobs": len(jobs), "skipped": len(jobs) - len(todo), "ran": 0, "errors": 0}
     if todo:
         if backend == "local":  # no more processes than jobs

@@ -27,6 +27,14 @@ from flexair.report import Report, Status
 
 Row = dict[str, Any]  # a finished job's plain, JSON-ready data
 JOB_FIELDS = ("key", "experiment", "job")  # what the runner adds to every row
+# how fast a flight of these robots runs on one core here (x real time; 6-13x in the quick run of
+# 15 December): only to estimate a job's cost for the order the jobs are flown in
+FLIGHT_REALTIME_FACTOR = 10.0
+
+
+def flight_cost_s(simulated_s: float) -> float:
+    """A flight's estimated wall time on one core (only to order the jobs)."""
+    return simulated_s / FLIGHT_REALTIME_FACTOR
 
 
 @dataclass(frozen=True)
@@ -48,6 +56,8 @@ class Job:
 
     ``identity`` is copied into the row, and into the error row a job gets when it raises or its
     worker dies, so an experiment can tell which of its jobs a row belongs to either way.
+    ``cost_s`` estimates its wall time on one core; the runner starts the costliest jobs first
+    (so the workers finish together), and it changes no result.
     """
 
     experiment: str
@@ -56,6 +66,7 @@ class Job:
     args: tuple[Any, ...] = ()
     identity: dict[str, Any] = field(default_factory=dict)
     out_dir: str = ""  # set by the runner; not part of the key
+    cost_s: float = 1.0  # estimated wall time, only for the order of flying; not in the key
 
     @property
     def key(self) -> str:

@@ -20,13 +20,21 @@ from flexair.analysis.verdict import Verdict
 from flexair.errors import FlexairError
 from flexair.experiments.definitions import Arm
 from flexair.experiments.definitions import Experiment as Definition
-from flexair.experiments.protocol import JOB_FIELDS, Experiment, Job, Plan, Row
+from flexair.experiments.protocol import (
+    JOB_FIELDS,
+    Experiment,
+    Job,
+    Plan,
+    Row,
+    flight_cost_s,
+)
 from flexair.experiments.vibration_result import VibrationSummary
 from flexair.report import Report
 
 DEFAULT_SEEDS = 5
 QUICK_SEEDS = 1
 QUICK_SCAN = (1.0, 0.5)  # --quick: the design's stiffness and one more compliant point
+ANIMATION_COST_S = 5.0  # one side-by-side animation's wall time here (only to order the jobs)
 
 
 def render_animation(out_dir: str, robot: str, flights: tuple[tuple[str, str], ...],
@@ -119,13 +127,14 @@ class VibrationComparison(Experiment):
         and the mechanism arms (one feedback path cut at a time) at the first seed."""
         experiment, seeds, duration = self.definition, list(plan.seeds), self.duration_s(plan)
         scales, first = self.scales(plan), plan.seeds[0]
+        cost = flight_cost_s(duration or experiment.scenario.duration_s)
 
         def job(arm: Arm, seed: int, run_dir: str, scale: float = 1.0,
                 keep_series: bool = False) -> Job:
             return Job(self.name, run_dir.removeprefix(f"runs/{self.name}/"), fly_arm,
                        (experiment, arm, seed, duration, run_dir, scale, keep_series),
                        {"arm": arm.label, "role": arm.role, "seed": seed,
-                        "stiffness_scale": scale})
+                        "stiffness_scale": scale}, cost_s=cost)
 
         runs = f"runs/{self.name}"
         jobs = [job(arm, seed, f"{runs}/{arm.label}/seed{seed}",
@@ -158,7 +167,7 @@ class VibrationComparison(Experiment):
                     (self.definition.robot, flights, tuple(baseline["series"]["t"]),
                      tuple(baseline["series"]["lambda5"]), tuple(baseline["window_s"]),
                      f"animations/{self.name}-vibration.gif", plan.quick),
-                    {"animation": True})]
+                    {"animation": True}, cost_s=ANIMATION_COST_S)]
 
     def summarise(self, rows: list[Row], plan: Plan) -> VibrationResult:
         from flexair.experiments.vibration_summary import summarise_rows

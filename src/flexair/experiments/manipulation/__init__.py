@@ -16,6 +16,7 @@ from pathlib import Path
 
 from flexair.analysis.summary import jsonable
 from flexair.errors import FlexairError
+from flexair.experiments.manipulation.common import seeds_for
 from flexair.experiments.manipulation.grasp import (
     report_grasp,
     run_grasp_box,
@@ -46,6 +47,12 @@ MANIPULATION: dict[str, tuple[Runner, Reporter]] = {
 }
 
 
+# one seed's wall time in `flexair reproduce --quick` on this 2-core machine (15 December; the full
+# run's flights are longer, in the same order): only to fly the costliest first
+QUICK_COST_S = {"without-thrust5": 1.7, "grasp-box": 3.4, "grasp-l-shape": 3.7, "grasp-bag": 56.0,
+                "payload": 6.8, "multi-object": 4.6, "painting": 6.2, "impact": 1.4}
+
+
 def fly_scenario(out_dir: str, name: str, quick: bool) -> dict:
     """One scenario, all its seeds (a job of ``flexair reproduce``), in out_dir/manipulation."""
     run, _ = MANIPULATION[name]
@@ -60,7 +67,8 @@ class ManipulationScenario(Experiment):
         self.title = f"manipulation: {name}"
 
     def jobs(self, plan: Plan) -> list[Job]:
-        return [Job(self.name, "all-seeds", fly_scenario, (self.name, plan.quick))]
+        cost = QUICK_COST_S.get(self.name, 1.0) * len(seeds_for(plan.quick))
+        return [Job(self.name, "all-seeds", fly_scenario, (self.name, plan.quick), cost_s=cost)]
 
     def summarise(self, rows: list[dict], plan: Plan) -> ScenarioOutcome:
         (row,) = rows  # an error row (the job raised or its worker died) is typed as well
