@@ -38,3 +38,45 @@ def test_the_quick_runs_longest_job_starts_first(tmp_path):
     jobs = [job for experiment in select(None) for job in experiment.jobs(plan)]
     assert flying_order(jobs)[0].experiment == "grasp-bag"
     assert set(QUICK_COST_S) == set(MANIPULATION)  # every scenario has its estimate
+
+
+def counted(out_dir: str, value: int, *label: str) -> dict:
+    with open(f"{out_dir}/calls.txt", "a") as log:  # the workers are other processes
+        log.write(f"{value}\n")
+    return {"value": value, "from": out_dir}
+
+
+def test_jobs_computing_the_same_fly_once_and_each_gets_the_row_as_its_own(tmp_path):
+    a = Job("first", "arm", counted, (7,), {"arm": "proposed"}, computes="same")
+    b = Job("second", "arm", counted, (7, "label"), {"arm": "Q-20Hz"}, computes="same")
+    other = Job("second", "other", counted, (8,), {"arm": "baseline"}, computes="different")
+    rows, counts = fly([a, b, other], tmp_path, workers=1, progress=False)
+    assert (tmp_path / "calls.txt").read_text().split() == ["7", "8"]
+    assert counts["ran"] == 2 and counts["shared"] == 1
+    assert rows[b.key]["value"] == 7 and rows[b.key]["arm"] == "Q-20Hz"
+    assert rows[b.key]["experiment"] == "second" and rows[b.key]["key"] == b.key
+    assert rows[a.key]["arm"] == "proposed" and rows[a.key]["experiment"] == "first"
+
+
+def test_a_resumed_run_shares_a_stored_row_without_flying_it_again(tmp_path):
+    a = Job("first", "arm", counted, (7,), computes="same")
+    b = Job("second", "arm", counted, (7, "label"), computes="same")
+    fly([a], tmp_path, workers=1, progress=False)
+    rows, counts = fly([a, b], tmp_path, workers=1, progress=False)
+    assert (tmp_path / "calls.txt").read_text().split() == ["7"]
+    assert counts == {"jobs": 2, "skipped": 1, "ran": 0, "errors": 0, "shared": 1}
+    assert rows[b.key]["value"] == 7 and rows[b.key]["experiment"] == "second"
+    assert len((tmp_path / STORE_NAME).read_text().splitlines()) == 2  # stored for next time
+
+
+def test_the_two_comparisons_share_the_thrust_difference_flights_and_nothing_else(tmp_path):
+    plan = Plan(tmp_path, quick=True)
+    experiments = {e.name: e for e in select(["loop-objective", "loop-q-rate"])}
+    jobs = {name: {job.name: job for job in e.jobs(plan)} for name, e in experiments.items()}
+    objective, q_rate = jobs["loop-objective"], jobs["loop-q-rate"]
+    assert (objective["thrust-difference-min/seed0"].computes
+            == q_rate["Q-20Hz/seed0"].computes)
+    assert (objective["thrust-difference-min/stiffness0.5"].computes
+            == q_rate["Q-20Hz/stiffness0.5"].computes)
+    shared = ({j.computes for j in objective.values()} & {j.computes for j in q_rate.values()})
+    assert len(shared) == 2  # the Q-200 Hz and thrust-minimisation arms are their own

@@ -43,7 +43,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 def main(args: argparse.Namespace) -> int:
     from flexair.experiments.registry import select
-    from flexair.experiments.reproduce import reproduce
+    from flexair.experiments.reproduce import reproduce, shared_jobs
 
     try:
         select(args.only)
@@ -70,6 +70,7 @@ def main(args: argparse.Namespace) -> int:
         print(f"{name:>24}: {verdict:<15} {result.explanation}")
     jobs = run.jobs
     print(f"\n{jobs['jobs']} jobs: {jobs['ran']} flown now, {jobs['skipped']} already done, "
+          f"{shared_jobs(jobs)}"
           f"{jobs['errors']} errors; finished in {run.elapsed_s:.0f} s")
     print(f"report: {run.paths['html']}")
     print(f"results: {out / 'results.json'}")

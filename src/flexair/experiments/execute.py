@@ -9,6 +9,7 @@ its commanded shape (``flexair.experiments.shape``).
 
 from __future__ import annotations
 
+import hashlib
 from dataclasses import replace
 from pathlib import Path
 
@@ -32,6 +33,19 @@ def with_attitude_gains_scaled(description: Description, scale: float) -> Descri
 
     return replace(description, control=replace(control, roll_pitch=scaled(control.roll_pitch),
                                                 yaw=scaled(control.yaw)))
+
+
+def flight_inputs(experiment: Experiment, arm: Arm, seed: int, duration_s: float | None,
+                  keep_series: bool, stiffness_scale: float) -> str:
+    """A digest of everything ``run_arm`` computes its row from, without the labels (the
+    experiment's name, the arm's label and role) or the output folder: two experiments that fly
+    the same arm (the paper's thrust-difference arm at Q 20 Hz is one comparison's proposed arm
+    and the other's) get the same digest, and ``flexair reproduce`` flies it once."""
+    used = (experiment.robot, experiment.scenario, experiment.band_hz,
+            experiment.paper_window_s, experiment.tracked_thruster,
+            sorted(arm.controller.items()), sorted(arm.run.items()), arm.attitude_gain_scale,
+            seed, duration_s, keep_series, stiffness_scale)
+    return hashlib.sha256(repr(used).encode()).hexdigest()[:16]
 
 
 def run_arm(experiment: Experiment, arm: Arm, seed: int, duration_s: float | None,

@@ -97,6 +97,12 @@ class JobStore:
         self._file = None
 
 
+def same_as(job: Job, row: Row) -> Row:
+    """Another job's row as ``job``'s (the two compute the same thing): its own identity, key,
+    experiment and name; everything else, the paths to the logs included, the row's."""
+    return {**row, **job.identity, "key": job.key, "experiment": job.experiment, "job": job.name}
+
+
 def flying_order(jobs: Sequence[Job]) -> list[Job]:
     """Costliest first (``Job.cost_s``; ties in the given order): the longest jobs do not start
     last, when one worker would fly them alone while the others have nothing left to do."""
@@ -108,7 +114,8 @@ def fly(jobs: Sequence[Job], out_dir: Path, *, backend: str = "local",
         desc: str = "flexair reproduce") -> tuple[dict[str, Row], dict[str, int]]:
     """Every job's row (by key): from the store when it is there, else flown now.
 
-    Returns the rows and counts: jobs in all, skipped (already in the store), ran, errors.
+    Returns the rows and counts: jobs in all, skipped (already in the store), ran, errors,
+    shared (not flown: the row of another job that computes the same, ``Job.computes``).
     """
     keys = [job.key for job in jobs]
     if len(set(keys)) != len(keys):
@@ -119,22 +126,45 @@ def fly(jobs: Sequence[Job], out_dir: Path, *, backend: str = "local",
     # an absolute folder: a Ray worker's working directory is not this process's
     todo = [replace(job, out_dir=str(out_dir.resolve())) for job in jobs if job.key not in rows]
     todo = flying_order(todo)
-    counts = {"jobs": len(jobs), "skipped": len(jobs) - len(todo), "ran": 0, "errors": 0}
+    # jobs that compute the same thing (one flight under two experiments' labels) fly once;
+    # the others get its row under their own identity
+    original = {job.computes: job.key for job in jobs if job.computes and job.key in rows}
+    copies: dict[str, list[Job]] = {}
+    unique = []
+    for job in todo:
+        if job.computes and job.computes in original:
+            copies.setdefault(original[job.computes], []).append(job)
+            continue
+        if job.computes:
+            original[job.computes] = job.key
+        unique.append(job)
+    counts = {"jobs": len(jobs), "skipped": len(jobs) - len(todo), "ran": 0, "errors": 0,
+              "shared": sum(len(c) for c in copies.values())}
     if todo:
-        if backend == "local":  # no more processes than jobs
-            workers = min(workers or os.cpu_count() or 1, len(todo))
-        engine: Backend = make_backend(backend, workers=workers, address=address,
-                                       function=run_job, failed=error_row)
         bar = tqdm(total=len(jobs), initial=counts["skipped"], desc=desc,
                    unit="job", disable=not progress, dynamic_ncols=True)
+
+        def keep(job: Job, row: Row) -> None:
+            store.append(row)
+            rows[job.key] = row
+            counts["errors"] += row.get("status") == "error"
+            bar.update()
+
         try:
             with store:
-                for job, row in engine.run(todo):
-                    store.append(row)
-                    rows[job.key] = row
-                    counts["ran"] += 1
-                    counts["errors"] += row.get("status") == "error"
-                    bar.update()
+                for key in [key for key in copies if key in rows]:  # of rows already stored
+                    for copy in copies.pop(key):
+                        keep(copy, same_as(copy, rows[key]))
+                if unique:
+                    if backend == "local":  # no more processes than jobs
+                        workers = min(workers or os.cpu_count() or 1, len(unique))
+                    engine: Backend = make_backend(backend, workers=workers, address=address,
+                                                   function=run_job, failed=error_row)
+                    for job, row in engine.run(unique):
+                        keep(job, row)
+                        counts["ran"] += 1
+                        for copy in copies.pop(job.key, []):
+                            keep(copy, same_as(copy, row))
         finally:
             bar.close()
     return {key: rows[key] for key in keys}, counts

@@ -57,7 +57,9 @@ class Job:
     ``identity`` is copied into the row, and into the error row a job gets when it raises or its
     worker dies, so an experiment can tell which of its jobs a row belongs to either way.
     ``cost_s`` estimates its wall time on one core; the runner starts the costliest jobs first
-    (so the workers finish together), and it changes no result.
+    (so the workers finish together), and it changes no result. Jobs whose ``computes`` is the
+    same (non-empty: a digest of every input of the computation, not of the labels its row gets
+    from ``identity``) are run once and share the row, each under its own identity.
     """
 
     experiment: str
@@ -67,6 +69,7 @@ class Job:
     identity: dict[str, Any] = field(default_factory=dict)
     out_dir: str = ""  # set by the runner; not part of the key
     cost_s: float = 1.0  # estimated wall time, only for the order of flying; not in the key
+    computes: str = ""  # what it computes, without its labels: jobs with the same one fly once
 
     @property
     def key(self) -> str:

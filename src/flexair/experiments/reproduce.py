@@ -99,6 +99,13 @@ def results_json(results: dict[str, Result], plan: Plan, elapsed_s: float,
             "paths": paths}
 
 
+def shared_jobs(counts: dict[str, int]) -> str:
+    """The jobs that were not flown because another job computes the same (or "")."""
+    shared = counts.get("shared", 0)
+    return (f"{shared} the same flight as another experiment's (flown once, its row shared), "
+            if shared else "")
+
+
 def write_report(experiments: Sequence[Experiment], results: dict[str, Result], plan: Plan,
                  elapsed_s: float, counts: dict[str, int]) -> dict[str, str]:
     """One report: the verdicts of every experiment, then each kind's overview and sections."""
@@ -108,9 +115,9 @@ def write_report(experiments: Sequence[Experiment], results: dict[str, Result], 
         f"Mode: **{'quick' if plan.quick else 'full'}**, seeds {seeds[0]}-{seeds[-1]} "
         f"({len(seeds)} per vibration arm), wall time {elapsed_s:.0f} s; {counts['jobs']} jobs, "
         f"{counts['ran']} flown now, {counts['skipped']} from an earlier start of this run, "
-        f"{counts['errors']} errors. Every number below is computed from this run's jobs; a "
-        "verdict says whether the simulation shows the paper's outcome under the criterion "
-        "stated before the run.")
+        f"{shared_jobs(counts)}{counts['errors']} errors. Every number below is computed from "
+        "this run's jobs; a verdict says whether the simulation shows the paper's outcome under "
+        "the criterion stated before the run.")
     report.heading("Verdicts", 2)
     report.table(["experiment", "title", "verdict", "why"],
                  [[e.name, e.title, verdict_status(results[e.name].verdict),

@@ -124,7 +124,10 @@ class VibrationComparison(Experiment):
 
     def jobs(self, plan: Plan) -> list[Job]:
         """Both arms and the equal-operating-point controls on every seed; the stiffness scan
-        and the mechanism arms (one feedback path cut at a time) at the first seed."""
+        and the mechanism arms (one feedback path cut at a time) at the first seed. A flight
+        another experiment flies as well is flown once (``flight_inputs``)."""
+        from flexair.experiments.execute import flight_inputs
+
         experiment, seeds, duration = self.definition, list(plan.seeds), self.duration_s(plan)
         scales, first = self.scales(plan), plan.seeds[0]
         cost = flight_cost_s(duration or experiment.scenario.duration_s)
@@ -134,7 +137,9 @@ class VibrationComparison(Experiment):
             return Job(self.name, run_dir.removeprefix(f"runs/{self.name}/"), fly_arm,
                        (experiment, arm, seed, duration, run_dir, scale, keep_series),
                        {"arm": arm.label, "role": arm.role, "seed": seed,
-                        "stiffness_scale": scale}, cost_s=cost)
+                        "stiffness_scale": scale}, cost_s=cost,
+                       computes=flight_inputs(experiment, arm, seed, duration, keep_series,
+                                              scale))
 
         runs = f"runs/{self.name}"
         jobs = [job(arm, seed, f"{runs}/{arm.label}/seed{seed}",
