@@ -92,3 +92,34 @@ def test_png_path_figure_and_errors(tmp_path):
         report.status("great")
     paths = report.write(tmp_path / "r")
     assert paths["figure:given"].read_bytes() == source.read_bytes()
+
+
+def test_figures_rendered_by_child_processes_are_the_ones_rendered_here(tmp_path):
+    def draw(report: Report) -> dict:
+        for k in range(3):
+            figure = small_figure()
+            report.figure(figure, f"figure {k}", caption=f"number {k}")
+            figure.axes[0].plot([0, 4], [16, 0], color="red")  # after adding: not in the PNG
+        return report.write(tmp_path / str(report._render_workers))
+
+    here = draw(Report("t"))
+    parallel = Report("t", render_workers=2)
+    assert parallel._render_workers == 2  # fork works on this machine
+    children = draw(parallel)
+    for k in range(3):
+        key = f"figure:figure-{k}"
+        assert children[key].read_bytes() == here[key].read_bytes()
+    assert children["html"].read_text() == here["html"].read_text()
+    assert children["md"].read_text() == here["md"].read_text()
+
+
+def test_a_failed_child_render_is_redone_here(tmp_path, monkeypatch):
+    import flexair.report.builder as builder
+
+    def crash(figure, dpi, path):
+        raise SystemExit(3)
+
+    monkeypatch.setattr(builder, "_render_into", crash)
+    report = Report("t", render_workers=1)
+    report.figure(small_figure(), "f")
+    assert report.write(tmp_path)["figure:f"].read_bytes().startswith(b"\x89PNG")
