@@ -38,7 +38,7 @@ def uninterrupted(tmp_path_factory):
 
 def test_a_whole_run_records_every_job_once(uninterrupted):
     run, out = uninterrupted
-    assert run.jobs == {"jobs": 16, "skipped": 0, "ran": 16, "errors": 0}
+    assert run.jobs == {"jobs": 16, "skipped": 0, "ran": 16, "errors": 0, "shared": 0}
     assert len(JobStore(out / STORE_NAME).done()) == 16
     assert len(_faults(out / "results.json")) == 16
     assert (out / "report.html").exists() and (out / "report.md").exists()
@@ -60,7 +60,8 @@ def test_a_killed_reproduce_flies_only_the_missing_jobs_when_run_again(uninterru
     with store.open("a") as handle:  # a line cut short by the kill
         handle.write('{"key": "faults/case15#0123')
     resumed = reproduce(out, only=["faults"], duration_s=SHORT_S, workers=2, progress=False)
-    assert resumed.jobs == {"jobs": 16, "skipped": finished, "ran": 16 - finished, "errors": 0}
+    assert resumed.jobs == {"jobs": 16, "skipped": finished, "ran": 16 - finished, "errors": 0,
+                            "shared": 0}
     assert len(JobStore(store).done()) == 16
     # the same table, to the last digit, as the run nobody stopped
     assert _faults(out / "results.json") == _faults(uninterrupted[1] / "results.json")
@@ -88,7 +89,7 @@ def test_a_worker_killed_mid_job_is_an_error_row_and_the_run_completes(uninterru
     jobs = experiment.jobs(plan)
     jobs[3] = replace(jobs[3], function=_die)
     rows, counts = fly(jobs, tmp_path, workers=2, progress=False)
-    assert counts == {"jobs": 16, "skipped": 0, "ran": 16, "errors": 1}
+    assert counts == {"jobs": 16, "skipped": 0, "ran": 16, "errors": 1, "shared": 0}
     dead = rows[jobs[3].key]
     assert dead["status"] == "error" and "worker process died" in dead["reason"]
     assert dead["case"] == 3  # its identity, so the experiment knows whose row it is
