@@ -94,23 +94,41 @@ def test_png_path_figure_and_errors(tmp_path):
     assert paths["figure:given"].read_bytes() == source.read_bytes()
 
 
-def test_figures_rendered_by_child_processes_are_the_ones_rendered_here(tmp_path):
-    def draw(report: Report) -> dict:
-        for k in range(3):
-            figure = small_figure()
-            report.figure(figure, f"figure {k}", caption=f"number {k}")
-            figure.axes[0].plot([0, 4], [16, 0], color="red")  # after adding: not in the PNG
-        return report.write(tmp_path / str(report._render_workers))
+CHILDREN_RENDER = """
+import sys
+import numpy as np
+from matplotlib.figure import Figure
+from flexair.report import Report
 
-    here = draw(Report("t"))
-    parallel = Report("t", render_workers=2)
-    assert parallel._render_workers == 2  # fork works on this machine
-    children = draw(parallel)
+def draw(report, out):
+    started = []
     for k in range(3):
-        key = f"figure:figure-{k}"
-        assert children[key].read_bytes() == here[key].read_bytes()
-    assert children["html"].read_text() == here["html"].read_text()
-    assert children["md"].read_text() == here["md"].read_text()
+        figure = Figure(figsize=(3, 2), dpi=50)
+        figure.subplots().plot(np.arange(5), np.arange(5) ** 2)
+        report.figure(figure, f"figure {k}", caption=f"number {k}")
+        figure.axes[0].plot([0, 4], [16, 0], color="red")  # after adding: not in the PNG
+        started += [p.process.pid for p in report._pending]
+    return report.write(out), set(started)
+
+here, none = draw(Report("t"), sys.argv[1] + "/here")
+children, pids = draw(Report("t", render_workers=2), sys.argv[1] + "/children")
+assert not none and len(pids) == 3, (none, pids)  # one child per figure
+for k in range(3):
+    key = f"figure:figure-{k}"
+    assert children[key].read_bytes() == here[key].read_bytes(), key
+assert children["html"].read_text() == here["html"].read_text()
+assert children["md"].read_text() == here["md"].read_text()
+"""
+
+
+def test_figures_rendered_by_child_processes_are_the_ones_rendered_here(tmp_path):
+    import subprocess
+    import sys
+
+    # a fresh interpreter: this one may have loaded Ray (an earlier test), which stops forking
+    done = subprocess.run([sys.executable, "-c", CHILDREN_RENDER, str(tmp_path)],
+                          capture_output=True, text=True, timeout=120, check=False)
+    assert done.returncode == 0, done.stderr
 
 
 def test_a_failed_child_render_is_redone_here(tmp_path, monkeypatch):
