@@ -80,3 +80,17 @@ def test_the_two_comparisons_share_the_thrust_difference_flights_and_nothing_els
             == q_rate["Q-20Hz/stiffness0.5"].computes)
     shared = ({j.computes for j in objective.values()} & {j.computes for j in q_rate.values()})
     assert len(shared) == 2  # the Q-200 Hz and thrust-minimisation arms are their own
+
+
+def test_the_shared_flights_digest_covers_every_input_run_arm_reads():
+    """A field run_arm reads but flight_inputs leaves out would share flights that differ."""
+    import inspect
+    import re
+
+    from flexair.experiments import execute
+
+    def read(function) -> set[str]:
+        return set(re.findall(r"\b(experiment|arm)\.(\w+)", inspect.getsource(function)))
+
+    labels = {("experiment", "name"), ("arm", "label"), ("arm", "role")}
+    assert read(execute.run_arm) - labels <= read(execute.flight_inputs)
