@@ -83,3 +83,19 @@ def test_the_notch_stops_the_tail_links_hover_limit_cycle():
     assert free.status == notched.status == "ok"
     assert free_peak_n > 1.0
     assert notched_peak_n < 0.05 * free_peak_n
+
+
+def test_controller_settings_refuse_a_notch_their_rate_cannot_hold():
+    with pytest.raises(FlexairError, match="Nyquist frequency 100 Hz"):
+        ControllerSettings(rate_hz=200.0, structural_notch_hz=(150.0,))
+
+
+def test_the_cli_refuses_a_bad_notch_in_one_line_before_it_writes_anything(tmp_path, capsys):
+    from flexair.cli import main as cli
+
+    out = tmp_path / "run"
+    code = cli(["sim", "tail-link", "--notch-hz", "150", "--duration", "1", "--no-animation",
+                "--out", str(out)])
+    assert code == 2
+    assert not out.exists()
+    assert capsys.readouterr().err.strip().count("\n") == 0

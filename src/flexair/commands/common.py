@@ -82,8 +82,16 @@ def checked_flag(option: str, check: Callable[..., T], *args: Any, **kwargs: Any
         raise FlexairError(f"{option}: {error}") from None
 
 
-def add_notch_argument(parser: argparse.ArgumentParser) -> None:
-    """``--notch-hz [HZ ...]``: structural notches instead of the robot file's (none: off)."""
+def add_controller_arguments(parser: argparse.ArgumentParser) -> None:
+    """``--objective``, ``--q-rate`` and ``--notch-hz``: the controller options of the commands
+    that fly (read by ``controller_overrides``)."""
+    from flexair.allocation.types import Objective
+
+    parser.add_argument("--objective", choices=tuple(o.value for o in Objective), default=None,
+                        help="the allocation's objective (default: the robot's)")
+    parser.add_argument("--q-rate", type=float, default=None, metavar="HZ",
+                        help="Q update rate (default: the robot's; 0 = every control cycle)")
+    # structural notches instead of the robot file's (no value: none)
     parser.add_argument("--notch-hz", nargs="*", type=float, default=None, metavar="HZ",
                         help="structural notches on the desired wrench at these frequencies, "
                         "instead of the robot's [control] structural_notch_hz (no value: none)")

@@ -6,9 +6,8 @@ import argparse
 import json
 from pathlib import Path
 
-from flexair.allocation.types import Objective
 from flexair.commands.common import (
-    add_notch_argument,
+    add_controller_arguments,
     add_tracked_pose_argument,
     controller_overrides,
     parse_assignments,
@@ -35,10 +34,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                         help="a tendon-driven link's total bend, e.g. --bend flex=1.0")
     parser.add_argument("--scenario", default=None, metavar="NAME|FILE",
                         help="take the shape from a scenario's final joint and bend targets")
-    parser.add_argument("--objective", choices=tuple(o.value for o in Objective), default=None)
-    parser.add_argument("--q-rate", type=float, default=None, metavar="HZ",
-                        help="Q update rate (default: the robot's; 0 = every control cycle)")
-    add_notch_argument(parser)
+    add_controller_arguments(parser)
     add_tracked_pose_argument(parser)
     parser.add_argument("--plot", default=None, metavar="FILE.png",
                         help="write the mode shapes of the least-damped modes as a picture")

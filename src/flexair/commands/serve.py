@@ -6,8 +6,7 @@ import argparse
 import json
 from dataclasses import replace
 
-from flexair.allocation import Objective
-from flexair.commands.common import controller_settings, robot_help
+from flexair.commands.common import add_controller_arguments, controller_settings, robot_help
 from flexair.description import load_robot
 from flexair.errors import FlexairError
 
@@ -46,9 +45,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "loop timing). Topics: flexair.ros.messages. Zenoh: no scouting; by default it connects "
         "to tcp/127.0.0.1:PORT (where flexair sim --bridge or a zenoh router listens).")
     parser.add_argument("robot", help=robot_help())
-    parser.add_argument("--objective", choices=tuple(o.value for o in Objective), default=None)
-    parser.add_argument("--q-rate", type=float, default=None, metavar="HZ",
-                        help="Q update rate (default: the robot's; 0 = every control cycle)")
+    add_controller_arguments(parser)
     parser.add_argument("--model-update", choices=("inline", "slack", "thread"), default="inline",
                         help="when the model update behind Q runs: in the cycle that asks for it "
                         "(inline, default: the commands of an in-process flight), after that "

@@ -9,9 +9,8 @@ from pathlib import Path
 from tqdm import tqdm
 
 from flexair import checked
-from flexair.allocation import Objective
 from flexair.commands.common import (
-    add_notch_argument,
+    add_controller_arguments,
     add_tracked_pose_argument,
     checked_flag,
     controller_settings,
@@ -24,8 +23,6 @@ from flexair.errors import FlexairError
 from flexair.sim.runner import RunSettings, run
 from flexair.sim.scenario import builtin_scenario_summary, builtin_scenarios
 
-OBJECTIVES = tuple(o.value for o in Objective)
-
 
 def register(subparsers: argparse._SubParsersAction) -> None:
     parser = subparsers.add_parser(
@@ -36,10 +33,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--scenario", default="hover",
                         help=f"a built-in scenario ({builtin_scenario_summary()}) or a "
                         "scenario TOML file (see flexair.sim.scenario_file)")
-    parser.add_argument("--objective", choices=OBJECTIVES, default=None)
-    parser.add_argument("--q-rate", type=float, default=None, metavar="HZ",
-                        help="Q update rate (default: the robot's; 0 = every control cycle)")
-    add_notch_argument(parser)
+    add_controller_arguments(parser)
     parser.add_argument("--duration", type=float, default=None, metavar="S")
     parser.add_argument("--seed", type=int, default=0)
     add_tracked_pose_argument(parser)

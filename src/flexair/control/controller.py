@@ -22,7 +22,7 @@ from flexair.allocation import AllocationStatus, AllocationStructure, Allocator,
 from flexair.allocation.regulation import null_time_constant_s
 from flexair.control.divergence import DivergenceMonitor
 from flexair.control.model_update import ModelUpdate, ModelUpdater
-from flexair.control.notch import WrenchNotch
+from flexair.control.notch import WrenchNotch, check_notches
 from flexair.control.pose import MassProperties, PoseController
 from flexair.control.types import Command, Setpoint, StateEstimate
 from flexair.description import Description
@@ -56,6 +56,9 @@ class ControllerSettings:
     # notches on the desired wrench (flexair.control.notch); from the robot's [control] table
     structural_notch_hz: tuple[float, ...] = ()
     structural_notch_quality: float = 1.0
+
+    def __post_init__(self) -> None:
+        check_notches(self.structural_notch_hz, self.structural_notch_quality, self.rate_hz)
 
     @classmethod
     def from_description(cls, description: Description, **overrides) -> ControllerSettings:

@@ -53,19 +53,24 @@ class _Section:
         return out
 
 
+def check_notches(centres_hz: Sequence[float], quality: float, rate_hz: float) -> None:
+    """One-line errors for notches a loop at ``rate_hz`` cannot hold."""
+    nyquist = 0.5 * rate_hz
+    for centre in centres_hz:
+        if not 0.0 < centre < nyquist:
+            raise FlexairError(f"structural notch at {centre:g} Hz: it must lie between 0 "
+                               f"and the control rate's Nyquist frequency {nyquist:g} Hz")
+    if not quality > 0.0:
+        raise FlexairError(f"structural notch quality must be positive, got {quality:g}")
+
+
 class WrenchNotch:
     """Notches at ``centres_hz`` (each of quality ``quality``: centre / -3 dB width) on a
     ``size``-vector sampled at ``rate_hz``."""
 
     def __init__(self, centres_hz: Sequence[float], quality: float, rate_hz: float,
                  size: int = 6) -> None:
-        nyquist = 0.5 * rate_hz
-        for centre in centres_hz:
-            if not 0.0 < centre < nyquist:
-                raise FlexairError(f"structural notch at {centre:g} Hz: it must lie between 0 "
-                                   f"and the control rate's Nyquist frequency {nyquist:g} Hz")
-        if not quality > 0.0:
-            raise FlexairError(f"structural notch quality must be positive, got {quality:g}")
+        check_notches(centres_hz, quality, rate_hz)
         self.centres_hz = tuple(float(c) for c in centres_hz)
         self.quality = float(quality)
         self.rate_hz = float(rate_hz)
