@@ -21,7 +21,7 @@ import numpy as np
 from flexair.control import ControllerSettings
 from flexair.description import Description
 from flexair.errors import FlexairError
-from flexair.sim.modes import noiseless_sensors
+from flexair.sim.modes_flight import noiseless_sensors
 from flexair.sim.plant import PlantOptions
 from flexair.sim.runner import CycleContext, RunHooks, RunSettings, run
 from flexair.sim.scenario import BendMove, JointMove, Scenario

@@ -11,6 +11,8 @@ that the undamped loop does not hold, and its modes (a 2.9 Hz mode growing at ze
 modes no flight shows. The thrusts at the start of the damping are kept beside the trim's
 (``operating_point_shift_n``), and the time at which the unperturbed flight leaves its trim after
 the kick is reported (``trim_departure_s``): both flag a linearisation of the wrong point.
+These flights (the trim, the kick, the recorded qpos) are ``flexair.sim.modes_flight``; this
+module turns them into modes.
 
 Open loop, "the structure alone": at the trim state, with the thrust and servo commands held, the
 plant's one-step map is differentiated by MuJoCo (``mjd_transitionFD``, centred). Its eigenvalues
@@ -51,14 +53,18 @@ from flexair.sim.modal_fit import (
     stable_era,
     transition_eigen,
 )
+from flexair.sim.modes_flight import (
+    SHAPE_TOLERANCE_RAD,
+    Trim,
+    fly_kicked,
+    noiseless_sensors,
+    without_joint_stops,
+)
 from flexair.sim.plant import Plant, PlantOptions
-from flexair.sim.runner import CycleContext, RunHooks, RunSettings, run
+from flexair.sim.runner import RunSettings
 from flexair.sim.scenario import BendMove, JointMove, Scenario
-from flexair.sim.sensors import SensorOptions
 
-SHAPE_TOLERANCE_RAD = 0.03  # flagged beyond this (the CHOSEN tendon servo droops 2 %)
 MIN_RESPONSE_SAMPLES = 60  # 0.3 s at 200 Hz: the shortest response ERA is given
-OPERATING_POINT_TOLERANCE_N = 0.5  # thrust change allowed while the damped trim settles
 
 
 @dataclass(frozen=True)
@@ -84,45 +90,6 @@ class ModeSettings:
     era_block_rows: int = 24
     era_outputs: int = 40  # principal components of the DOF response kept for ERA
     skip_s: float = 0.03  # response samples dropped after the kick (fast local modes)
-
-
-@dataclass
-class Trim:
-    """The flight state the modes are taken about."""
-
-    qpos: np.ndarray
-    act: np.ndarray
-    ctrl: np.ndarray
-    actuator_force: np.ndarray
-    joint_targets: dict[str, float]
-    joint_angles: dict[str, float]
-    bend_targets: dict[str, float]
-    bends: dict[str, float]
-    thrust_n: dict[str, float]
-    residual_velocity: float  # |qvel| at the kick: how far the trim flight was from rest
-    # the thrusts when the damping was switched on: the operating point the free flight reached
-    free_flight_thrust_n: dict[str, float] = field(default_factory=dict)
-
-    @property
-    def shape_error_rad(self) -> float:
-        errors = [abs(self.joint_angles[n] - v) for n, v in self.joint_targets.items()]
-        errors += [abs(self.bends[n] - v) for n, v in self.bend_targets.items()]
-        return max(errors, default=0.0)
-
-    @property
-    def shape_reached(self) -> bool:
-        return self.shape_error_rad <= SHAPE_TOLERANCE_RAD
-
-    @property
-    def operating_point_shift_n(self) -> float:
-        """Largest thrust change while the damping settled the flight: a large one means the
-        damped trim moved to another equilibrium than the one the free flight was reaching."""
-        return max((abs(self.thrust_n[k] - v) for k, v in self.free_flight_thrust_n.items()),
-                   default=0.0)
-
-    @property
-    def operating_point_kept(self) -> bool:
-        return self.operating_point_shift_n <= OPERATING_POINT_TOLERANCE_N
 
 
 @dataclass
@@ -215,14 +182,6 @@ class ModesResult:
 
 
 # -- the robot in flight ----------------------------------------------------------------------
-def noiseless_sensors(description: Description) -> SensorOptions:
-    """The robot's sensor rates and latency, without noise, glitches or encoder quantisation."""
-    return SensorOptions.from_settings(
-        description.sensors, mocap_position_noise_m=0.0, mocap_angle_noise_rad=0.0,
-        tracked_angle_noise_rad=0.0, mocap_glitch_rate_hz=0.0, gyro_noise_rad_s=0.0,
-        accel_noise_m_s2=0.0, encoder_counts_per_rev=1 << 24)
-
-
 def robot_modes(description: Description, settings: ModeSettings,
                 joints: dict[str, float] | None = None,
                 bends: dict[str, float] | None = None, open_loop: bool = True) -> ModesResult:
@@ -252,9 +211,9 @@ def robot_modes(description: Description, settings: ModeSettings,
     run_settings = RunSettings(settings.controller, seed=0,
                                tracked_pose_source=settings.tracked_pose_source,
                                plant=PlantOptions(sensors=noiseless_sensors(description),
-                                                  spec_hook=_without_joint_stops(description)))
+                                                  spec_hook=without_joint_stops(description)))
     signs = (1.0, -1.0, 0.0) if settings.check_linearity else (1.0, -1.0)
-    flights = {sign: _fly(description, scenario, run_settings, settings, sign, damp_s, kick_s)
+    flights = {sign: fly_kicked(description, scenario, run_settings, settings, sign, damp_s, kick_s)
                for sign in signs}
     n = min(len(f.qpos) for f in flights.values())
     base = flights[signs[-1]]
@@ -302,100 +261,6 @@ def robot_modes(description: Description, settings: ModeSettings,
     return ModesResult(description.name, settings, base.trim, open_modes, closed, real,
                        nonlinearity, (end - skip) * dt, plant,
                        departure * dt if departure < n else None)
-
-
-def _without_joint_stops(description: Description):
-    """A spec hook that removes the rigid joints' stops. A joint resting on its stop (the
-    serial-link's square shape is at +-pi/2, its limit) makes the dynamics non-smooth, so there
-    is no linearisation; its servo holds it at the target without the stop."""
-    names = {j.name for j in description.rigid_joints}
-
-    def hook(spec: mujoco.MjSpec) -> None:
-        for joint in spec.joints:
-            if joint.name in names:
-                joint.limited = mujoco.mjtLimited.mjLIMITED_FALSE
-
-    return hook
-
-
-@dataclass
-class _Flight:
-    qpos: np.ndarray  # per control cycle from the kick on
-    trim: Trim | None
-    plant: Plant
-    reason: str
-
-
-def _fly(description: Description, scenario: Scenario, run_settings: RunSettings,
-         settings: ModeSettings, sign: float, damp_s: float, kick_s: float) -> _Flight:
-    rng = np.random.default_rng(settings.seed)
-    state: dict = {"qpos": [], "trim": None, "plant": None, "damping": None, "free": None}
-    bends = {b.link: b.total_rad for b in scenario.bend_moves}
-
-    def before(context: CycleContext) -> None:
-        plant = context.plant
-        if state["damping"] is None and context.t >= damp_s - 1e-9:
-            # the free flight has settled near its operating point: damp it into it
-            state["plant"] = plant
-            state["free"] = dict(zip(plant.built.thrusters, plant.true_state().thrust_n,
-                                     strict=True))
-            state["damping"] = plant.model.dof_damping.copy()
-            plant.model.dof_damping[:] += _trim_damping(plant, settings.trim_damping_s)
-        if state["trim"] is None and context.t >= kick_s - 1e-9:
-            plant.model.dof_damping[:] = state["damping"]
-            state["trim"] = replace(_trim(plant, context, bends),
-                                    free_flight_thrust_n={k: float(v) for k, v in
-                                                          state["free"].items()})
-            kick = rng.standard_normal(plant.model.nv)
-            plant.data.qvel[:] += sign * settings.kick_rad_s * kick / np.abs(kick).max()
-
-    def after(context: CycleContext) -> None:
-        if state["trim"] is not None:
-            state["qpos"].append(context.plant.data.qpos.copy())
-
-    result = run(description, scenario, run_settings,
-                 hooks=RunHooks(before_cycle=before, after_cycle=after))
-    if state["trim"] is None:
-        raise FlexairError(f"the trim flight failed before the kick ({result.reason})")
-    return _Flight(np.array(state["qpos"]), state["trim"], state["plant"], result.reason)
-
-
-def _trim_damping(plant: Plant, time_s: float) -> np.ndarray:
-    """Extra damping that settles the flexible hinges and the free body within ~``time_s``.
-
-    Damping has no static effect, so the flight converges to the equilibrium of the very loop
-    being measured (an unstable one included) instead of its limit cycle; it is removed at the
-    kick. Hinges: c = time_s * k (their modes become overdamped); base: c = mass / time_s
-    (translation) and the base's rotational inertia / time_s (rotation), both ten times slower."""
-    m, b = plant.model, plant.built
-    extra = np.zeros(m.nv)
-    flex = np.concatenate([dofs for c in b.chains.values() for dofs in c.dof.values()])
-    extra[flex] = time_s * m.jnt_stiffness[m.dof_jntid[flex]]
-    d = mujoco.MjData(m)
-    d.qpos[:] = plant.data.qpos
-    mujoco.mj_forward(m, d)
-    mass = np.zeros((m.nv, m.nv))
-    mujoco.mj_fullM(m, d, mass)
-    base = slice(b.base_dof, b.base_dof + 6)
-    extra[base] = np.diag(mass)[base] / (10.0 * time_s)  # slower: the pose loop must converge
-    return extra
-
-
-def _trim(plant: Plant, context: CycleContext, bends: dict[str, float]) -> Trim:
-    b, d = plant.built, plant.data
-    truth = plant.true_state()
-    targets = dict(zip(b.rigid_joints, context.joint_target, strict=True))
-    return Trim(
-        qpos=d.qpos.copy(), act=d.act.copy(), ctrl=d.ctrl.copy(),
-        actuator_force=d.actuator_force.copy(),
-        joint_targets={k: float(v) for k, v in targets.items()},
-        joint_angles={k: float(v) for k, v in zip(b.rigid_joints, truth.joint_angles_rad,
-                                                   strict=True)},
-        bend_targets={k: float(v) for k, v in bends.items()},
-        bends={k: float(v) for k, v in zip(b.tendon_links, truth.bend_rad, strict=True)},
-        thrust_n={k: float(v) for k, v in zip(b.thrusters, truth.thrust_n, strict=True)},
-        residual_velocity=float(np.linalg.norm(d.qvel)),
-    )
 
 
 def _linear_end(linear: np.ndarray, nonlinear: np.ndarray, limit: float) -> int:
