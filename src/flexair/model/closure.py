@@ -13,6 +13,10 @@ exact and cheap (d2p/dv_i dv_j = -(p - o_later)), so it converges quadratically;
 previous shape (which moves continuously in flight), falls back to a continuation from the last
 good shape, and is deterministic. A cold start bends the section by the turn the loop's
 ``winding`` asks for, which picks the O shape rather than a figure eight.
+
+The module stays whole (~410 lines): the residual, its Jacobian and Hessian, and the two Newton
+solvers share ``LoopStructure``'s precomputed index arrays and run together in the 20 Hz model
+update, and a split would put one solve's hot path in two files.
 """
 
 from __future__ import annotations
