@@ -105,9 +105,13 @@ class Estimator:
                 innovation = measured - self.position_m
                 if norm(innovation) > self.settings.outlier_m:
                     self.rejected += 1
-                else:
-                    self.position_m += self.settings.position_gain * innovation
-                    self.velocity_m_s += self.settings.velocity_gain_hz * innovation
+                else:  # (on Python floats, as numpy's p + gain * i element by element)
+                    alpha, beta = self.settings.position_gain, self.settings.velocity_gain_hz
+                    step = innovation.tolist()
+                    self.position_m = np.array([p + alpha * i for p, i in zip(
+                        self.position_m.tolist(), step, strict=True)])
+                    self.velocity_m_s = np.array([v + beta * i for v, i in zip(
+                        self.velocity_m_s.tolist(), step, strict=True)])
             self.rotation = np.asarray(mocap_rotation, dtype=float).copy()
             self.last_mocap_time_s = float(mocap_time_s)
         return StateEstimate(self.position_m.copy(), self.rotation.copy(),
