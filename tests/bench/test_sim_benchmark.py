@@ -18,6 +18,7 @@ def test_both_robots_are_timed_beside_physics_only_with_a_stage_profile():
         assert result["ratio_to_physics_only"] > 0 and result["cpu_ratio_to_physics_only"] > 0
         assert result["ratio_to_ground_physics"] > 0
         stages = result["stages_us_per_cycle"]
+        assert 0 <= result["stage_cycles"]["kept"] <= result["stage_cycles"]["flown"] == 60
         assert set(STAGES) <= set(stages)
         assert all(stages[label] >= 0 for label in STAGES)
         # the stages are parts of the cycle

@@ -18,7 +18,9 @@ are measured without them). ``mj_step`` is timed apart from the Python of ``Plan
 rate limits, sensor records), the controller apart from its inline model update (every 10th
 cycle rebuilds Q), the run loop's own part of the actuation (the measured-angle and pose maps)
 apart from the controller and the plant's ``apply``. The timers' own cost (calibrated on an empty
-method in the same run) is given as its own line, and what no timer covers as ``other``.
+method in the same run) is given as its own line, and what no timer covers as ``other``. Only the
+cycles the thread ran through count (wall time within 50 us of its CPU time): on a shared
+machine a preempted cycle would put the other processes' time into whichever stage it hit.
 """
 
 from __future__ import annotations
@@ -59,6 +61,7 @@ STAGES: dict[str, tuple[object, str, str | None]] = {
     "setpoint and timeline": (Timeline, "setpoint", None),
 }
 CYCLE = "cycle"
+PREEMPTED_NS = 50_000  # a cycle whose wall time exceeds its thread CPU by more was preempted
 TIMERS = "timers (calibrated cost)"
 OTHER = "other (the loop itself)"
 
@@ -184,20 +187,51 @@ def _timer_cost_ns(repeats: int = 20000) -> float:
     return max(0.0, (min(wrapped) - min(plain)) / repeats)
 
 
-def _stages(description, scenario) -> dict[str, float]:
+def _stages(description, scenario) -> tuple[dict[str, float], int, int]:
     """Wall microseconds per control cycle of each stage of the run loop, the timers' own cost,
-    what no timer covers, and the whole cycle."""
+    what no timer covers, and the whole cycle, averaged over the cycles the thread ran through
+    (wall minus thread CPU within ``PREEMPTED_NS``: on a shared machine a cycle in which the
+    process was preempted would carry the other processes' time in whichever stage it hit);
+    with the count of those cycles and of all."""
+    this: dict[str, int] = {}  # the current cycle's stage times and calls
+    this_calls: dict[str, int] = {}
     totals: dict[str, int] = {}
     calls: dict[str, int] = {}
+    every: dict[str, int] = {}  # over all cycles: the fallback when none ran through
+    every_calls: dict[str, int] = {}
+    counts = [0, 0]  # cycles kept, cycles flown
     timed = {label: (owner, name) for label, (owner, name, _) in STAGES.items()}
-    timed[CYCLE] = (runner._Flight, "cycle")
+    cycle = runner._Flight.cycle
 
-    def from_zero(flight) -> None:  # the set-up's settling steps are not cycles
-        totals.clear()
-        calls.clear()
+    def timed_cycle(flight, *args, **kwargs):
+        this.clear()
+        this_calls.clear()
+        start, start_cpu = time.perf_counter_ns(), time.thread_time_ns()
+        try:
+            return cycle(flight, *args, **kwargs)
+        finally:
+            wall = time.perf_counter_ns() - start
+            cpu = time.thread_time_ns() - start_cpu
+            this[CYCLE], this_calls[CYCLE] = wall, 1
+            counts[1] += 1
+            kept = wall - cpu <= PREEMPTED_NS
+            counts[0] += kept
+            for sums, numbers, take in ((every, every_calls, True), (totals, calls, kept)):
+                if take:
+                    for label, value in this.items():
+                        sums[label] = sums.get(label, 0) + value
+                        numbers[label] = numbers.get(label, 0) + this_calls[label]
 
-    with _on_fly_start(from_zero), _timed(timed, totals, calls):
-        result = _fly(description, scenario)
+    runner._Flight.cycle = timed_cycle
+    try:
+        with _timed(timed, this, this_calls):
+            result = _fly(description, scenario)
+    finally:
+        runner._Flight.cycle = cycle
+    if len(result.log.array("t")) != counts[1]:
+        raise RuntimeError("the profile flight's cycles were not all timed")
+    if not counts[0]:
+        totals, calls = every, every_calls
     cost = _timer_cost_ns()
     cycles = max(calls.get(CYCLE, 0), 1)
     per_cycle = {label: totals.get(label, 0) / cycles / 1e3 for label in (*STAGES, CYCLE)}
@@ -208,9 +242,7 @@ def _stages(description, scenario) -> dict[str, float]:
     per_cycle[OTHER] = per_cycle[CYCLE] - per_cycle[TIMERS] - sum(
         per_cycle[label] for label in STAGES)
     per_cycle[CYCLE] = per_cycle.pop(CYCLE)
-    if len(result.log.array("t")) != calls.get(CYCLE, 0):
-        raise RuntimeError("the profile flight's cycles were not all timed")
-    return per_cycle
+    return per_cycle, counts[0], counts[1]
 
 
 def _physics_only(description, duration_s: float) -> tuple[float, float, int]:
@@ -233,7 +265,7 @@ def run_sim_benchmark(duration_s: float = 6.0) -> dict:
         before, ground_before = replay.time(), _physics_only(description, duration_s)
         result = _fly(description, scenario)
         after, ground_after = replay.time(), _physics_only(description, duration_s)
-        stages = _stages(description, scenario)
+        stages, kept, flown = _stages(description, scenario)
         bare_wall, bare_cpu = 0.5 * (before[0] + after[0]), 0.5 * (before[1] + after[1])
         ground_wall = 0.5 * (ground_before[0] + ground_after[0])
         ground_cpu = 0.5 * (ground_before[1] + ground_after[1])
@@ -249,7 +281,8 @@ def run_sim_benchmark(duration_s: float = 6.0) -> dict:
                           "physics_us_per_step": bare_cpu / replay.steps * 1e6,
                           "ground_physics_us_per_step": ground_cpu / replay.steps * 1e6,
                           "dof": ground_before[2], "status": result.status,
-                          "stages_us_per_cycle": stages}
+                          "stages_us_per_cycle": stages,
+                          "stage_cycles": {"kept": kept, "flown": flown}}
     return {"duration_s": duration_s, "results": results}
 
 
@@ -272,7 +305,10 @@ def format_sim_benchmark(report: dict) -> str:
                              f"{r['physics_us_per_step']:.1f} in flight"
                              for robot, r in report["results"].items()) + ")")
     lines.append("  where a control cycle's time goes (wall us per cycle, perf_counter timers "
-                 "in a separate flight):")
+                 "in a separate flight; the cycles not preempted: "
+                 + ", ".join(f"{robot} {r['stage_cycles']['kept']} of "
+                             f"{r['stage_cycles']['flown']}"
+                             for robot, r in report["results"].items()) + "):")
     robots = list(report["results"])
     lines.append(f"    {'stage':<52}" + "".join(f" {robot:>12}" for robot in robots))
     first = report["results"][robots[0]]["stages_us_per_cycle"]
