@@ -32,7 +32,8 @@ from flexair.sim.runner import CycleContext, RunHooks, RunSettings, run
 
 def _unbounded_reference(allocator: Allocator) -> None:
     """The former rule: the reference follows K w even when K w is outside the box."""
-    allocator._least_thrust = lambda rhs, minimum: minimum  # type: ignore[method-assign]
+    allocator._bounded_least_thrust = (  # type: ignore[method-assign]
+        lambda rhs, minimum, clipped: minimum)
 
 
 def _fly(job: tuple[int, float, str, float | None]) -> str:

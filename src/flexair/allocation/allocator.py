@@ -314,7 +314,7 @@ class Allocator:
             self._reference = self.least_thrust = None
             return None
         if not inside:
-            minimum = self._bounded_least_thrust(rhs, clipped)
+            minimum = self._bounded_least_thrust(rhs, minimum, clipped)
         self.least_thrust = minimum
         reference = self._reference
         if reference is None:
@@ -327,11 +327,12 @@ class Allocator:
         self._reference = reference
         return reference
 
-    def _bounded_least_thrust(self, rhs: np.ndarray, clipped: np.ndarray) -> np.ndarray:
-        """What the thrust objective answers (eq. 7-9, bounded) when K w is outside the box
-        (inside it, K w itself is the QP's optimum): the bounded QP, else (out of reach) the
-        saturated best effort toward least thrust; K w clipped (``clipped``) if every solver
-        failed."""
+    def _bounded_least_thrust(self, rhs: np.ndarray, minimum: np.ndarray,
+                              clipped: np.ndarray) -> np.ndarray:
+        """What the thrust objective answers (eq. 7-9, bounded) when K w (``minimum``) is
+        outside the box (inside it, K w itself is the QP's optimum): the bounded QP, else (out
+        of reach) the saturated best effort toward least thrust; K w clipped (``clipped``) if
+        every solver failed."""
         lower, upper = self._lower, self._upper
         x, outcome, _ = self._baseline.solve(rhs, None)  # type: ignore[union-attr]
         if outcome != SOLVED or not meets(self._controlled, x, rhs, EQUALITY_CHECK):
