@@ -1,5 +1,6 @@
-"""The wrench margins: exact zonotope geometry, equal to the linear programmes (HiGHS) it replaced,
-and thrust5 on the flexible link expands the wrench space (the paper's claim)."""
+"""The wrench margins: exact zonotope geometry, equal to the linear programmes (HiGHS) it replaced
+(still its fallback for very large robots), and thrust5 on the flexible link expands the wrench
+space (the paper's claim)."""
 
 import subprocess
 import sys
@@ -9,13 +10,11 @@ import pytest
 
 from flexair.description import load_robot
 from flexair.description.generate import generate_robot
-from flexair.errors import FlexairError
 from flexair.model import ModelState, RobotModel
 from flexair.model.report import model_summary
 from flexair.model.thrust import WRENCH_ROWS
+from flexair.model.wrench_lp import highs_margins
 from flexair.model.wrench_space import hover_wrench, wrench_margins
-
-from .highs_reference import highs_margins
 
 BUILT_IN = ("loop-link", "serial-link", "tail-link", "serial-link-tilted", "fixed-tail")
 # HiGHS's own answers wander by ~5e-10 N around an exact zero (e.g. -4e-11 for a margin >= 0)
@@ -125,10 +124,16 @@ def test_degenerate_thrust_maps_margins_equal_highs(kind):
             assert_agrees_with_highs(Q, lower, upper, rows, scale * (Q @ thrusts))
 
 
-def test_too_many_thrust_columns_for_the_facet_count_is_a_one_line_error():
+def test_a_robot_too_large_for_the_facet_count_gets_the_linear_programmes():
+    """80 columns in 6 rows: C(80, 5) = 24 million facet candidates, past MAX_FACET_CANDIDATES;
+    the margins come from HiGHS instead, with the same meaning."""
     Q = np.random.default_rng(0).normal(size=(6, 80))
-    with pytest.raises(FlexairError, match="80 thrust columns in 6 independent wrench rows"):
-        wrench_margins(Q, np.zeros(80), np.ones(80), tuple(range(6)), Q @ np.full(80, 0.5))
+    rows = tuple(range(6))
+    margins = wrench_margins(Q, np.zeros(80), np.ones(80), rows, Q @ np.full(80, 0.5))
+    assert margins.hover_feasible
+    assert all(value > 0 for value in margins.margins.values())
+    beyond = wrench_margins(Q, np.zeros(80), np.ones(80), rows, Q @ np.full(80, 5.0))
+    assert not beyond.hover_feasible
 
 
 def test_the_model_command_does_not_import_an_lp_solver():

@@ -26,8 +26,8 @@ allocation/backends/daqp_qp.py) are exactly the maps met here. Rank-deficient A 
 zero rows, thrusters with a zero range) is handled by working in the generators' span;
 subsets of dependent generators span no facet and are skipped. The price is the facet count,
 C(generators, r - 1): 126 for the loop-link's 9 columns in 6 rows (~1 ms), 142,506 for 30
-columns (~1 s); beyond ``MAX_FACET_CANDIDATES`` (43 columns in 6 rows, a few seconds) the
-margins raise a one-line FlexairError instead of computing for minutes.
+columns (~1 s); beyond ``MAX_FACET_CANDIDATES`` (44 or more columns in 6 rows) the margins are
+the linear programmes of ``wrench_lp`` instead (HiGHS, scipy imported then), equal to ~1e-9.
 """
 
 from __future__ import annotations
@@ -50,6 +50,10 @@ RELATIVE_TOLERANCE = 1e-9
 DEGENERATE_SUBSET = 1e-10
 MAX_FACET_CANDIDATES = 1_000_000
 _CHUNK = 50_000  # subsets per vectorised batch (bounds the memory of the determinants)
+
+
+class TooManyFacets(FlexairError):
+    """More facet candidates than ``MAX_FACET_CANDIDATES``: the margins go to the LP path."""
 
 
 @dataclass(frozen=True)
@@ -137,7 +141,7 @@ def _facet_normals(generators: np.ndarray, rank: int) -> np.ndarray:
     count = generators.shape[1]
     candidates = math.comb(count, rank - 1)
     if candidates > MAX_FACET_CANDIDATES:
-        raise FlexairError(
+        raise TooManyFacets(
             f"wrench margins: {count} thrust columns in {rank} independent wrench rows make "
             f"{candidates} facet candidates (at most {MAX_FACET_CANDIDATES} are checked)"
         )
@@ -167,22 +171,41 @@ def wrench_margins(
 ) -> WrenchMargins:
     A = Q[list(rows)]
     b = base_wrench[list(rows)]
-    zonotope = None if np.any(lower > upper) else wrench_zonotope(A, lower, upper)
-    if zonotope is None or not zonotope.contains(b):
+    margin_of = _zonotope_margins(A, lower, upper, b, rows)
+    if margin_of is None:
         margins = {f"{WRENCH_ROWS[r]}{s}": None for r in rows for s in "+-"}
         return WrenchMargins(False, margins, None, None, None)
     # Thrust use at hover: the least-norm solution (bounds aside), as a fraction of each bound.
     least_norm = np.linalg.pinv(A) @ b
     span = np.maximum(np.abs(upper), np.abs(lower))
     ratio = float(np.max(np.abs(least_norm) / np.where(span > 0, span, 1.0)))
-    margins: dict = {}
-    for k, row in enumerate(rows):
-        for sign, label in ((1.0, "+"), (-1.0, "-")):
-            direction = np.zeros(len(rows))
-            direction[k] = sign
-            margins[f"{WRENCH_ROWS[row]}{label}"] = zonotope.ray_exit(b, direction)
+    margins = {f"{WRENCH_ROWS[row]}{'+' if sign > 0 else '-'}": value
+               for (row, sign), value in margin_of.items()}
     force = [v for key, v in margins.items() if key[0] == "f"]
     torque = [v for key, v in margins.items() if key[0] == "t"]
     return WrenchMargins(
         True, margins, min(force) if force else None, min(torque) if torque else None, ratio
     )
+
+
+def _zonotope_margins(A: np.ndarray, lower: np.ndarray, upper: np.ndarray, b: np.ndarray,
+                      rows: tuple[int, ...]) -> dict[tuple[int, float], float] | None:
+    """{(row, sign): margin} from the zonotope, or None where hover is infeasible; a robot too
+    large for the facet count gets the linear programmes instead."""
+    if np.any(lower > upper):
+        return None
+    try:
+        zonotope = wrench_zonotope(A, lower, upper)
+    except TooManyFacets:
+        from flexair.model.wrench_lp import lp_margins
+
+        return lp_margins(A, lower, upper, b, rows)
+    if not zonotope.contains(b):
+        return None
+    margins = {}
+    for k, row in enumerate(rows):
+        for sign in (1.0, -1.0):
+            direction = np.zeros(len(rows))
+            direction[k] = sign
+            margins[(row, sign)] = zonotope.ray_exit(b, direction)
+    return margins
