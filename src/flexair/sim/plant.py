@@ -140,6 +140,7 @@ class Plant:
         # one go): the per-cycle reads are then views, not gathered copies
         self._robot_bodies = _as_slice(bodies)
         self._rigid_rows, self._gimbal_rows = _as_slice(b.rigid_qpos), _as_slice(b.gimbal_qpos)
+        self._rigid_ctrl, self._gimbal_ctrl = _as_slice(b.rigid_act), _as_slice(b.gimbal_act)
         self._bend_index = [(b.chains[n].horizontal_sign, b.chains[n].qpos["horizontal"])
                             for n in b.tendon_links]
         self._robot_not_leg_list = (np.asarray(b.robot_geom, dtype=bool)
@@ -153,7 +154,7 @@ class Plant:
         self._step = 0
         self._next_record = 0
         self._diverged = False
-        self._servo_limit_cache: dict[int, tuple[np.ndarray, np.ndarray]] = {}
+        self._limit_cache: dict[tuple[str, int], tuple[np.ndarray, np.ndarray]] = {}
         self.reset()
 
     # -- reset -------------------------------------------------------------------------------
@@ -263,18 +264,19 @@ class Plant:
             span = k_chunk * self.dt
             ctrl = d.ctrl
             joints = self._servo
-            limit, minus_limit = self._servo_limits(k_chunk, span)
+            limit, minus_limit = self._rate_limits("servo", self._max_speed, k_chunk, span)
             servo = joints + np.minimum(np.maximum(self._joint_target - joints, minus_limit),
                                         limit)
             if self._belts is not None:  # a geared servo stalls rather than being back-driven
                 servo = self._belts.stall(servo, joints, d.qpos[b.rigid_qpos])
             self._servo = servo
-            ctrl[b.rigid_act] = servo
+            ctrl[self._rigid_ctrl] = servo
             if b.vectoring:
-                gimbals = ctrl[b.gimbal_act]
-                limit = self._gimbal_speed * span
-                ctrl[b.gimbal_act] = gimbals + np.minimum(np.maximum(
-                    self._gimbal_target - gimbals, -limit), limit)
+                gimbals = ctrl[self._gimbal_ctrl]  # (a view when a slice: read before written)
+                limit, minus_limit = self._rate_limits("gimbal", self._gimbal_speed, k_chunk,
+                                                       span)
+                ctrl[self._gimbal_ctrl] = gimbals + np.minimum(np.maximum(
+                    self._gimbal_target - gimbals, minus_limit), limit)
             if b.tendon_links:
                 bends = ctrl[b.tendon_act]
                 limit = b.settings.tendon_speed_rad_s * span
@@ -300,13 +302,14 @@ class Plant:
             if _diverging(d.qacc, d.qvel):
                 self._diverged = True
 
-    def _servo_limits(self, steps: int, span_s: float) -> tuple[np.ndarray, np.ndarray]:
-        """The rigid joints' servo travel limits (+, -) over a chunk of ``steps`` steps (the
-        same few chunk lengths every flight: computed once each)."""
-        limits = self._servo_limit_cache.get(steps)
+    def _rate_limits(self, group: str, speeds: np.ndarray, steps: int,
+                     span_s: float) -> tuple[np.ndarray, np.ndarray]:
+        """A group's servo travel limits (+, -) over a chunk of ``steps`` steps, ``speeds *
+        span_s`` (the same few chunk lengths every flight: computed once each)."""
+        limits = self._limit_cache.get((group, steps))
         if limits is None:
-            limit = self._max_speed * span_s
-            limits = self._servo_limit_cache[steps] = (limit, -limit)
+            limit = speeds * span_s
+            limits = self._limit_cache[group, steps] = (limit, -limit)
         return limits
 
     def _record(self) -> None:
