@@ -45,3 +45,15 @@ def test_an_error_row_is_not_run_and_reported_as_failed(tmp_path):
     report = Report("t")
     experiment.report_section(report, outcome, Plan(tmp_path))
     assert "error: worker died" in report.markdown()
+
+
+def test_a_section_opens_with_its_heading_the_papers_outcome_the_criterion_and_the_verdict():
+    from flexair.experiments.manipulation.outcome import report_opening, report_verdict
+
+    outcome = ScenarioOutcome.from_row("impact", {**ROW, "criterion": "two\n   lines"})
+    opened, by_hand = Report("t"), Report("t")
+    report_opening(opened, "Impact", outcome)
+    by_hand.heading("Impact", 2)
+    by_hand.paragraph("Paper: p. Criterion: two lines")
+    report_verdict(by_hand, outcome)
+    assert opened.markdown() == by_hand.markdown()

@@ -40,7 +40,7 @@ from flexair.experiments.manipulation.common import (
     worst_over_seeds,
 )
 from flexair.experiments.manipulation.flight import FlightPlan, fly, vertical_profile
-from flexair.experiments.manipulation.outcome import ScenarioOutcome, report_verdict
+from flexair.experiments.manipulation.outcome import ScenarioOutcome, report_opening
 from flexair.report import Report
 from flexair.report.figures import BASELINE_COLOR, PROPOSED_COLOR, new_figure
 from flexair.sim.builder import SimSettings
@@ -204,10 +204,7 @@ def run_impact_seed(out_dir: str | Path, quick: bool = False, seed: int = 0) -> 
 
 
 def report_impact(report: Report, result: ScenarioOutcome) -> None:
-    report.heading("Impact absorption (paper Sec. VI-F)", 2)
-    report.paragraph(f"Paper: {result.paper_outcome}. Criterion: "
-                     + " ".join(result.criterion.split()))
-    report_verdict(report, result)
+    report_opening(report, "Impact absorption (paper Sec. VI-F)", result)
     rows = [[label, c["status"] + (f" ({c['reason']})" if c["reason"] else ""),
              c["peak_impact_force_n"], c["peak_joint_torque_demand_n_m"],
              c["peak_joint_torque_delivered_n_m"], "yes" if c["belt_slips"] else "no",

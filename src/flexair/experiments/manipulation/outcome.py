@@ -85,3 +85,12 @@ def report_verdict(report: Report, outcome: ScenarioOutcome) -> None:
     """The scenario's verdict badge (the one verdict-to-status map) and its reason."""
     badge = verdict_status(outcome.verdict)
     report.status(badge.state, badge.text, outcome.reason)
+
+
+def report_opening(report: Report, title: str, outcome: ScenarioOutcome) -> None:
+    """A scenario's section opening: its heading, the paper's outcome and the criterion (one
+    line), then its verdict."""
+    report.heading(title, 2)
+    report.paragraph(f"Paper: {outcome.paper_outcome}. Criterion: "
+                     + " ".join(outcome.criterion.split()))
+    report_verdict(report, outcome)

@@ -43,7 +43,7 @@ from flexair.experiments.manipulation.common import (
     worst_over_seeds,
 )
 from flexair.experiments.manipulation.flight import FlightPlan, Press, fly, smooth_step
-from flexair.experiments.manipulation.outcome import ScenarioOutcome, report_verdict
+from flexair.experiments.manipulation.outcome import ScenarioOutcome, report_opening
 from flexair.report import Report
 from flexair.report.figures import new_figure
 from flexair.sim.plant import Command, Plant, PlantOptions
@@ -274,10 +274,7 @@ def painting_verdict(m: dict) -> tuple[str, str]:
 
 
 def report_painting(report: Report, result: ScenarioOutcome) -> None:
-    report.heading("Painting on a curved surface (paper Sec. VI-C)", 2)
-    report.paragraph(f"Paper: {result.paper_outcome}. Criterion: "
-                     + " ".join(result.criterion.split()))
-    report_verdict(report, result)
+    report_opening(report, "Painting on a curved surface (paper Sec. VI-C)", result)
     other = result.details.get("friction_comparison") or {}
     harder = result.details.get("force_comparison") or {}
     rows = [[k.replace("_", " "), v, other.get(k), harder.get(k)]

@@ -26,7 +26,7 @@ from flexair.experiments.manipulation.common import (
 )
 from flexair.experiments.manipulation.grasp import run_grasp
 from flexair.experiments.manipulation.grasp_cases import box_case
-from flexair.experiments.manipulation.outcome import ScenarioOutcome, report_verdict
+from flexair.experiments.manipulation.outcome import ScenarioOutcome, report_opening
 from flexair.experiments.protocol import verdict_status
 from flexair.report import Report
 from flexair.report.figures import BASELINE_COLOR, PROPOSED_COLOR, new_figure
@@ -86,10 +86,7 @@ def run_payload(out_dir: str | Path, quick: bool = False) -> dict:
 
 
 def report_payload(report: Report, result: ScenarioOutcome) -> None:
-    report.heading("Payload (paper Sec. VI-D: up to 683 g)", 2)
-    report.paragraph(f"Paper: {result.paper_outcome}. Criterion: "
-                     + " ".join(result.criterion.split()))
-    report_verdict(report, result)
+    report_opening(report, "Payload (paper Sec. VI-D: up to 683 g)", result)
     rows = []
     for label, runs in result.details["arms"].items():
         for r in runs:
