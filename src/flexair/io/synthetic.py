@@ -1,8 +1,9 @@
 """A synthetic flight: every column the simulator logs, with a known oscillation, no physics.
 
 For trying the tools that read flights (``flexair analyze``, ``animate``, an MCAP layout in
-Foxglove) and for their tests, without waiting for a simulation: lambda5 and psi_roll oscillate
-at ``frequency_hz``, so the expected FFT peak is known; the robot holds its hover shape.
+Foxglove) and for their tests, without waiting for a simulation: each tracked thruster's lambda
+and psi_roll oscillate at ``frequency_hz``, so the expected FFT peak is known; the robot holds
+its hover shape.
 """
 
 from __future__ import annotations
