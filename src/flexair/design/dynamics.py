@@ -21,6 +21,14 @@ quotient):
   the first zero of J_{-1/4} (Timoshenko & Gere). It ignores load height (a thrust line above
   the axis lowers it), that the thrust turns with the tip (a follower load lowers it), and the
   pre-buckling vertical deflection (raises it a little when EI_soft / EI_stiff is not small).
+
+``flexair.sim.beam_theory`` solves the same two frequency equations (with the tip's rotary
+inertia in bending) for the hinge chains' damping reference, with other root brackets, so the
+two agree to ~1e-13 but not to the last digit. They stay apart because either one calling the
+other moves every flight that uses the other's numbers (the chains' damping, or the
+regulated-difference reference built from ``bending_frequency_hz``): merging them into the
+simulator's solver moved 227 figures of ``flexair reproduce --quick`` (every regulated-difference
+flight; contact-rich grasps by up to a few contact points), verdicts unchanged.
 """
 
 from __future__ import annotations
