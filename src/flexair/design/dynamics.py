@@ -81,26 +81,57 @@ class TipBody:
 DEFAULT_TIP = TipBody()  # the loop-link's flexible-link thruster unit
 
 
-def bending_frequency_hz(
-    ei_n_m2: float, mass_per_length_kg_m: float, length_m: float, tip_mass_kg: float = 0.0
-) -> float:
-    """First bending frequency of a clamped-free Euler-Bernoulli beam with a tip point mass."""
-    _require_positive(ei=ei_n_m2, mass_per_length=mass_per_length_kg_m, length=length_m)
-    _require_non_negative(tip_mass=tip_mass_kg)
-    mu = tip_mass_kg / (mass_per_length_kg_m * length_m)
+_BETA_L_CLAMPED_FREE = 1.8751040687119611  # first root of 1 + cos(x) cosh(x) = 0
 
-    def equation(x: float) -> float:
+
+def bending_frequency_hz(
+    ei_n_m2: float,
+    mass_per_length_kg_m: float,
+    length_m: float,
+    tip_mass_kg: float = 0.0,
+    tip_rotary_inertia_kg_m2: float = 0.0,
+) -> float:
+    """First Euler-Bernoulli bending frequency of a clamped-free beam with a tip body.
+
+    Solves the exact characteristic equation (tip mass M and tip rotary inertia J about the
+    bending axis through the tip, beta^4 = mu omega^2 / EI):
+    1 + c C + (M b/mu)(c S - s C) - (J b^3/mu)(C s + S c) - (M J b^4/mu^2)(1 - c C) = 0,
+    with c, s = cos, sin(bL) and C, S = cosh, sinh(bL). The one home of this equation: the
+    simulator's hinge chains take their damping reference from it (``flexair.sim.beam_theory``).
+    """
+    _require_positive(ei=ei_n_m2, mass_per_length=mass_per_length_kg_m, length=length_m)
+    _require_non_negative(tip_mass=tip_mass_kg, tip_rotary_inertia=tip_rotary_inertia_kg_m2)
+    mu, length = mass_per_length_kg_m, length_m
+    if tip_mass_kg == 0.0 and tip_rotary_inertia_kg_m2 == 0.0:
+        beta = _BETA_L_CLAMPED_FREE / length
+        return beta**2 * math.sqrt(ei_n_m2 / mu) / (2.0 * math.pi)
+
+    def characteristic(beta_l: float) -> float:
+        b = beta_l / length
+        c, s = math.cos(beta_l), math.sin(beta_l)
+        ch, sh = math.cosh(beta_l), math.sinh(beta_l)
+        m_term = tip_mass_kg * b / mu
+        j_term = tip_rotary_inertia_kg_m2 * b**3 / mu
         return (
             1.0
-            + math.cos(x) * math.cosh(x)
-            + mu * x * (math.cos(x) * math.sinh(x) - math.sin(x) * math.cosh(x))
+            + c * ch
+            + m_term * (c * sh - s * ch)
+            - j_term * (ch * s + sh * c)
+            - m_term * j_term * (1.0 - c * ch)
         )
 
-    # 1.8751 without a tip mass, falling towards 0 as mu grows; the second root is above pi
-    # for every mu >= 0 (4.694 free, 3.927 for an infinite mass), so (0, pi) brackets the first.
-    x = brentq(equation, 1e-9, math.pi, xtol=1e-14)
-    omega = x**2 * math.sqrt(ei_n_m2 / (mass_per_length_kg_m * length_m**4))
-    return omega / (2.0 * math.pi)
+    # The tip body only lowers the first root below the clamped-free one: bracket it there.
+    grid = [_BETA_L_CLAMPED_FREE * (k + 1) / 400.0 for k in range(400)]
+    lo = 1e-6
+    f_lo = characteristic(lo)
+    for hi in grid:
+        f_hi = characteristic(hi)
+        if f_lo * f_hi <= 0.0:
+            beta_l = brentq(characteristic, lo, hi, xtol=1e-14)
+            beta = beta_l / length
+            return beta**2 * math.sqrt(ei_n_m2 / mu) / (2.0 * math.pi)
+        lo, f_lo = hi, f_hi
+    raise ValueError("no bending root below the clamped-free one")
 
 
 def torsion_frequency_hz(
@@ -109,19 +140,23 @@ def torsion_frequency_hz(
     length_m: float,
     tip_inertia_kg_m2: float = 0.0,
 ) -> float:
-    """First torsion frequency of a clamped-free Saint-Venant shaft with a tip rotary inertia."""
+    """First Saint-Venant torsion frequency of a clamped-free shaft with a tip rotary inertia.
+
+    theta = sin(beta x), beta = omega sqrt(rho Ip / GJ); the tip condition gives
+    beta L tan(beta L) = rho Ip L / J_tip (beta L = pi/2 without a tip body: a quarter wave).
+    """
     _require_positive(
         gj=gj_n_m2, rotary_inertia_per_length=rotary_inertia_per_length_kg_m, length=length_m
     )
     _require_non_negative(tip_inertia=tip_inertia_kg_m2)
-    if tip_inertia_kg_m2 == 0:
-        x = math.pi / 2  # a quarter wave: the free end has no torque
+    rho_ip = rotary_inertia_per_length_kg_m
+    if tip_inertia_kg_m2 == 0.0:
+        beta_l = math.pi / 2.0
     else:
-        # x tan x = (shaft's own inertia) / (tip inertia), written without the pole of tan
-        ratio = rotary_inertia_per_length_kg_m * length_m / tip_inertia_kg_m2
-        x = brentq(lambda x: x * math.sin(x) - ratio * math.cos(x), 0.0, math.pi / 2, xtol=1e-14)
-    omega = (x / length_m) * math.sqrt(gj_n_m2 / rotary_inertia_per_length_kg_m)
-    return omega / (2.0 * math.pi)
+        ratio = rho_ip * length_m / tip_inertia_kg_m2
+        beta_l = brentq(lambda x: x * math.tan(x) - ratio, 1e-12, math.pi / 2.0 - 1e-12)
+    beta = beta_l / length_m
+    return beta * math.sqrt(gj_n_m2 / rho_ip) / (2.0 * math.pi)
 
 
 @functools.cache
