@@ -22,13 +22,12 @@ quotient):
   the axis lowers it), that the thrust turns with the tip (a follower load lowers it), and the
   pre-buckling vertical deflection (raises it a little when EI_soft / EI_stiff is not small).
 
-``flexair.sim.beam_theory`` solves the same two frequency equations (with the tip's rotary
-inertia in bending) for the hinge chains' damping reference, with other root brackets, so the
-two agree to ~1e-13 but not to the last digit. They stay apart because either one calling the
-other moves every flight that uses the other's numbers (the chains' damping, or the
-regulated-difference reference built from ``bending_frequency_hz``): merging them into the
-simulator's solver moved 227 figures of ``flexair reproduce --quick`` (every regulated-difference
-flight; contact-rich grasps by up to a few contact points), verdicts unchanged.
+These are the one home of the cantilever frequency equations: ``flexair.sim.beam_theory``
+(the hinge chains' damping reference and their tests) calls them. Before the two were merged,
+the simulator had its own solver with other root brackets; the two agreed to ~1e-13, and the
+merge moved 227 figures of ``flexair reproduce --quick`` in their last digits (every
+regulated-difference flight, whose reference comes from ``bending_frequency_hz``; contact-rich
+grasps by up to a few contact points), with no verdict changed.
 """
 
 from __future__ import annotations

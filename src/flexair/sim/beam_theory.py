@@ -4,8 +4,8 @@ Euler-Bernoulli bending and Saint-Venant torsion of a uniform cantilever clamped
 optionally with a rigid tip body at x = L (point mass on the axis plus rotary inertia). The
 chain's damping coefficients are set from these first-mode frequencies, and the tests compare
 the simulated chain's free vibration and static deflection with them.
-``flexair.design.dynamics`` solves the same frequency equations for the design reports and the
-regulated-difference reference; why the two are not merged is said there.
+The frequency equations themselves live in ``flexair.design.dynamics`` (their one home, also
+used by the design reports and the regulated-difference reference).
 """
 
 from __future__ import annotations
