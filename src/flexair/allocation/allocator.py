@@ -5,6 +5,10 @@ because it runs every control cycle onboard. It never raises for bad *values*: N
 wrench, prev or Q give status INVALID_INPUT and a defined thrust; only wrong *shapes* (a
 programming error) raise ``AllocationError``. Whatever happens, ``lambda_full`` is finite and
 inside [lower, upper]: clipping is the last step of every path.
+
+The module stays whole (~420 lines) so that the per-cycle path reads top to bottom in one class;
+the back-ends, the saturation fallback, the null-space regulation and the diagnostics are their
+own modules.
 """
 
 from __future__ import annotations

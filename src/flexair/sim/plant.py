@@ -11,6 +11,10 @@ per vectoring thruster (rad, right-hand about the gimbal axis; see ``flexair.sim
 joint targets (rad) and tendon bend targets (rad, a link's total in-plane bend). Servo targets are
 rate-limited here to the joint's ``max_speed_rad_s`` / the gimbal's ``gimbal_speed_rad_s`` /
 ``SimSettings.tendon_speed_rad_s``, then tracked by the position servos.
+
+The module stays whole (~490 lines): it is the one owner of MjData, and every method reads or
+writes the same index arrays of ``BuiltModel`` on the per-step path; the sensors, the truth
+extraction, the belts and the builder already live in their own modules.
 """
 
 from __future__ import annotations
