@@ -11,7 +11,6 @@ missing; a job whose worker dies is an error row of its experiment, not the end 
 from __future__ import annotations
 
 import json
-import os
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -110,9 +109,7 @@ def shared_jobs(counts: dict[str, int]) -> str:
 def write_report(experiments: Sequence[Experiment], results: dict[str, Result], plan: Plan,
                  elapsed_s: float, counts: dict[str, int]) -> dict[str, str]:
     """One report: the verdicts of every experiment, then each kind's overview and sections."""
-    # its ~20 figures are drawn to PNG by child processes while the sections are built
-    report = Report("flexair: the paper's experiments in simulation",
-                    render_workers=os.cpu_count() or 1)
+    report = Report("flexair: the paper's experiments in simulation")
     seeds = plan.seeds
     report.paragraph(
         f"Mode: **{'quick' if plan.quick else 'full'}**, seeds {seeds[0]}-{seeds[-1]} "

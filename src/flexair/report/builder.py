@@ -3,12 +3,6 @@
 The HTML embeds its figures as base64 PNG so it can be mailed or archived as one file; the
 markdown links PNG files written next to it so it renders on GitHub and diffs as text. Both
 come from the same calls, so they never disagree.
-
-``Report(title, render_workers=N)`` renders each matplotlib figure to PNG in a forked child
-process (at most N at once) while the caller goes on building the next sections: the child
-draws the figure as it was when it was added (a later change to it is not in the PNG, as when
-it is rendered at once). Where ``fork`` is unavailable, or a child fails, the figure is
-rendered in this process instead, to the same PNG.
 """
 
 from __future__ import annotations
@@ -17,13 +11,9 @@ import base64
 import html
 import io
 import math
-import multiprocessing
 import numbers
 import os
 import re
-import sys
-import tempfile
-from collections import deque
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Protocol
@@ -67,46 +57,6 @@ class Status:
         return f"**{md_cell(self.label.upper())}**"
 
 
-def _png(figure: SavableFigure, dpi: float | None) -> bytes:
-    buffer = io.BytesIO()
-    figure.savefig(buffer, format="png", dpi=dpi or figure.dpi, bbox_inches="tight")
-    return buffer.getvalue()
-
-
-def _render_into(figure: SavableFigure, dpi: float | None, path: str) -> None:
-    """A forked child's work: the figure's PNG into ``path`` (written whole, then renamed)."""
-    partial = f"{path}.part"
-    Path(partial).write_bytes(_png(figure, dpi))
-    os.replace(partial, path)
-
-
-def _can_fork() -> bool:
-    """Fork only where it is the platform's own way and no Ray runtime is loaded (its native
-    threads do not survive a fork; see ``flexair.sweep.backends``)."""
-    return (sys.platform.startswith("linux") and sys.modules.get("ray") is None
-            and "fork" in multiprocessing.get_all_start_methods())
-
-
-@dataclass(frozen=True)
-class _Pending:
-    """A figure being rendered by a child process."""
-
-    stem: str
-    figure: SavableFigure
-    dpi: float | None
-    process: multiprocessing.process.BaseProcess
-    path: Path
-
-
-@dataclass(frozen=True)
-class _FigureSlot:
-    """Where a figure goes in the HTML (its PNG is embedded when the document is made)."""
-
-    stem: str
-    alt: str
-    label: str
-
-
 def _format_number(value: numbers.Real) -> str:
     if isinstance(value, numbers.Integral):
         return str(int(value))
@@ -134,15 +84,12 @@ class Report:
     Numbers in tables are shown with 4 significant digits; pass strings for other formats.
     """
 
-    def __init__(self, title: str, *, render_workers: int = 0) -> None:
+    def __init__(self, title: str) -> None:
         self.title = title
-        self._html: list[str | _FigureSlot] = []
+        self._html: list[str] = []
         self._md: list[str] = []
-        self._figures: dict[str, bytes | None] = {}  # None: being rendered by a child
+        self._figures: dict[str, bytes] = {}
         self._tables = 0
-        self._render_workers = render_workers if render_workers > 0 and _can_fork() else 0
-        self._pending: deque[_Pending] = deque()
-        self._tmp: tempfile.TemporaryDirectory | None = None
 
     def heading(self, text: str, level: int = 2) -> Report:
         """Add a section heading; level 1 is reserved for the title but allowed."""
@@ -223,63 +170,30 @@ class Report:
         if stem in self._figures:
             raise ValueError(f"figure name {stem!r} is already used in this report")
         if isinstance(figure, str | os.PathLike):
-            data: bytes | None = Path(figure).read_bytes()
+            data = Path(figure).read_bytes()
             if not data.startswith(_PNG_MAGIC):
                 raise ValueError(f"{os.fspath(figure)} is not a PNG file")
-        elif self._render_workers:
-            data = None
-            self._render_in_child(stem, figure, dpi)
         else:
-            data = _png(figure, dpi)
+            buffer = io.BytesIO()
+            figure.savefig(buffer, format="png", dpi=dpi or figure.dpi, bbox_inches="tight")
+            data = buffer.getvalue()
         self._figures[stem] = data
         number = len(self._figures)
         label = f"Figure {number}: {caption}" if caption else f"Figure {number}"
+        encoded = base64.b64encode(data).decode("ascii")
         alt = html.escape(one_line(caption or stem), quote=True)
-        self._html.append(_FigureSlot(stem, alt, label))
+        self._html.append(
+            f'<figure><img src="data:image/png;base64,{encoded}" alt="{alt}">'
+            f"<figcaption>{inline_html(label)}</figcaption></figure>"
+        )
         alt_md = md_line(caption or stem).replace("[", "(").replace("]", ")")
         self._md.append(f"![{alt_md}]({stem}.png)\n\n*{md_line(label)}*")
         return self
 
-    def _render_in_child(self, stem: str, figure: SavableFigure, dpi: float | None) -> None:
-        while len(self._pending) >= self._render_workers:
-            self._collect(self._pending.popleft())
-        if self._tmp is None:
-            self._tmp = tempfile.TemporaryDirectory(prefix="flexair-report-")
-        path = Path(self._tmp.name) / f"{stem}.png"
-        process = multiprocessing.get_context("fork").Process(
-            target=_render_into, args=(figure, dpi, str(path)), daemon=True)
-        process.start()
-        self._pending.append(_Pending(stem, figure, dpi, process, path))
-
-    def _collect(self, pending: _Pending) -> None:
-        pending.process.join()
-        data = pending.path.read_bytes() if pending.path.is_file() else b""
-        if pending.process.exitcode != 0 or not data.startswith(_PNG_MAGIC):
-            data = _png(pending.figure, pending.dpi)  # the child failed: render it here
-        self._figures[pending.stem] = data
-
-    def _finished_figures(self) -> dict[str, bytes]:
-        """Every figure's PNG (after waiting for the children still rendering)."""
-        while self._pending:
-            self._collect(self._pending.popleft())
-        if self._tmp is not None:
-            self._tmp.cleanup()
-            self._tmp = None
-        return {stem: data for stem, data in self._figures.items() if data is not None}
-
-    @staticmethod
-    def _html_part(part: str | _FigureSlot, figures: dict[str, bytes]) -> str:
-        if isinstance(part, str):
-            return part
-        encoded = base64.b64encode(figures[part.stem]).decode("ascii")
-        return (f'<figure><img src="data:image/png;base64,{encoded}" alt="{part.alt}">'
-                f"<figcaption>{inline_html(part.label)}</figcaption></figure>")
-
     def html(self) -> str:
         """The complete HTML document."""
         title = html.escape(self.title)
-        figures = self._finished_figures()
-        body = "\n".join(self._html_part(part, figures) for part in self._html)
+        body = "\n".join(self._html)
         return (
             '<!DOCTYPE html>\n<html lang="en">\n<head>\n<meta charset="utf-8">\n'
             '<meta name="viewport" content="width=device-width, initial-scale=1">\n'
@@ -301,7 +215,7 @@ class Report:
         directory = Path(out_dir)
         directory.mkdir(parents=True, exist_ok=True)
         paths: dict[str, Path] = {}
-        for stem, data in self._finished_figures().items():
+        for stem, data in self._figures.items():
             png = directory / f"{stem}.png"
             png.write_bytes(data)
             paths[f"figure:{stem}"] = png
