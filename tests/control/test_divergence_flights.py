@@ -6,8 +6,15 @@ import numpy as np
 import pytest
 
 from flexair.control import ControllerSettings
-from flexair.control.divergence import NULLSPACE_GROWING, OSCILLATION, PINNED
+from flexair.control.divergence import (
+    FLOOR_SHARE,
+    GRAVITY,
+    NULLSPACE_GROWING,
+    OSCILLATION,
+    PINNED,
+)
 from flexair.description import load_robot
+from flexair.model import RobotModel
 from flexair.sim.runner import RunSettings, run
 from flexair.sim.scenario import Scenario, builtin_scenarios
 
@@ -43,6 +50,13 @@ def test_the_null_space_flag_rises_well_before_thrust_difference_tips_the_tail_l
     raised = np.flatnonzero(flags & NULLSPACE_GROWING)
     assert raised.size
     assert t[-1] - t[raised[0]] >= LEAD_S
+    # the log carries the distance the flag judges: above its floor where the flag rises,
+    # and far larger than in the first seconds
+    drift = result.log.array("drift_n")
+    description = load_robot("tail-link")
+    share = RobotModel(description).total_mass_kg * GRAVITY / len(description.thrusters)
+    assert drift[raised[0]] > FLOOR_SHARE * share
+    assert drift[raised[0]] > 10 * np.max(drift[t < 3.0])
     # and the default objective holds the same flight without the flag
     held, _, calm = _fly("tail-link", "regulated-difference", scenario.with_duration(12.0),
                          notched=False)

@@ -197,8 +197,8 @@ class Controller:
         on the slack schedule that never calls it still gets its updates, one cycle later, from
         ``step``, which then carries them. The cycle's diagnostics are computed here too, before
         the new Q reaches the monitor, and written into the command ``step`` returned
-        (``Command.nullspace_norm``, ``Command.divergence``: what ``step`` computes itself on
-        the other schedules)."""
+        (``Command.nullspace_norm``, ``Command.divergence``, ``Command.drift_n``: what ``step``
+        computes itself on the other schedules)."""
         self._run_monitor()
         if self.updater.work():
             self._installed_after_command = self._take(self.updater.take())
@@ -213,6 +213,7 @@ class Controller:
             command.nullspace_norm = allocation.nullspace_norm
             command.divergence = self.monitor.update(allocation.lambda_full, wrench,
                                                      least_thrust, operator)
+            command.drift_n = self.monitor.distance_n
 
     def close(self) -> None:
         """Stop the model thread of the ``thread`` schedule (nothing to do inline)."""
@@ -274,15 +275,17 @@ class Controller:
         if self._defer_monitor:  # its diagnostics are written in after_command
             command = Command(thrust, gimbal, lam, wrench, status._value_,
                               allocation.dropped_rows, math.nan, q_updated, self._model_ok,
-                              True)
+                              True, 0, math.nan)
             self._monitor_job = (command, allocation, wrench, allocator.least_thrust,
                                  allocator.operator)
         else:
+            monitor = self.monitor
             command = Command(thrust, gimbal, lam, wrench, status._value_,
                               allocation.dropped_rows, allocation.nullspace_norm, q_updated,
                               self._model_ok, True,
-                              self.monitor.update(lam, wrench, allocator.least_thrust,
-                                                  allocator.operator))
+                              monitor.update(lam, wrench, allocator.least_thrust,
+                                             allocator.operator),
+                              monitor.distance_n)
         self._last_command = command
         return command
 

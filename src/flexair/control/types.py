@@ -65,3 +65,7 @@ class Command:
     # 2 a thrust pinned at a bound, 4 a tracked thruster oscillating narrow-band above the
     # control band (divergence.flag_names gives the names; docs/divergence-flags.md)
     divergence: int = 0
+    # the null-space flag's distance (N): |lambda - lambda*| averaged over 0.5 s, where lambda*
+    # is the thrust objective's bounded answer (``nullspace_norm`` measures from the unbounded
+    # minimum-norm thrust instead)
+    drift_n: float = 0.0

@@ -125,6 +125,9 @@ COLUMNS: tuple[Column, ...] = (
            "norm of lambda's component in Q's null space"),
     Column("divergence", "flags", (), ALLOCATION, "divergence",
            "the controller's divergence flags (control.divergence)"),
+    Column("drift_n", "N", (), ALLOCATION, "drift_n",
+           "the null-space flag's distance: the norm of the 0.5 s mean gap between lambda and "
+           "the thrust objective's bounded answer (control.divergence)"),
     Column("q_updated", "1", (), ALLOCATION, "q_updated", "1 when Q was rebuilt this cycle"),
     Column("joints_measured", "rad", ("rigid_joints",), JOINTS, "measured_rad",
            "encoder angles of the rigid joints"),

@@ -81,13 +81,14 @@ class CycleLog:
         c["tracked_position_true_base"][k] = truth.tracked_position_base_m
         if command is None:
             thrust, gimbal, lam, wrench = self._idle
-            status, null, q_updated, divergence = AllocationCode.NOT_FLYING, 0.0, 0, 0
+            status, null, q_updated, divergence, drift = (AllocationCode.NOT_FLYING, 0.0, 0,
+                                                          0, 0.0)
         else:
             thrust, gimbal, lam, wrench = (command.thrust_n, command.gimbal_rad,
                                            command.lambda_full, command.wrench)
             status = self._codes.get(command.status, self._unknown)  # AllocationCode.of
-            null, q_updated, divergence = (command.nullspace_norm, command.q_updated,
-                                           command.divergence)
+            null, q_updated, divergence, drift = (command.nullspace_norm, command.q_updated,
+                                                  command.divergence, command.drift_n)
         c["thrust_cmd"][k] = thrust
         c["gimbal_cmd"][k] = gimbal
         c["lambda_full"][k] = lam
@@ -95,6 +96,7 @@ class CycleLog:
         c["alloc_status"][k] = status
         c["nullspace_norm"][k] = null
         c["divergence"][k] = divergence
+        c["drift_n"][k] = drift
         c["q_updated"][k] = q_updated
         c["joints_measured"][k] = reading.joint_angles_rad
         c["joints_target"][k] = joint_target
