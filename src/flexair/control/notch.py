@@ -28,16 +28,15 @@ from flexair.errors import FlexairError
 
 
 class _Section:
-    """One biquad notch over ``size`` channels."""
+    """One biquad notch over as many channels as its first input has."""
 
-    def __init__(self, centre_hz: float, quality: float, rate_hz: float, size: int) -> None:
+    def __init__(self, centre_hz: float, quality: float, rate_hz: float) -> None:
         w0 = 2.0 * math.pi * centre_hz / rate_hz
         alpha = math.sin(w0) / (2.0 * quality)
         a0 = 1.0 + alpha
         self.b0 = self.b2 = 1.0 / a0
         self.b1 = self.a1 = -2.0 * math.cos(w0) / a0
         self.a2 = (1.0 - alpha) / a0
-        self.size = size
         self.state: list[list[float]] | None = None  # [s1, s2] per channel
 
     def step(self, values: list[float]) -> list[float]:
@@ -66,15 +65,14 @@ def check_notches(centres_hz: Sequence[float], quality: float, rate_hz: float) -
 
 class WrenchNotch:
     """Notches at ``centres_hz`` (each of quality ``quality``: centre / -3 dB width) on a
-    ``size``-vector sampled at ``rate_hz``."""
+    vector (the wrench) sampled at ``rate_hz``."""
 
-    def __init__(self, centres_hz: Sequence[float], quality: float, rate_hz: float,
-                 size: int = 6) -> None:
+    def __init__(self, centres_hz: Sequence[float], quality: float, rate_hz: float) -> None:
         check_notches(centres_hz, quality, rate_hz)
         self.centres_hz = tuple(float(c) for c in centres_hz)
         self.quality = float(quality)
         self.rate_hz = float(rate_hz)
-        self._sections = [_Section(c, quality, rate_hz, size) for c in self.centres_hz]
+        self._sections = [_Section(c, quality, rate_hz) for c in self.centres_hz]
 
     def reset(self) -> None:
         for section in self._sections:
