@@ -13,7 +13,7 @@ from flexair.description.generate import generate_robot
 from flexair.model import ModelState, RobotModel
 from flexair.model.report import model_summary
 from flexair.model.thrust import WRENCH_ROWS
-from flexair.model.wrench_lp import highs_margins
+from flexair.model.wrench_lp import lp_margins
 from flexair.model.wrench_space import hover_wrench, wrench_margins
 
 BUILT_IN = ("loop-link", "serial-link", "tail-link", "serial-link-tilted", "fixed-tail")
@@ -23,7 +23,7 @@ AGREEMENT = 2e-9
 
 def assert_agrees_with_highs(Q, lower, upper, rows, wrench) -> bool:
     """The margins equal HiGHS's (relative to 1 N or N m); returns whether hover is feasible."""
-    reference = highs_margins(Q, lower, upper, rows, wrench)
+    reference = lp_margins(Q[list(rows)], lower, upper, wrench[list(rows)], rows)
     margins = wrench_margins(Q, lower, upper, rows, wrench)
     assert margins.hover_feasible == (reference is not None)
     if reference is None:

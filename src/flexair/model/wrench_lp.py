@@ -36,8 +36,3 @@ def lp_margins(A: np.ndarray, lower: np.ndarray, upper: np.ndarray, b: np.ndarra
             margins[(row, sign)] = max(float(result.x[-1]), 0.0) if result.status == 0 else 0.0
     return margins
 
-
-def highs_margins(Q: np.ndarray, lower: np.ndarray, upper: np.ndarray, rows: tuple[int, ...],
-                  base_wrench: np.ndarray) -> dict[tuple[int, float], float] | None:
-    """``lp_margins`` from the whole Q and wrench (the tests' reference)."""
-    return lp_margins(Q[list(rows)], lower, upper, base_wrench[list(rows)], rows)
