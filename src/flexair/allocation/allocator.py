@@ -151,7 +151,7 @@ class Allocator:
         self._operator: MinNormOperator | None = None
         self._projector: np.ndarray | None = None
         self._last: np.ndarray | None = None
-        self._rest = np.minimum(np.maximum(np.zeros(self._size), self._lower), self._upper)
+        self._rest = clip_to(np.zeros(self._size), self._lower, self._upper)
         self._demand_bound = math.inf  # max |wrench row| beyond which a demand is rescaled
         self._demand_limit = math.inf  # its square: the cheap per-cycle test on |w|^2
         self._rest.setflags(write=False)
@@ -393,7 +393,7 @@ class Allocator:
             assert operator is not None
             x = operator.gain @ rhs
             name = "clipped-min-norm"
-        lam = np.minimum(np.maximum(x, self._lower), self._upper)
+        lam = clip_to(x, self._lower, self._upper)
         if not np.isfinite(lam).all():  # never hand out NaN, whatever a solver did
             lam = (self._last if self._last is not None else self._rest).copy()
             name = "hold-last"

@@ -29,7 +29,7 @@ import numpy as np
 
 from flexair.description import Description
 from flexair.errors import SimulationError
-from flexair.model.small_vectors import norm
+from flexair.model.small_vectors import clip, norm
 from flexair.sim.builder import SimSettings, build_model
 from flexair.sim.built_model import BuiltModel
 from flexair.sim.physics import PhysicsOptions
@@ -247,7 +247,7 @@ class Plant:
                 len(b.vectoring)).copy()
         if command.joint_target_rad is not None:
             target = np.asarray(command.joint_target_rad, dtype=float).reshape(len(self._rigid))
-            self._joint_target = np.minimum(np.maximum(target, self._lower), self._upper)
+            self._joint_target = clip(target, self._lower, self._upper)
         if command.bend_rad is not None:
             self._bend_target = np.asarray(command.bend_rad, dtype=float).reshape(
                 len(b.tendon_links)).copy()
@@ -269,8 +269,7 @@ class Plant:
             ctrl = d.ctrl
             joints = self._servo
             limit, minus_limit = self._rate_limits("servo", self._max_speed, k_chunk, span)
-            servo = joints + np.minimum(np.maximum(self._joint_target - joints, minus_limit),
-                                        limit)
+            servo = joints + clip(self._joint_target - joints, minus_limit, limit)
             if self._belts is not None:  # a geared servo stalls rather than being back-driven
                 servo = self._belts.stall(servo, joints, d.qpos[b.rigid_qpos])
             self._servo = servo
@@ -279,13 +278,12 @@ class Plant:
                 gimbals = ctrl[self._gimbal_ctrl]  # (a view when a slice: read before written)
                 limit, minus_limit = self._rate_limits("gimbal", self._gimbal_speed, k_chunk,
                                                        span)
-                ctrl[self._gimbal_ctrl] = gimbals + np.minimum(np.maximum(
-                    self._gimbal_target - gimbals, minus_limit), limit)
+                ctrl[self._gimbal_ctrl] = gimbals + clip(self._gimbal_target - gimbals,
+                                                         minus_limit, limit)
             if b.tendon_links:
                 bends = ctrl[b.tendon_act]
                 limit = b.settings.tendon_speed_rad_s * span
-                ctrl[b.tendon_act] = bends + np.minimum(np.maximum(
-                    self._bend_target - bends, -limit), limit)
+                ctrl[b.tendon_act] = bends + clip(self._bend_target - bends, -limit, limit)
             chunk_end = self._step + k_chunk
             while self._step < chunk_end:
                 k = min(chunk_end, self._next_record) - self._step
