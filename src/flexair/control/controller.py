@@ -204,8 +204,8 @@ class Controller:
             self._installed_after_command = self._take(self.updater.take())
 
     def _run_monitor(self) -> None:
-        """The slack schedule's deferred diagnostics of the last command (its null-space norm
-        and divergence flags), if not yet computed."""
+        """The slack schedule's deferred diagnostics of the last command (its null-space norm,
+        divergence flags and drift distance), if not yet computed."""
         job = self._monitor_job
         if job is not None:
             self._monitor_job = None
